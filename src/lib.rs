@@ -1,0 +1,16 @@
+//! clipgraph: a runtime for data-driven character animation.
+//!
+//! Data flows one way: file → [`Skeleton`] and [`Clip`] → features and
+//! similarity matrices (at load) → controller tick (per step) → [`Pose`] →
+//! renderer or writer. See `ARCHITECTURE.md` for the module map.
+
+pub mod clip;
+pub mod fk;
+pub mod pose;
+pub mod root_frame;
+pub mod rotation;
+pub mod skeleton;
+
+pub use clip::Clip;
+pub use pose::Pose;
+pub use skeleton::Skeleton;
