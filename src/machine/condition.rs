@@ -1,0 +1,103 @@
+//! Transition conditions, compiled from the file's names to parameter
+//! indices so that evaluating them in the tick touches no strings.
+
+/// A comparison operator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Compare {
+    /// `>`
+    Gt,
+    /// `>=`
+    Ge,
+    /// `<`
+    Lt,
+    /// `<=`
+    Le,
+}
+
+impl Compare {
+    /// Applies the operator to `a` and `b`.
+    #[must_use]
+    pub fn holds(self, a: f32, b: f32) -> bool {
+        match self {
+            Compare::Gt => a > b,
+            Compare::Ge => a >= b,
+            Compare::Lt => a < b,
+            Compare::Le => a <= b,
+        }
+    }
+}
+
+/// A compiled condition.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Condition {
+    /// Always true.
+    Always,
+    /// Parameter `index` compared with a value.
+    Compare(usize, Compare, f32),
+    /// Parameter `index` is at least 0.5 (a held button).
+    Held(usize),
+    /// At least this many seconds in the current state.
+    StateTime(f64),
+    /// The current clip has reached its end since the state was entered.
+    ClipEnded,
+    /// All hold.
+    And(Vec<Condition>),
+    /// Any holds.
+    Or(Vec<Condition>),
+    /// The inner one does not hold.
+    Not(Box<Condition>),
+}
+
+/// What a condition can look at.
+#[derive(Debug, Clone, Copy)]
+pub struct Context<'a> {
+    /// Parameter values, by index.
+    pub parameters: &'a [f32],
+    /// Seconds in the current state.
+    pub state_time: f64,
+    /// Whether the current clip has ended (or wrapped) since entering.
+    pub clip_ended: bool,
+}
+
+impl Condition {
+    /// Whether the condition holds. Recursion over a small tree; no allocation.
+    #[must_use]
+    pub fn holds(&self, cx: &Context<'_>) -> bool {
+        match self {
+            Condition::Always => true,
+            Condition::Compare(p, op, v) => op.holds(cx.parameters[*p], *v),
+            Condition::Held(p) => cx.parameters[*p] >= 0.5,
+            Condition::StateTime(t) => cx.state_time >= *t,
+            Condition::ClipEnded => cx.clip_ended,
+            Condition::And(all) => all.iter().all(|c| c.holds(cx)),
+            Condition::Or(any) => any.iter().any(|c| c.holds(cx)),
+            Condition::Not(inner) => !inner.holds(cx),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trees_combine_comparisons() {
+        let c = Condition::And(vec![
+            Condition::Compare(0, Compare::Gt, 0.1),
+            Condition::Not(Box::new(Condition::Held(1))),
+            Condition::Or(vec![Condition::StateTime(0.5), Condition::ClipEnded]),
+        ]);
+        let cx = |speed, run, t, ended| Context {
+            parameters: &[speed, run][..],
+            state_time: t,
+            clip_ended: ended,
+        };
+        assert!(c.holds(&cx(0.5, 0.0, 0.6, false)));
+        assert!(c.holds(&cx(0.5, 0.0, 0.0, true)));
+        assert!(!c.holds(&cx(0.5, 1.0, 0.6, false)));
+        assert!(!c.holds(&cx(0.05, 0.0, 0.6, false)));
+        assert!(!c.holds(&cx(0.5, 0.0, 0.1, false)));
+        assert!(Condition::And(vec![]).holds(&cx(0.0, 0.0, 0.0, false)));
+        assert!(!Condition::Or(vec![]).holds(&cx(0.0, 0.0, 0.0, false)));
+    }
+}

@@ -1,0 +1,114 @@
+//! Where the character stands: rigid floor transforms (a translation on the
+//! floor and a turn about +Y) composed in f64 so that an hour of walking
+//! keeps millimetre precision.
+//!
+//! ```text
+//!   world ──C──▶ character frame        C: the character's placement
+//!   world ──F(p)─▶ clip root frame at p  F: from the clip's own root
+//!   displayed joint = C ∘ F(p)⁻¹ (clip joint)
+//! ```
+//!
+//! The displayed root frame is therefore always exactly `C`: the clip plays
+//! "under" the character, and root motion moves `C` by the clip's own
+//! frame-to-frame deltas `D = F(f)⁻¹ ∘ F(f+1)`.
+
+use crate::root_frame::{RootFrame, wrap_angle};
+use glam::{DQuat, DVec3, Quat};
+
+/// Rotates `v` by `yaw` about +Y (turning +Z towards +X):
+/// `R(ψ)(x, y, z) = (x cos ψ + z sin ψ, y, −x sin ψ + z cos ψ)`.
+#[must_use]
+pub fn rotate_yaw(yaw: f64, v: DVec3) -> DVec3 {
+    let (s, c) = yaw.sin_cos();
+    DVec3::new(v.x * c + v.z * s, v.y, -v.x * s + v.z * c)
+}
+
+/// `a ∘ b`: frame `b`, given relative to `a`, expressed in world terms.
+#[must_use]
+pub fn compose(a: &RootFrame, b: &RootFrame) -> RootFrame {
+    RootFrame {
+        origin: a.origin + rotate_yaw(f64::from(a.yaw), b.origin),
+        yaw: wrap_angle(a.yaw + b.yaw),
+    }
+}
+
+/// `a⁻¹ ∘ b`: frame `b` expressed relative to frame `a`.
+#[must_use]
+pub fn relative(a: &RootFrame, b: &RootFrame) -> RootFrame {
+    RootFrame {
+        origin: rotate_yaw(-f64::from(a.yaw), b.origin - a.origin),
+        yaw: wrap_angle(b.yaw - a.yaw),
+    }
+}
+
+/// A fraction `t` of a delta, for playback between frames:
+/// `origin · t`, `yaw · t`.
+#[must_use]
+pub fn scale_delta(delta: &RootFrame, t: f64) -> RootFrame {
+    RootFrame {
+        origin: delta.origin * t,
+        yaw: delta.yaw * t as f32,
+    }
+}
+
+/// Root frames between two frames' root frames: origins lerped, yaw along
+/// the shorter arc.
+#[must_use]
+pub fn lerp_frames(a: &RootFrame, b: &RootFrame, t: f64) -> RootFrame {
+    RootFrame {
+        origin: a.origin.lerp(b.origin, t),
+        yaw: wrap_angle(a.yaw + wrap_angle(b.yaw - a.yaw) * t as f32),
+    }
+}
+
+/// Moves a clip's root (position `p`, orientation `q`) from under the clip
+/// root frame `from` to under `to`, keeping its height: the map
+/// `to ∘ from⁻¹`.
+#[must_use]
+pub fn reroot(from: &RootFrame, to: &RootFrame, p: DVec3, q: Quat) -> (DVec3, Quat) {
+    let rel = relative(from, &RootFrame { origin: p, yaw: 0.0 });
+    let position = to.origin + rotate_yaw(f64::from(to.yaw), rel.origin);
+    let turn = wrap_angle(to.yaw - from.yaw);
+    let rotation = (DQuat::from_rotation_y(f64::from(turn)).as_quat() * q).normalize();
+    (DVec3::new(position.x, p.y, position.z), rotation)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(x: f64, z: f64, yaw: f32) -> RootFrame {
+        RootFrame {
+            origin: DVec3::new(x, 0.0, z),
+            yaw,
+        }
+    }
+
+    #[test]
+    fn rotate_yaw_agrees_with_root_frame_rotation() {
+        let v = DVec3::new(0.3, 0.5, -1.2);
+        let q = Quat::from_rotation_y(0.8);
+        assert!(rotate_yaw(0.8, v).abs_diff_eq((q * v.as_vec3()).as_dvec3(), 1e-6));
+    }
+
+    #[test]
+    fn relative_undoes_compose() {
+        let a = frame(3.0, -2.0, 1.1);
+        let b = frame(0.5, 0.25, -0.4);
+        let c = relative(&a, &compose(&a, &b));
+        assert!(c.origin.abs_diff_eq(b.origin, 1e-12));
+        assert!((c.yaw - b.yaw).abs() < 1e-6);
+    }
+
+    #[test]
+    fn reroot_lands_the_clip_frame_on_the_target_frame() {
+        let from = frame(1.0, 2.0, 0.5);
+        let to = frame(-4.0, 7.0, -2.0);
+        let p = DVec3::new(1.0, 0.9, 2.0);
+        let q = Quat::from_rotation_y(0.5);
+        let (p2, q2) = reroot(&from, &to, p, q);
+        assert!(p2.abs_diff_eq(DVec3::new(-4.0, 0.9, 7.0), 1e-6));
+        let f = RootFrame::from_hips(p2, q2, glam::Vec3::Z);
+        assert!((wrap_angle(f.yaw - to.yaw)).abs() < 1e-5);
+    }
+}

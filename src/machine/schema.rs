@@ -1,0 +1,383 @@
+//! The states file as written: serde types for the RON schema.
+//!
+//! These types mirror the file one to one and check only its shape (unknown
+//! fields are errors). Meaning — names that exist, numbers that make sense —
+//! is checked by [`super::load`], which turns them into a
+//! [`super::Definition`]. Every name and checked number is [`Spanned`] so that
+//! those later errors can point into the file.
+//!
+//! Durations and times are seconds, angles degrees, rates per second.
+
+use super::source::Spanned;
+use serde::de::{MapAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+use std::fmt;
+
+/// A map written `{ "name": value, … }` that keeps the file's order and
+/// every entry, duplicates included, so that they can be reported.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Named<T>(pub Vec<(Spanned<String>, T)>);
+
+impl<T> Default for Named<T> {
+    fn default() -> Self {
+        Named(Vec::new())
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct NamedVisitor<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for NamedVisitor<T> {
+            type Value = Named<T>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a map from names to values")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Named<T>, A::Error> {
+                let mut entries = Vec::new();
+                while let Some(entry) = map.next_entry()? {
+                    entries.push(entry);
+                }
+                Ok(Named(entries))
+            }
+        }
+        deserializer.deserialize_map(NamedVisitor(std::marker::PhantomData))
+    }
+}
+
+/// A whole states file: one character controller.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, rename = "Controller")]
+pub struct ControllerFile {
+    /// Simulation steps per second (default 60).
+    #[serde(default = "default_tick_rate")]
+    pub tick_rate: Spanned<f64>,
+    /// The motion clips, by name.
+    pub clips: Named<ClipDef>,
+    /// Values derived from input that conditions compare.
+    #[serde(default)]
+    pub parameters: Named<ParameterDef>,
+    /// The states, by name.
+    pub states: Named<StateDef>,
+    /// The transitions between states.
+    #[serde(default)]
+    pub transitions: Vec<TransitionDef>,
+    /// The state the character starts in.
+    pub initial: Spanned<String>,
+    /// How frames are compared when searching for a transition.
+    #[serde(default)]
+    pub matching: MatchingDef,
+    /// Keyboard and gamepad bindings for the stick and the buttons.
+    pub bindings: BindingsDef,
+    /// How the character turns and moves.
+    #[serde(default)]
+    pub locomotion: LocomotionDef,
+}
+
+fn default_tick_rate() -> Spanned<f64> {
+    Spanned::bare(60.0)
+}
+
+/// The up axis a clip was authored with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+pub enum UpAxis {
+    /// Y up (BVH's usual convention, and the runtime's).
+    #[default]
+    Y,
+    /// Z up (converted to Y up at load).
+    Z,
+}
+
+/// One clip: a BVH file and how to read it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClipDef {
+    /// The BVH file, relative to the states file; `${VAR}` expands from the
+    /// environment.
+    pub file: Spanned<String>,
+    /// Whether the clip loops (wraps to its start) or holds its last frame.
+    #[serde(default)]
+    pub looping: bool,
+    /// Factor from the file's units to metres (default 1).
+    #[serde(default = "one")]
+    pub scale: Spanned<f64>,
+    /// The file's up axis (default Y).
+    #[serde(default)]
+    pub up: UpAxis,
+    /// Keep only this time range of the file, in seconds: `(start, end)`.
+    #[serde(default)]
+    pub trim: Option<(Spanned<f64>, Spanned<f64>)>,
+    /// Renames joints of the file (`"file name": "controller name"`) before
+    /// matching them by name to the controller's skeleton.
+    #[serde(default)]
+    pub joint_map: Named<Spanned<String>>,
+}
+
+fn one() -> Spanned<f64> {
+    Spanned::bare(1.0)
+}
+
+/// Where a parameter's value comes from.
+#[derive(Debug, Clone, Deserialize)]
+pub enum ParameterDef {
+    /// The stick's length after the dead zone, in [0, 1].
+    StickMagnitude,
+    /// The signed angle from the character's facing to the stick, in
+    /// degrees, positive to the left (counter-clockwise seen from above);
+    /// 0 when the stick is inside the dead zone.
+    StickAngle,
+    /// 1 while the named button is held, else 0.
+    Button(Spanned<String>),
+}
+
+/// One state: a clip and how it plays.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateDef {
+    /// The clip this state plays.
+    pub clip: Spanned<String>,
+    /// Playback speed (1 = as recorded).
+    #[serde(default = "one_f32")]
+    pub speed: Spanned<f32>,
+    /// Whether the clip's root motion moves the character (default true).
+    /// Without it the character stays where it is.
+    #[serde(default = "yes")]
+    pub root_motion: bool,
+    /// Whether the stick turns the character in this state (default: the
+    /// same as `root_motion`). Turn clips turn by themselves and say `false`.
+    #[serde(default)]
+    pub steer: Option<bool>,
+}
+
+fn one_f32() -> Spanned<f32> {
+    Spanned::bare(1.0)
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// One transition.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransitionDef {
+    /// The source state, or `"*"` for any state but the target.
+    pub from: Spanned<String>,
+    /// The target state.
+    pub to: Spanned<String>,
+    /// When it fires.
+    pub when: ConditionDef,
+    /// Higher priorities are tried first; equal ones in file order.
+    #[serde(default)]
+    pub priority: i32,
+    /// How the seam is hidden.
+    #[serde(default)]
+    pub blend: BlendDef,
+    /// Where the source may leave and the target may be entered.
+    #[serde(default)]
+    pub search: SearchDef,
+}
+
+/// A condition on parameters and the current state.
+#[derive(Debug, Clone, Deserialize)]
+pub enum ConditionDef {
+    /// Always true.
+    Always,
+    /// `parameter > value`.
+    Gt(Spanned<String>, f32),
+    /// `parameter >= value`.
+    Ge(Spanned<String>, f32),
+    /// `parameter < value`.
+    Lt(Spanned<String>, f32),
+    /// `parameter <= value`.
+    Le(Spanned<String>, f32),
+    /// A button parameter is held (value >= 0.5).
+    Held(Spanned<String>),
+    /// The time spent in the current state is at least this many seconds.
+    StateTime(Spanned<f32>),
+    /// The current state's clip has played to its end at least once since
+    /// the state was entered (for a looping clip: wrapped once).
+    ClipEnded,
+    /// Every one holds (true when empty).
+    And(Vec<ConditionDef>),
+    /// At least one holds (false when empty).
+    Or(Vec<ConditionDef>),
+    /// The inner condition does not hold.
+    Not(Box<ConditionDef>),
+}
+
+/// How a transition hides the seam.
+#[derive(Debug, Clone, Deserialize)]
+pub enum BlendDef {
+    /// Switch at once, nothing hidden.
+    Cut,
+    /// Both clips play while a smooth weight moves from source to target.
+    Crossfade {
+        /// Seconds the fade lasts.
+        duration: Spanned<f32>,
+    },
+    /// Switch at once, then decay the pose offset with a critically damped
+    /// spring.
+    Inertialize {
+        /// Seconds for the offset to halve.
+        halflife: Spanned<f32>,
+    },
+}
+
+impl Default for BlendDef {
+    fn default() -> Self {
+        BlendDef::Inertialize {
+            halflife: Spanned::bare(0.1),
+        }
+    }
+}
+
+/// The frame search of one transition.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SearchDef {
+    /// How many seconds the source may play on to reach a better frame.
+    #[serde(default = "default_look_ahead")]
+    pub look_ahead: Spanned<f32>,
+    /// The time range of the target clip it may enter, `(start, end)` in
+    /// seconds; the whole clip when left out.
+    #[serde(default)]
+    pub entry: Option<(Spanned<f32>, Spanned<f32>)>,
+    /// Cost added per second waited: high values favour leaving at once,
+    /// low ones waiting for a better match.
+    #[serde(default)]
+    pub wait_penalty: Spanned<f32>,
+}
+
+fn default_look_ahead() -> Spanned<f32> {
+    Spanned::bare(0.5)
+}
+
+impl Default for SearchDef {
+    fn default() -> Self {
+        SearchDef {
+            look_ahead: default_look_ahead(),
+            entry: None,
+            wait_penalty: Spanned::bare(0.0),
+        }
+    }
+}
+
+/// The matching metric and its weights (see the similarity module).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatchingDef {
+    /// The metric's name and weights; defaults to pose features.
+    #[serde(default)]
+    pub metric: Option<ron::Value>,
+}
+
+/// A gamepad axis, named as gilrs names them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[allow(missing_docs)]
+pub enum GamepadAxis {
+    LeftStickX,
+    LeftStickY,
+    RightStickX,
+    RightStickY,
+    LeftZ,
+    RightZ,
+    DPadX,
+    DPadY,
+}
+
+/// A gamepad button, named as gilrs names them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[allow(missing_docs)]
+pub enum GamepadButton {
+    South,
+    East,
+    North,
+    West,
+    LeftTrigger,
+    LeftTrigger2,
+    RightTrigger,
+    RightTrigger2,
+    Select,
+    Start,
+    Mode,
+    LeftThumb,
+    RightThumb,
+    DPadUp,
+    DPadDown,
+    DPadLeft,
+    DPadRight,
+}
+
+/// A source of the stick.
+#[derive(Debug, Clone, Deserialize)]
+pub enum StickBinding {
+    /// Four keys, named as winit's `KeyCode` variants (`"KeyW"`, `"ArrowUp"`).
+    Keys {
+        /// Pushes the stick to +y (forward).
+        up: Spanned<String>,
+        /// Pushes the stick to −y.
+        down: Spanned<String>,
+        /// Pushes the stick to −x.
+        left: Spanned<String>,
+        /// Pushes the stick to +x.
+        right: Spanned<String>,
+    },
+    /// Two gamepad axes.
+    Gamepad {
+        /// The axis for x.
+        x: GamepadAxis,
+        /// The axis for y.
+        y: GamepadAxis,
+    },
+}
+
+/// A source of a button.
+#[derive(Debug, Clone, Deserialize)]
+pub enum ButtonSource {
+    /// A key, named as winit's `KeyCode` variants (`"ShiftLeft"`).
+    Key(Spanned<String>),
+    /// A gamepad button.
+    Gamepad(GamepadButton),
+}
+
+/// Input bindings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BindingsDef {
+    /// Stick lengths below this read as zero; above, the length is rescaled
+    /// so that it still reaches 1 (default 0.15).
+    #[serde(default = "default_dead_zone")]
+    pub dead_zone: Spanned<f32>,
+    /// Where the stick comes from (several sources add up, then clamp).
+    #[serde(default)]
+    pub stick: Vec<StickBinding>,
+    /// Named buttons and what presses them.
+    #[serde(default)]
+    pub buttons: Named<Vec<ButtonSource>>,
+}
+
+fn default_dead_zone() -> Spanned<f32> {
+    Spanned::bare(0.15)
+}
+
+/// Locomotion settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocomotionDef {
+    /// How fast the stick turns the character, in degrees per second
+    /// (default 180).
+    #[serde(default = "default_turn_rate")]
+    pub turn_rate: Spanned<f32>,
+}
+
+fn default_turn_rate() -> Spanned<f32> {
+    Spanned::bare(180.0)
+}
+
+impl Default for LocomotionDef {
+    fn default() -> Self {
+        LocomotionDef {
+            turn_rate: default_turn_rate(),
+        }
+    }
+}
