@@ -4,12 +4,14 @@
 //! similarity matrices (at load) → controller tick (per step) → [`Pose`] →
 //! renderer or writer. See `ARCHITECTURE.md` for the module map.
 
+pub mod bvh;
 pub mod clip;
 pub mod fk;
 pub mod pose;
 pub mod root_frame;
 pub mod rotation;
 pub mod skeleton;
+pub mod testdata;
 
 pub use clip::Clip;
 pub use pose::Pose;

@@ -1,0 +1,62 @@
+//! Where the shared real motion capture lives, for tests and benchmarks.
+//!
+//! Tests that need it are marked `#[ignore = "needs ../shared/mocap"]` so that
+//! a plain `cargo test` passes on a fresh clone; CI runs them with
+//! `--ignored`, and they fail loudly if the data is missing.
+
+use std::path::PathBuf;
+
+/// The motion-capture folder: `$CLIPGRAPH_MOCAP_DIR`, or `../shared/mocap`
+/// beside the crate root.
+#[must_use]
+pub fn mocap_dir() -> PathBuf {
+    match std::env::var_os("CLIPGRAPH_MOCAP_DIR") {
+        Some(dir) if !dir.is_empty() => PathBuf::from(dir),
+        _ => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/mocap"),
+    }
+}
+
+/// A file inside the motion-capture folder, such as `games105/idle.bvh`.
+///
+/// # Panics
+/// If the file does not exist, with a message saying where it was looked for
+/// and how to point `CLIPGRAPH_MOCAP_DIR` elsewhere.
+#[must_use]
+pub fn mocap_file(relative: &str) -> PathBuf {
+    let path = mocap_dir().join(relative);
+    assert!(
+        path.exists(),
+        "missing motion capture {}: set CLIPGRAPH_MOCAP_DIR to the shared mocap folder",
+        path.display()
+    );
+    path
+}
+
+/// Every BVH file in the motion-capture folder, sorted by path.
+///
+/// # Panics
+/// If the folder is missing or holds no BVH file.
+#[must_use]
+pub fn all_mocap_files() -> Vec<PathBuf> {
+    let dir = mocap_dir();
+    let mut files = Vec::new();
+    let groups = std::fs::read_dir(&dir).unwrap_or_else(|e| {
+        panic!(
+            "cannot read {}: {e} (set CLIPGRAPH_MOCAP_DIR)",
+            dir.display()
+        )
+    });
+    for group in groups.flatten() {
+        if let Ok(entries) = std::fs::read_dir(group.path()) {
+            files.extend(
+                entries
+                    .flatten()
+                    .map(|e| e.path())
+                    .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh"))),
+            );
+        }
+    }
+    files.sort();
+    assert!(!files.is_empty(), "no BVH files under {}", dir.display());
+    files
+}
