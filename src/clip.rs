@@ -227,14 +227,6 @@ impl Clip {
         pose
     }
 
-    /// Replaces the skeleton with one of the same joint count, keeping the
-    /// animation (used by joint remapping and unit conversion).
-    pub(crate) fn with_skeleton(mut self, skeleton: Arc<Skeleton>) -> Clip {
-        assert_eq!(skeleton.len(), self.joint_count());
-        self.skeleton = skeleton;
-        self
-    }
-
     /// Takes the animation apart, for operations that rebuild it.
     #[must_use]
     pub fn into_parts(self) -> (Arc<Skeleton>, f64, Vec<DVec3>, Vec<Quat>, Option<Vec<Vec3>>) {

@@ -8,10 +8,12 @@ pub mod bvh;
 pub mod clip;
 pub mod fk;
 pub mod pose;
+pub mod remap;
 pub mod root_frame;
 pub mod rotation;
 pub mod skeleton;
 pub mod testdata;
+pub mod units;
 
 pub use clip::Clip;
 pub use pose::Pose;

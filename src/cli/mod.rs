@@ -1,9 +1,18 @@
 //! Subcommands of the `clipgraph` binary, one module each.
 //!
 //! Exit codes: 0 for success, 1 for bad input (a file that does not parse, a
-//! clip that cannot be processed), 2 for a usage error (clap reports those).
+//! clip that cannot be processed), 2 for a usage error (clap reports most).
+
+mod convert;
+mod fk;
+mod inspect;
+mod remap;
 
 use clap::{Parser, Subcommand};
+use clipgraph::Clip;
+use std::ops::Range;
+use std::path::Path;
+use std::str::FromStr;
 
 /// Data-driven character animation: inspect, edit and play motion clips.
 #[derive(Debug, Parser)]
@@ -14,7 +23,16 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Print a BVH file's joint tree, timing, size and unit/axis guesses.
+    Inspect(inspect::Args),
+    /// Print world joint positions as CSV.
+    Fk(fk::Args),
+    /// Rewrite a clip with another scale, up axis or rotation order.
+    Convert(convert::Args),
+    /// Reorder a clip's joints to another skeleton's order, by name.
+    Remap(remap::Args),
+}
 
 /// An error a subcommand reports to the user.
 #[derive(Debug, thiserror::Error)]
@@ -37,14 +55,64 @@ impl CliError {
     }
 }
 
-/// Wraps any displayable library error as bad input.
-impl From<clipgraph::clip::ClipError> for CliError {
-    fn from(err: clipgraph::clip::ClipError) -> Self {
-        CliError::Input(err.to_string())
+/// Runs the parsed command.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Inspect(args) => inspect::run(args),
+        Command::Fk(args) => fk::run(args),
+        Command::Convert(args) => convert::run(args),
+        Command::Remap(args) => remap::run(args),
     }
 }
 
-/// Runs the parsed command.
-pub fn run(cli: Cli) -> Result<(), CliError> {
-    match cli.command {}
+/// Reads a BVH clip, reporting a parse error as bad input.
+pub fn read_clip(path: &Path) -> Result<Clip, CliError> {
+    clipgraph::bvh::read_file(path).map_err(|e| CliError::Input(e.to_string()))
+}
+
+/// A half-open frame range `A..B` from the command line; either end may be
+/// left out (`..B`, `A..`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FrameRange {
+    start: Option<usize>,
+    end: Option<usize>,
+}
+
+impl FromStr for FrameRange {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let (a, b) = text
+            .split_once("..")
+            .ok_or_else(|| format!("`{text}` is not a frame range such as 10..20"))?;
+        let bound = |s: &str| -> Result<Option<usize>, String> {
+            let s = s.trim();
+            if s.is_empty() {
+                Ok(None)
+            } else {
+                s.parse()
+                    .map(Some)
+                    .map_err(|_| format!("`{s}` in `{text}` is not a frame number"))
+            }
+        };
+        Ok(FrameRange {
+            start: bound(a)?,
+            end: bound(b)?,
+        })
+    }
+}
+
+impl FrameRange {
+    /// The range within a clip of `frames` frames; a range outside the clip
+    /// or backwards is a usage error.
+    pub fn resolve(self, frames: usize) -> Result<Range<usize>, CliError> {
+        let start = self.start.unwrap_or(0);
+        let end = self.end.unwrap_or(frames);
+        if start > end || end > frames {
+            return Err(CliError::Usage(format!(
+                "frame range {start}..{end} is outside the clip's 0..{frames}"
+            )));
+        }
+        Ok(start..end)
+    }
 }

@@ -1,0 +1,69 @@
+//! `clipgraph convert`: rewrite a clip with another scale, up axis, rotation
+//! order or frame rate.
+
+use super::CliError;
+use clipgraph::bvh::{WriteOptions, write_file};
+use clipgraph::rotation::{Axis, RotationOrder};
+use clipgraph::units::{Conversion, convert};
+use std::path::PathBuf;
+
+/// Rewrite a BVH clip: scale it, turn a Z-up clip Y-up, change the rotation
+/// order, or resample it.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The input BVH file.
+    input: PathBuf,
+    /// The output BVH file.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Multiply every length by this (for example 0.01 for centimetres to metres).
+    #[arg(long, default_value_t = 1.0)]
+    scale: f64,
+    /// The input's up axis; the output is always Y-up.
+    #[arg(long, value_enum, default_value_t = UpAxis::Y)]
+    up: UpAxis,
+    /// Write every joint's rotations in this order, such as ZXY.
+    #[arg(long, value_parser = parse_order)]
+    order: Option<RotationOrder>,
+}
+
+/// An up axis a file can have.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum UpAxis {
+    /// Y up.
+    Y,
+    /// Z up.
+    Z,
+}
+
+fn parse_order(text: &str) -> Result<RotationOrder, String> {
+    RotationOrder::parse(text)
+        .ok_or_else(|| format!("`{text}` is not a rotation order such as XYZ or ZXY"))
+}
+
+/// Runs `convert`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    if !(args.scale.is_finite() && args.scale > 0.0) {
+        return Err(CliError::Usage(format!(
+            "--scale must be a positive number, found {}",
+            args.scale
+        )));
+    }
+    let clip = super::read_clip(&args.input)?;
+    let up = match args.up {
+        UpAxis::Y => Axis::Y,
+        UpAxis::Z => Axis::Z,
+    };
+    let clip = convert(
+        clip,
+        Conversion {
+            scale: args.scale,
+            up,
+        },
+    );
+    let options = WriteOptions {
+        order: args.order,
+        ..WriteOptions::default()
+    };
+    write_file(&clip, &args.output, &options).map_err(|e| CliError::Input(e.to_string()))
+}
