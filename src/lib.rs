@@ -6,6 +6,7 @@
 
 pub mod clip;
 pub mod fk;
+pub mod interp;
 pub mod pose;
 pub mod root_frame;
 pub mod rotation;
