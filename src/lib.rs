@@ -10,6 +10,7 @@ pub mod interp;
 pub mod pose;
 pub mod root_frame;
 pub mod rotation;
+pub mod sampling;
 pub mod skeleton;
 
 pub use clip::Clip;
