@@ -5,6 +5,7 @@
 //! renderer or writer. See `ARCHITECTURE.md` for the module map.
 
 pub mod clip;
+pub mod editing;
 pub mod fk;
 pub mod interp;
 pub mod pose;

@@ -115,10 +115,8 @@ pub fn frame_ref(clip: &Clip, frame: isize, wrap: Wrap, cycle: DVec3) -> FrameRe
 }
 
 /// Splits a time into a frame number and the fraction `α ∈ [0, 1)` towards
-/// the next frame. A time within a millionth of a frame of a frame's own
-/// time snaps to it, so `t = i · frame_time` returns frame `i` exactly even
-/// though `i · dt / dt` is not always `i` in floating point. Clamped clips
-/// stop at the ends (`α = 0` there).
+/// the next frame (see [`split_frame`]). Clamped clips stop at the ends
+/// (`α = 0` there); looping clips keep counting frames past them.
 #[must_use]
 pub fn frame_position(clip: &Clip, time: f64, wrap: Wrap) -> (isize, f32) {
     let last = clip.frame_count().saturating_sub(1) as f64;
@@ -129,6 +127,15 @@ pub fn frame_position(clip: &Clip, time: f64, wrap: Wrap) -> (isize, f32) {
     if wrap == Wrap::Clamp || last == 0.0 {
         u = u.clamp(0.0, last);
     }
+    split_frame(u)
+}
+
+/// Splits a fractional frame number `u` into `(floor(u), u − floor(u))`.
+/// A `u` within a millionth of a whole number snaps to it, so that
+/// `t = i · frame_time` gives frame `i` exactly even though `i · dt / dt` is
+/// not always `i` in floating point.
+#[must_use]
+pub fn split_frame(u: f64) -> (isize, f32) {
     let nearest = u.round();
     if (u - nearest).abs() < 1e-6 {
         return (nearest as isize, 0.0);
