@@ -4,6 +4,7 @@
 //! similarity matrices (at load) → controller tick (per step) → [`Pose`] →
 //! renderer or writer. See `ARCHITECTURE.md` for the module map.
 
+pub mod bvh;
 pub mod clip;
 pub mod editing;
 pub mod fk;
@@ -13,6 +14,7 @@ pub mod root_frame;
 pub mod rotation;
 pub mod sampling;
 pub mod skeleton;
+pub mod testdata;
 
 pub use clip::Clip;
 pub use pose::Pose;
