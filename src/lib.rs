@@ -6,11 +6,14 @@
 
 pub mod bvh;
 pub mod clip;
+pub mod editing;
 pub mod fk;
+pub mod interp;
 pub mod pose;
 pub mod remap;
 pub mod root_frame;
 pub mod rotation;
+pub mod sampling;
 pub mod skeleton;
 pub mod testdata;
 pub mod units;
