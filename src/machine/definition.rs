@@ -5,6 +5,7 @@
 
 use super::bindings::Bindings;
 use super::condition::Condition;
+use crate::blend::InertializeConfig;
 use crate::clip::Clip;
 use crate::root_frame::RootFrame;
 use crate::skeleton::Skeleton;
@@ -24,9 +25,10 @@ pub struct ClipData {
     pub looping: bool,
     /// The root frame under its root joint at every frame, `F(f)`.
     pub root_frames: Vec<RootFrame>,
-    /// The root motion of every frame step, `D(f) = F(f)⁻¹ ∘ F(f+1)`; for a
-    /// looping clip the last entry, the step across the seam, repeats the one
-    /// before it, so root motion continues through the loop.
+    /// The root motion of every frame step, `D(f) = F(f)⁻¹ ∘ F(f+1)`, for
+    /// `f` in `0..n−1`. A looping clip's last frame is its first frame of the
+    /// next cycle (period `n − 1`, as [`crate::sampling`] plays loops), so
+    /// these steps carry root motion through the seam without a snap.
     pub deltas: Vec<RootFrame>,
 }
 
@@ -49,11 +51,8 @@ pub enum BlendSpec {
         /// Seconds.
         duration: f32,
     },
-    /// Switch at once, then decay the offset with this halflife.
-    Inertialize {
-        /// Seconds.
-        halflife: f32,
-    },
+    /// Switch at once, then decay the offset to zero.
+    Inertialize(InertializeConfig),
 }
 
 impl BlendSpec {
@@ -63,7 +62,18 @@ impl BlendSpec {
         match self {
             BlendSpec::Cut => "cut",
             BlendSpec::Crossfade { .. } => "crossfade",
-            BlendSpec::Inertialize { .. } => "inertialize",
+            BlendSpec::Inertialize(_) => "inertialize",
+        }
+    }
+
+    /// Seconds from the start of the blend until the output is the target
+    /// alone.
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        match self {
+            BlendSpec::Cut => 0.0,
+            BlendSpec::Crossfade { duration } => *duration,
+            BlendSpec::Inertialize(config) => config.duration(),
         }
     }
 }

@@ -41,6 +41,12 @@ pub fn relative(a: &RootFrame, b: &RootFrame) -> RootFrame {
     }
 }
 
+/// `a⁻¹`: the frame that undoes `a`.
+#[must_use]
+pub fn inverse(a: &RootFrame) -> RootFrame {
+    relative(a, &RootFrame::IDENTITY)
+}
+
 /// A fraction `t` of a delta, for playback between frames:
 /// `origin · t`, `yaw · t`.
 #[must_use]

@@ -9,6 +9,7 @@
 //! Durations and times are seconds, angles degrees, rates per second.
 
 use super::source::Spanned;
+use crate::rotation::Axis;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
 use std::fmt;
@@ -77,16 +78,6 @@ fn default_tick_rate() -> Spanned<f64> {
     Spanned::bare(60.0)
 }
 
-/// The up axis a clip was authored with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-pub enum UpAxis {
-    /// Y up (BVH's usual convention, and the runtime's).
-    #[default]
-    Y,
-    /// Z up (converted to Y up at load).
-    Z,
-}
-
 /// One clip: a BVH file and how to read it.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -100,9 +91,9 @@ pub struct ClipDef {
     /// Factor from the file's units to metres (default 1).
     #[serde(default = "one")]
     pub scale: Spanned<f64>,
-    /// The file's up axis (default Y).
-    #[serde(default)]
-    pub up: UpAxis,
+    /// The file's up axis, `Y` (default) or `Z`; converted to Y-up at load.
+    #[serde(default = "y_up")]
+    pub up: Axis,
     /// Keep only this time range of the file, in seconds: `(start, end)`.
     #[serde(default)]
     pub trim: Option<(Spanned<f64>, Spanned<f64>)>,
@@ -110,6 +101,10 @@ pub struct ClipDef {
     /// matching them by name to the controller's skeleton.
     #[serde(default)]
     pub joint_map: Named<Spanned<String>>,
+}
+
+fn y_up() -> Axis {
+    Axis::Y
 }
 
 fn one() -> Spanned<f64> {
@@ -169,9 +164,9 @@ pub struct TransitionDef {
     /// Higher priorities are tried first; equal ones in file order.
     #[serde(default)]
     pub priority: i32,
-    /// How the seam is hidden.
+    /// How the seam is hidden; left out, the measured best inertialization.
     #[serde(default)]
-    pub blend: BlendDef,
+    pub blend: Option<BlendDef>,
     /// Where the source may leave and the target may be entered.
     #[serde(default)]
     pub search: SearchDef,
@@ -221,14 +216,12 @@ pub enum BlendDef {
         /// Seconds for the offset to halve.
         halflife: Spanned<f32>,
     },
-}
-
-impl Default for BlendDef {
-    fn default() -> Self {
-        BlendDef::Inertialize {
-            halflife: Spanned::bare(0.1),
-        }
-    }
+    /// Switch at once, then decay the offset with Bollo's quintic, which
+    /// also matches acceleration.
+    Quintic {
+        /// Seconds until the offset is zero.
+        duration: Spanned<f32>,
+    },
 }
 
 /// The frame search of one transition.

@@ -1,0 +1,185 @@
+//! Preparing a states file's clips: read, convert to metres and Y-up, rename
+//! and reorder joints onto the controller's skeleton, trim, and resample to
+//! one frame per tick. Also the per-frame root frames and root motion that
+//! locomotion uses.
+
+use super::definition::ClipData;
+use super::placement::relative;
+use super::schema::ClipDef;
+use crate::clip::Clip;
+use crate::editing::resample;
+use crate::remap::{Renames, remap};
+use crate::root_frame::RootFrame;
+use crate::sampling::Interp;
+use crate::skeleton::Skeleton;
+use crate::units::{Conversion, convert};
+use glam::Vec3;
+use std::path::Path;
+use std::sync::Arc;
+
+/// A problem with one clip, at a byte offset of the states file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClipProblem {
+    /// Where in the states file.
+    pub offset: Option<usize>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Reads a clip's file and converts its units and axes; `file` is the
+/// resolved path.
+pub fn read_clip(def: &ClipDef, file: &Path) -> Result<Clip, ClipProblem> {
+    let at_file = |message: String| ClipProblem {
+        offset: def.file.offset,
+        message,
+    };
+    if !file.exists() {
+        return Err(at_file(missing_file_message(&def.file.value, file)));
+    }
+    let clip = crate::bvh::read_file(file).map_err(|e| at_file(format!("cannot read clip: {e}")))?;
+    if clip.frame_count() < 2 {
+        return Err(at_file(format!("clip {} has fewer than 2 frames", file.display())));
+    }
+    Ok(convert(
+        clip,
+        Conversion {
+            scale: def.scale.value,
+            up: def.up,
+        },
+    ))
+}
+
+/// "not found", and why when the mocap folder is to blame.
+fn missing_file_message(written: &str, file: &Path) -> String {
+    let mut message = format!("clip file not found: {}", file.display());
+    if written.contains(&format!("${{{}}}", super::paths::MOCAP_DIR_VAR)) {
+        let dir = super::paths::variable(super::paths::MOCAP_DIR_VAR).unwrap_or_default();
+        let origin = if std::env::var_os(super::paths::MOCAP_DIR_VAR).is_some() {
+            "as set in the environment"
+        } else {
+            "the default, ../shared/mocap from the repository root"
+        };
+        if Path::new(&dir).is_dir() {
+            message.push_str(&format!(" (CLIPGRAPH_MOCAP_DIR is {dir}, {origin})"));
+        } else {
+            message.push_str(&format!(
+                "; the shared mocap clips are absent: CLIPGRAPH_MOCAP_DIR is {dir} ({origin}), which does not exist; set CLIPGRAPH_MOCAP_DIR to the folder that holds games105/"
+            ));
+        }
+    }
+    message
+}
+
+/// The rename table of a clip, checking that every renamed joint exists.
+pub fn renames(def: &ClipDef, skeleton: &Skeleton, problems: &mut Vec<ClipProblem>) -> Renames {
+    let mut table = Renames::new();
+    for (from, to) in &def.joint_map.0 {
+        if skeleton.find(&from.value).is_none() {
+            problems.push(ClipProblem {
+                offset: from.offset,
+                message: super::diagnostics::unknown_name(
+                    "joint",
+                    &from.value,
+                    skeleton.names.iter().map(String::as_str),
+                ),
+            });
+        }
+        table.insert(from.value.clone(), to.value.clone());
+    }
+    table
+}
+
+/// A skeleton with its joints renamed by a table: the controller's skeleton
+/// when this is the first clip.
+#[must_use]
+pub fn renamed_skeleton(skeleton: &Skeleton, table: &Renames) -> Skeleton {
+    let mut out = skeleton.clone();
+    for name in &mut out.names {
+        if let Some(to) = table.get(name.trim()) {
+            name.clone_from(to);
+        }
+    }
+    out
+}
+
+/// Maps a clip onto the controller's skeleton by joint name.
+pub fn onto(clip: &Clip, target: &Arc<Skeleton>, table: &Renames, def: &ClipDef) -> Result<Clip, ClipProblem> {
+    remap(clip, target, table).map_err(|e| ClipProblem {
+        offset: def.file.offset,
+        message: format!("clip skeleton does not match the controller's (the first clip's) after the joint map: {e}"),
+    })
+}
+
+/// Trims a clip to `(start, end)` seconds, both frames kept.
+pub fn trim(clip: &Clip, def: &ClipDef) -> Result<Clip, ClipProblem> {
+    let Some((start, end)) = &def.trim else {
+        return Ok(clip.clone());
+    };
+    let duration = clip.duration();
+    let slack = clip.frame_time() * 0.5;
+    let bad = |s: &super::source::Spanned<f64>, message: String| ClipProblem {
+        offset: s.offset,
+        message,
+    };
+    if !(start.value.is_finite() && start.value >= 0.0) {
+        return Err(bad(start, format!("trim start {} s must be 0 or more", start.value)));
+    }
+    if !(end.value.is_finite() && end.value <= duration + slack) {
+        return Err(bad(end, format!("trim end {} s is past the clip's end ({duration:.3} s)", end.value)));
+    }
+    if end.value <= start.value {
+        return Err(bad(end, format!("trim end {} s must be after its start {} s", end.value, start.value)));
+    }
+    let first = (start.value / clip.frame_time()).round() as usize;
+    let last = ((end.value / clip.frame_time()).round() as usize).min(clip.frame_count() - 1);
+    if last <= first {
+        return Err(bad(end, "trim keeps fewer than 2 frames".into()));
+    }
+    Ok(slice(clip, first, last))
+}
+
+/// Frames `first..=last` of a clip.
+fn slice(clip: &Clip, first: usize, last: usize) -> Clip {
+    let n = clip.joint_count();
+    let roots = clip.root_positions()[first..=last].to_vec();
+    let rotations = clip.all_rotations()[first * n..(last + 1) * n].to_vec();
+    let translations = clip.translations(0).map(|_| {
+        (first..=last)
+            .flat_map(|f| clip.translations(f).unwrap_or_default().iter().copied())
+            .collect()
+    });
+    Clip::new(Arc::clone(clip.skeleton()), clip.frame_time(), roots, rotations, translations)
+        .expect("a slice keeps every array's shape")
+}
+
+/// Resamples to one frame per tick (a no-op when the rates already agree).
+pub fn at_tick_rate(clip: Clip, tick_rate: f64, def: &ClipDef) -> Result<Clip, ClipProblem> {
+    if (clip.fps() - tick_rate).abs() < 1e-3 * tick_rate {
+        return Ok(clip);
+    }
+    resample(&clip, tick_rate, Interp::Slerp).map_err(|e| ClipProblem {
+        offset: def.file.offset,
+        message: format!("cannot resample to {tick_rate} fps: {e}"),
+    })
+}
+
+/// The root frame of every frame (from the root joint, facing +Z) and the
+/// root motion of every frame step.
+#[must_use]
+pub fn clip_data(name: &str, file: &Path, clip: Clip, looping: bool) -> ClipData {
+    let root_frames: Vec<RootFrame> = (0..clip.frame_count())
+        .map(|f| RootFrame::from_hips(clip.root_position(f), clip.rotations(f)[0], Vec3::Z))
+        .collect();
+    let deltas = root_frames
+        .windows(2)
+        .map(|w| relative(&w[0], &w[1]))
+        .collect();
+    ClipData {
+        name: name.to_string(),
+        file: file.to_path_buf(),
+        clip,
+        looping,
+        root_frames,
+        deltas,
+    }
+}

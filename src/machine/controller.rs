@@ -1,0 +1,626 @@
+//! The controller: one character running one definition, one fixed step at
+//! a time.
+//!
+//! One [`Controller::tick`]:
+//!
+//! ```text
+//!  input ─▶ parameters ─▶ (nothing pending?) try transitions in priority
+//!                         order; the first that holds is searched and
+//!                         becomes pending ("requested")
+//!        ─▶ every layer plays one step; root motion moves its placement;
+//!           the top layer turns toward the stick
+//!        ─▶ output = inertializer( crossfade stack of layers )
+//!        ─▶ pending transition reached its source frame? start it
+//!           ("started"): align the target under the displayed root, then
+//!           cut, push a crossfade layer, or restart the inertializer
+//!        ─▶ blend done? ("finished")
+//! ```
+//!
+//! **A transition requested while another blends.** Transitions are always
+//! evaluated from the current state, which is the target of the blend in
+//! flight. When the new one starts, the blend in flight ends with an
+//! `interrupted` event and:
+//! * an inertialized transition takes the pose on screen — with whatever
+//!   crossfade or offset it carries — and its velocity as its source, so the
+//!   output is continuous and the old layers are dropped;
+//! * a crossfade pushes one more layer over the ones still fading, so the
+//!   screen shows a nested fade (at most [`MAX_LAYERS`] layers; when the
+//!   stack is full the transition inertializes instead, with the
+//!   definition's reload blend);
+//! * a cut drops everything, as cuts do.
+//!
+//! A pending (requested, not yet started) transition is committed: no other
+//! transition is evaluated until it starts.
+//!
+//! The tick does not allocate: every buffer is made in [`Controller::new`],
+//! and the event log has room reserved (drain it with
+//! [`Controller::clear_events`]).
+
+use super::condition::Context;
+use super::definition::{BlendSpec, Definition, ParameterSource};
+use super::diagnostics::LoadErrors;
+use super::events::{Event, EventKind};
+use super::input::{InputFrame, apply_dead_zone};
+use super::layer::{Layer, write_neighbour_pose};
+use super::search::{Choice, SearchWindow};
+use crate::blend::{Crossfade, InertializeConfig, Inertializer, MotionState};
+use crate::pose::Pose;
+use crate::root_frame::{RootFrame, wrap_angle};
+use crate::similarity::SimilarityMatrix;
+use crate::skeleton::Skeleton;
+use glam::{Vec2, Vec3};
+use std::path::Path;
+use std::sync::Arc;
+
+/// The most layers a controller blends at once.
+pub const MAX_LAYERS: usize = 4;
+
+/// Room reserved in the event log.
+const EVENT_CAPACITY: usize = 4096;
+
+/// The blend used to hide a hot reload and a full layer stack.
+const RELOAD_BLEND: f32 = 0.1;
+
+/// A transition that has been requested and waits for its source frame.
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    /// The requested event (frames, costs, window).
+    event: Event,
+    /// Source frames still to play before it starts.
+    remaining: f64,
+}
+
+/// The transition whose blend is on screen, with its similarity matrix.
+#[derive(Debug, Clone, Copy)]
+pub struct TransitionInFlight<'a> {
+    /// The `started` event: states, clips, frames, costs, blend.
+    pub event: Event,
+    /// The matrix its frames were chosen from (source clip × target clip).
+    pub matrix: &'a SimilarityMatrix,
+    /// Seconds since it started.
+    pub elapsed: f64,
+}
+
+/// One character driven by a [`Definition`].
+#[derive(Debug)]
+pub struct Controller {
+    def: Arc<Definition>,
+    tick: u64,
+    state: usize,
+    state_time: f64,
+    layers: [Layer; MAX_LAYERS],
+    layer_count: usize,
+    inertializers: Vec<Option<Inertializer>>,
+    reload_inertializer: Inertializer,
+    /// Which inertializer runs: `Some(k)` for transition `k`, `Some(usize::MAX)`
+    /// for the reload one.
+    active_inertializer: Option<usize>,
+    pending: Option<Pending>,
+    in_flight: Option<Event>,
+    parameters: Vec<f32>,
+    stick: Vec2,
+    pose: Pose,
+    previous: Pose,
+    scratch: [Pose; 3],
+    source_motion: MotionState,
+    target_motion: MotionState,
+    events: Vec<Event>,
+}
+
+impl Controller {
+    /// Loads a states file and starts a controller in its initial state at
+    /// the world origin, facing +Z.
+    pub fn load(path: impl AsRef<Path>) -> Result<Controller, LoadErrors> {
+        let def = super::load::load(path.as_ref())?;
+        Ok(Controller::new(Arc::new(def)))
+    }
+
+    /// Starts a controller for a definition, in its initial state at the
+    /// world origin facing +Z, at frame 0 of the initial clip.
+    #[must_use]
+    pub fn new(def: Arc<Definition>) -> Controller {
+        let n = def.skeleton.len();
+        let state = def.initial;
+        let clip = def.states[state].clip;
+        let layer = Layer::new(state, clip, 0.0, RootFrame::IDENTITY);
+        let mut controller = Controller {
+            inertializers: make_inertializers(&def),
+            reload_inertializer: Inertializer::new(n, InertializeConfig::spring(RELOAD_BLEND))
+                .expect("the reload halflife is positive"),
+            active_inertializer: None,
+            tick: 0,
+            state,
+            state_time: 0.0,
+            layers: [layer; MAX_LAYERS],
+            layer_count: 1,
+            pending: None,
+            in_flight: None,
+            parameters: vec![0.0; def.parameters.len()],
+            stick: Vec2::ZERO,
+            pose: Pose::identity(n),
+            previous: Pose::identity(n),
+            scratch: [Pose::identity(n), Pose::identity(n), Pose::identity(n)],
+            source_motion: MotionState::new(n),
+            target_motion: MotionState::new(n),
+            events: Vec::with_capacity(EVENT_CAPACITY),
+            def,
+        };
+        layer.write_pose(&controller.def.clips[clip], &mut controller.pose);
+        controller.previous.clone_from(&controller.pose);
+        controller
+    }
+
+    /// Advances exactly one fixed step of [`Definition::dt`] seconds.
+    pub fn tick(&mut self, input: &InputFrame) {
+        let def = Arc::clone(&self.def);
+        std::mem::swap(&mut self.previous, &mut self.pose);
+        self.update_parameters(&def, input);
+        if self.pending.is_none() {
+            self.evaluate_transitions(&def);
+        }
+        advance_layers(&def, &mut self.layers[..self.layer_count], self.stick);
+        self.write_output(&def);
+        let starts = self.pending.as_mut().is_some_and(|p| {
+            let speed = f64::from(def.states[p.event.from].speed);
+            p.remaining -= speed;
+            p.remaining <= 1e-9
+        });
+        if starts {
+            let pending = self.pending.take().expect("checked above");
+            self.start_transition(&def, pending.event);
+        }
+        self.check_finished(&def);
+        self.state_time += def.dt();
+        self.tick += 1;
+    }
+
+    /// The pose on screen: local joint transforms, with the root's world
+    /// position and orientation.
+    #[must_use]
+    pub fn pose(&self) -> &Pose {
+        &self.pose
+    }
+
+    /// The skeleton the pose animates.
+    #[must_use]
+    pub fn skeleton(&self) -> &Arc<Skeleton> {
+        &self.def.skeleton
+    }
+
+    /// The character's frame on the floor: where the current state's clip is
+    /// placed. The stick turns this frame.
+    #[must_use]
+    pub fn root_frame(&self) -> RootFrame {
+        self.top().placement
+    }
+
+    /// The current state (the target of any blend in flight).
+    #[must_use]
+    pub fn state(&self) -> usize {
+        self.state
+    }
+
+    /// The current state's name.
+    #[must_use]
+    pub fn state_name(&self) -> &str {
+        &self.def.states[self.state].name
+    }
+
+    /// Seconds spent in the current state.
+    #[must_use]
+    pub fn state_time(&self) -> f64 {
+        self.state_time
+    }
+
+    /// The current state's frame position in its clip.
+    #[must_use]
+    pub fn clip_time(&self) -> f64 {
+        self.top().time
+    }
+
+    /// Ticks run so far.
+    #[must_use]
+    pub fn ticks(&self) -> u64 {
+        self.tick
+    }
+
+    /// The parameter values of the last tick, by index.
+    #[must_use]
+    pub fn parameters(&self) -> &[f32] {
+        &self.parameters
+    }
+
+    /// The definition being run.
+    #[must_use]
+    pub fn definition(&self) -> &Arc<Definition> {
+        &self.def
+    }
+
+    /// The transition whose blend is on screen, if any.
+    #[must_use]
+    pub fn transition_in_flight(&self) -> Option<TransitionInFlight<'_>> {
+        let event = self.in_flight?;
+        let matrix = self.def.matrix(event.source_clip, event.target_clip)?;
+        Some(TransitionInFlight {
+            event,
+            matrix,
+            elapsed: (self.tick - event.tick) as f64 * self.def.dt(),
+        })
+    }
+
+    /// The requested transition waiting for its source frame, if any.
+    #[must_use]
+    pub fn pending_transition(&self) -> Option<&Event> {
+        self.pending.as_ref().map(|p| &p.event)
+    }
+
+    /// The events since the last [`Controller::clear_events`].
+    #[must_use]
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// Empties the event log, keeping its room.
+    pub fn clear_events(&mut self) {
+        self.events.clear();
+    }
+
+    /// Loads a new definition from `path` and swaps it in (see
+    /// [`Controller::swap_definition`]). If loading fails, the controller
+    /// keeps running the old one and the errors are returned.
+    pub fn reload(&mut self, path: impl AsRef<Path>) -> Result<(), LoadErrors> {
+        let def = super::load::load(path.as_ref())?;
+        self.swap_definition(Arc::new(def));
+        Ok(())
+    }
+
+    /// Swaps in a new definition between ticks, keeping the character where
+    /// it is: it stays in the state of the same name (at the same clip time,
+    /// clamped) or goes to the new initial state, placed under the root frame
+    /// on screen, and the change is hidden by a short inertialization.
+    pub fn swap_definition(&mut self, def: Arc<Definition>) {
+        let old = Arc::clone(&self.def);
+        let next = self.speculate_next(&old);
+        self.source_motion
+            .set_from_samples(&self.previous, &self.pose, &self.scratch[next], old.dt() as f32);
+        let state = def
+            .state_index(&old.states[self.state].name)
+            .unwrap_or(def.initial);
+        let clip = def.states[state].clip;
+        let time = self.top().time.min((def.clips[clip].frames() - 1) as f64).floor();
+        let placement = displayed_root_frame(&self.pose);
+        self.inertializers = make_inertializers(&def);
+        self.parameters = vec![0.0; def.parameters.len()];
+        self.def = def;
+        self.pending = None;
+        self.in_flight = None;
+        self.state = state;
+        self.state_time = 0.0;
+        let layer = Layer::new(state, clip, time, placement);
+        self.layers[0] = layer;
+        self.layer_count = 1;
+        self.fill_target_motion(&layer);
+        self.reload_inertializer
+            .start(&self.source_motion, &self.target_motion);
+        self.active_inertializer = Some(usize::MAX);
+        let mut out = std::mem::replace(&mut self.pose, Pose::identity(0));
+        self.reload_inertializer
+            .write(&self.target_motion.pose, &mut out);
+        self.pose = out;
+    }
+
+    fn top(&self) -> &Layer {
+        &self.layers[self.layer_count - 1]
+    }
+
+    /// Parameters from input: the stick after the dead zone, its angle from
+    /// the facing, the buttons.
+    fn update_parameters(&mut self, def: &Definition, input: &InputFrame) {
+        self.stick = apply_dead_zone(input.stick, def.bindings.dead_zone);
+        let magnitude = self.stick.length();
+        let facing = self.top().placement.yaw;
+        for (value, p) in self.parameters.iter_mut().zip(&def.parameters) {
+            *value = match p.source {
+                ParameterSource::StickMagnitude => magnitude,
+                ParameterSource::StickAngle if magnitude > 0.0 => {
+                    wrap_angle(stick_yaw(self.stick) - facing).to_degrees()
+                }
+                ParameterSource::StickAngle => 0.0,
+                ParameterSource::Button(b) => f32::from(u8::from(input.buttons.is_held(b))),
+            };
+        }
+    }
+
+    /// Tries the transitions out of the current state in order; the first
+    /// whose condition holds is searched and becomes pending.
+    fn evaluate_transitions(&mut self, def: &Definition) {
+        let top = *self.top();
+        let cx = Context {
+            parameters: &self.parameters,
+            state_time: self.state_time,
+            clip_ended: top.ended,
+        };
+        let Some((index, t)) = def
+            .transitions
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.from.map_or(t.to != self.state, |f| f == self.state))
+            .find(|(_, t)| t.condition.holds(&cx))
+        else {
+            return;
+        };
+        let source = &def.clips[top.clip];
+        let speed = def.states[self.state].speed;
+        let target_clip = def.states[t.to].clip;
+        let last = source.frames() - 1;
+        let first = first_frame_shown(top.time + f64::from(speed));
+        let first_source = if source.looping && last > 0 {
+            (first as usize) % last
+        } else {
+            (first as usize).min(last)
+        };
+        let window = SearchWindow {
+            first_source,
+            look_ahead: t.look_ahead_frames,
+            source_frames: if source.looping { last.max(1) } else { source.frames() },
+            source_looping: source.looping,
+            entry: t.entry,
+            seconds_per_frame: def.dt() / f64::from(speed),
+            wait_penalty: t.wait_penalty,
+        };
+        let matrix = def
+            .matrix(top.clip, target_clip)
+            .expect("a matrix exists for every pair a transition can use");
+        let choice: Choice = window
+            .best(|i, j| matrix.cost(i, j))
+            .expect("validated windows are never empty");
+        let event = Event {
+            tick: self.tick,
+            kind: EventKind::Requested,
+            transition: index,
+            from: self.state,
+            to: t.to,
+            source_clip: top.clip,
+            target_clip,
+            source_frame: choice.source_frame,
+            target_frame: choice.target_frame,
+            matrix_cost: choice.matrix_cost,
+            cost: choice.total_cost,
+            blend: t.blend,
+            window,
+        };
+        self.push_event(event);
+        let remaining = first + choice.wait_frames as f64 - top.time;
+        self.pending = Some(Pending { event, remaining });
+    }
+
+    /// Writes the output of this tick: the layer stack, crossfaded, under
+    /// the running inertializer.
+    fn write_output(&mut self, def: &Definition) {
+        let mut stack = std::mem::replace(&mut self.scratch[0], Pose::identity(0));
+        let [_, a, b] = &mut self.scratch;
+        evaluate_stack(def, &mut self.layers[..self.layer_count], &mut stack, a, b);
+        match self.active_inertializer {
+            Some(k) => {
+                let inert = self.inertializer_mut(k);
+                if !inert.update(def.dt() as f32, &stack, &mut self.pose) {
+                    self.active_inertializer = None;
+                }
+            }
+            None => self.pose.clone_from(&stack),
+        }
+        self.scratch[0] = stack;
+    }
+
+    fn inertializer_mut(&mut self, k: usize) -> &mut Inertializer {
+        if k == usize::MAX {
+            &mut self.reload_inertializer
+        } else {
+            self.inertializers[k]
+                .as_mut()
+                .expect("inertialized transitions have an inertializer")
+        }
+    }
+
+    /// What the output would be one tick on, with no new transition: into
+    /// `scratch[returned]`. Advances a copy of the layers and the running
+    /// inertializer, which the caller is about to restart anyway.
+    fn speculate_next(&mut self, def: &Definition) -> usize {
+        let mut layers = self.layers;
+        let count = self.layer_count;
+        advance_layers(def, &mut layers[..count], self.stick);
+        let [stack, a, b] = &mut self.scratch;
+        evaluate_stack(def, &mut layers[..count], stack, a, b);
+        match self.active_inertializer {
+            Some(k) => {
+                let mut out = std::mem::replace(&mut self.scratch[1], Pose::identity(0));
+                let stack = std::mem::replace(&mut self.scratch[0], Pose::identity(0));
+                self.inertializer_mut(k).update(def.dt() as f32, &stack, &mut out);
+                self.scratch[0] = stack;
+                self.scratch[1] = out;
+                1
+            }
+            None => 0,
+        }
+    }
+
+    /// Fills `target_motion` with a layer's pose and its rates from the
+    /// neighbouring frames, as placed.
+    fn fill_target_motion(&mut self, layer: &Layer) {
+        let def = &self.def;
+        let data = &def.clips[layer.clip];
+        let root_motion = def.states[layer.state].root_motion;
+        let frame = layer.time as usize;
+        let [before, current, after] = &mut self.scratch;
+        layer.write_pose(data, current);
+        write_neighbour_pose(data, frame, -1, root_motion, &layer.placement, before);
+        write_neighbour_pose(data, frame, 1, root_motion, &layer.placement, after);
+        self.target_motion
+            .set_from_samples(before, current, after, def.dt() as f32);
+    }
+
+    /// Starts a requested transition this tick: the output so far is the
+    /// source's pose on screen.
+    fn start_transition(&mut self, def: &Definition, requested: Event) {
+        let placement = displayed_root_frame(&self.pose);
+        let target = Layer::new(requested.to, requested.target_clip, requested.target_frame as f64, placement);
+        let full = self.layer_count == MAX_LAYERS;
+        let blend = match requested.blend {
+            BlendSpec::Crossfade { .. } if full => None,
+            other => Some(other),
+        };
+        match blend {
+            Some(BlendSpec::Cut) => {
+                self.layers[0] = target;
+                self.layer_count = 1;
+                self.active_inertializer = None;
+                target.write_pose(&def.clips[target.clip], &mut self.pose);
+            }
+            Some(BlendSpec::Crossfade { duration }) => {
+                let mut layer = target;
+                let mut fade = Crossfade::new(duration).expect("validated at load");
+                fade.start();
+                layer.fade = Some(fade);
+                self.layers[self.layer_count] = layer;
+                self.layer_count += 1;
+            }
+            Some(BlendSpec::Inertialize(_)) | None => {
+                let next = self.speculate_next(def);
+                self.source_motion.set_from_samples(
+                    &self.previous,
+                    &self.pose,
+                    &self.scratch[next],
+                    def.dt() as f32,
+                );
+                self.layers[0] = target;
+                self.layer_count = 1;
+                self.fill_target_motion(&target);
+                let k = if blend.is_some() { requested.transition } else { usize::MAX };
+                let (src, dst) = (&self.source_motion, &self.target_motion);
+                let inert = match k {
+                    usize::MAX => &mut self.reload_inertializer,
+                    k => self.inertializers[k].as_mut().expect("inertialized transitions have one"),
+                };
+                inert.start(src, dst);
+                inert.write(&dst.pose, &mut self.pose);
+                self.active_inertializer = Some(k);
+            }
+        }
+        if let Some(old) = self.in_flight.take() {
+            self.push_event(Event {
+                tick: self.tick,
+                kind: EventKind::Interrupted,
+                ..old
+            });
+        }
+        let started = Event {
+            tick: self.tick,
+            kind: EventKind::Started,
+            ..requested
+        };
+        self.push_event(started);
+        self.in_flight = Some(started);
+        self.state = requested.to;
+        self.state_time = 0.0;
+    }
+
+    /// Ends finished crossfades (dropping the layers under them) and reports
+    /// the transition in flight once its blend is over.
+    fn check_finished(&mut self, def: &Definition) {
+        if let Some(done) = (1..self.layer_count)
+            .rev()
+            .find(|&k| self.layers[k].fade.is_some_and(|f| !f.is_active()))
+        {
+            self.layers.copy_within(done..self.layer_count, 0);
+            self.layer_count -= done;
+            self.layers[0].fade = None;
+        }
+        let Some(event) = self.in_flight else { return };
+        let over = match event.blend {
+            BlendSpec::Cut => true,
+            BlendSpec::Crossfade { .. } => self.layer_count == 1 && self.active_inertializer.is_none(),
+            BlendSpec::Inertialize(_) => self.active_inertializer.is_none(),
+        };
+        let _ = def;
+        if over {
+            self.in_flight = None;
+            self.push_event(Event {
+                tick: self.tick,
+                kind: EventKind::Finished,
+                ..event
+            });
+        }
+    }
+
+    fn push_event(&mut self, event: Event) {
+        self.events.push(event);
+    }
+}
+
+/// One inertializer per inertialized transition, made once.
+fn make_inertializers(def: &Definition) -> Vec<Option<Inertializer>> {
+    def.transitions
+        .iter()
+        .map(|t| match t.blend {
+            BlendSpec::Inertialize(config) => Some(
+                Inertializer::new(def.skeleton.len(), config).expect("validated at load"),
+            ),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Plays every layer one tick; the top one turns toward the stick.
+fn advance_layers(def: &Definition, layers: &mut [Layer], stick: Vec2) {
+    let top = layers.len() - 1;
+    for (k, layer) in layers.iter_mut().enumerate() {
+        let state = &def.states[layer.state];
+        layer.advance(&def.clips[layer.clip], f64::from(state.speed), state.root_motion);
+        if k == top && state.steer {
+            steer(&mut layer.placement, stick, def.turn_rate * def.dt() as f32);
+        }
+    }
+}
+
+/// Turns a placement toward the stick by at most `max_turn` radians:
+/// `ψ += clamp(wrap(ψ* − ψ), −max, max)`, with `ψ* = atan2(stick.x, stick.y)`.
+/// A centred stick turns nothing.
+pub fn steer(placement: &mut RootFrame, stick: Vec2, max_turn: f32) {
+    if stick == Vec2::ZERO {
+        return;
+    }
+    let error = wrap_angle(stick_yaw(stick) - placement.yaw);
+    placement.yaw = wrap_angle(placement.yaw + error.clamp(-max_turn, max_turn));
+}
+
+/// The yaw the stick points to: `atan2(x, y)` (x along world +X, y along +Z).
+#[must_use]
+pub fn stick_yaw(stick: Vec2) -> f32 {
+    stick.x.atan2(stick.y)
+}
+
+/// The first whole frame at or after a frame position, allowing for
+/// rounding: `⌈u − 10⁻⁹⌉`.
+fn first_frame_shown(u: f64) -> f64 {
+    (u - 1e-9).ceil()
+}
+
+/// The root frame of a pose on screen (from its root joint).
+fn displayed_root_frame(pose: &Pose) -> RootFrame {
+    RootFrame::from_hips(pose.root, pose.rotations[0], Vec3::Z)
+}
+
+/// Blends the layers bottom to top into `out`, advancing their fades.
+fn evaluate_stack(def: &Definition, layers: &mut [Layer], out: &mut Pose, a: &mut Pose, b: &mut Pose) {
+    layers[0].write_pose(&def.clips[layers[0].clip], out);
+    for layer in layers.iter_mut().skip(1) {
+        layer.write_pose(&def.clips[layer.clip], a);
+        match layer.fade.as_mut() {
+            Some(fade) => {
+                fade.update(def.dt() as f32, out, a, b);
+                std::mem::swap(out, b);
+            }
+            None => std::mem::swap(out, a),
+        }
+    }
+}
