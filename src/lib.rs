@@ -4,12 +4,20 @@
 //! similarity matrices (at load) → controller tick (per step) → [`Pose`] →
 //! renderer or writer. See `ARCHITECTURE.md` for the module map.
 
+pub mod alignment;
+pub mod blend;
+pub mod body_parts;
 pub mod clip;
 pub mod fk;
+pub mod matching;
 pub mod pose;
+pub mod quality;
 pub mod root_frame;
 pub mod rotation;
+pub mod similarity;
 pub mod skeleton;
+#[cfg(test)]
+pub(crate) mod synthetic;
 
 pub use clip::Clip;
 pub use pose::Pose;

@@ -1,0 +1,154 @@
+//! Offline blends over clips: the course's concatenation
+//! `A[..i] + transition + B[j..]`, with B aligned under A first.
+//!
+//! Every blend here drives the same per-step type a controller uses, one
+//! frame at a time, so the offline output is what a controller would show.
+
+use super::crossfade::Crossfade;
+use super::inertialize::Inertializer;
+use super::interpolate::Interpolation;
+use super::{BlendError, BlendKind, MotionState};
+use crate::alignment::{RootAlignment, align_clip, alignment_between};
+use crate::clip::Clip;
+use crate::pose::Pose;
+
+/// The result of concatenating two clips through a blend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Concatenation {
+    /// `A[..i] + transition + B[j..]`, at A's frame rate.
+    pub clip: Clip,
+    /// The first and last output frames that differ from both plain clips.
+    pub transition: [usize; 2],
+    /// The alignment applied to B (before any interpolation shift).
+    pub alignment: RootAlignment,
+}
+
+/// Concatenates A up to frame `i` with B from frame `j` through a blend.
+///
+/// B must animate the same joints in the same order (remap it by name first)
+/// at the same frame rate (resample it first). B is aligned so that its root
+/// frame at `j` coincides with A's at `i`; output frame `i` stands where A's
+/// frame `i` stood.
+///
+/// * `Cut`: `A[..i] + B[j..]`, transition `[i, i]`.
+/// * `Interpolate { frames: N }`: `A[..=i] + N in-betweens + B[j..]` (B shifted
+///   to follow the root), transition `[i + 1, i + N]`.
+/// * `Crossfade`: frames `i + k` blend `A[i + k]` and `B[j + k]` (a clip that
+///   runs out continues at its last velocity), transition `[i, i + K]`.
+/// * `Inertialize`: frames `i + k` are `B[j + k]` plus the decaying offset;
+///   transition `[i, i + K]`, K the last frame with a nonzero offset.
+pub fn blend_clips(
+    a: &Clip,
+    i: usize,
+    b: &Clip,
+    j: usize,
+    kind: &BlendKind,
+) -> Result<Concatenation, BlendError> {
+    check_inputs(a, i, b, j)?;
+    let alignment = alignment_between(a, i, b, j);
+    let b = align_clip(b, &alignment);
+    let n = a.joint_count();
+    let dt = a.frame_time() as f32;
+    let mut poses: Vec<Pose> = (0..i).map(|f| a.pose(f)).collect();
+    let transition = match *kind {
+        BlendKind::Cut => {
+            poses.extend((j..b.frame_count()).map(|f| b.pose(f)));
+            [i, i]
+        }
+        BlendKind::Interpolate { frames } => {
+            let mut interp = Interpolation::new(n);
+            interp.start(
+                &MotionState::from_clip(a, i),
+                &MotionState::from_clip(&b, j),
+                frames,
+                dt,
+            )?;
+            poses.push(a.pose(i));
+            let mut out = Pose::identity(n);
+            while interp.update(&mut out) {
+                poses.push(out.clone());
+            }
+            let shift = interp.destination_shift();
+            poses.extend((j..b.frame_count()).map(|f| {
+                let mut p = b.pose(f);
+                p.root += shift;
+                p
+            }));
+            [i + 1, i + frames]
+        }
+        BlendKind::Crossfade { duration } => {
+            let mut fade = Crossfade::new(duration)?;
+            fade.start();
+            poses.push(a.pose(i));
+            let (mut pa, mut pb, mut out) =
+                (Pose::identity(n), Pose::identity(n), Pose::identity(n));
+            let mut k = 0;
+            loop {
+                k += 1;
+                extended_pose(a, i + k, &mut pa);
+                extended_pose(&b, j + k, &mut pb);
+                let active = fade.update(dt, &pa, &pb, &mut out);
+                poses.push(out.clone());
+                if !active {
+                    break;
+                }
+            }
+            poses.extend((j + k + 1..b.frame_count()).map(|f| b.pose(f)));
+            [i, i + k]
+        }
+        BlendKind::Inertialize(config) => {
+            let mut inert = Inertializer::new(n, config)?;
+            inert.start(
+                &MotionState::from_clip(a, i),
+                &MotionState::from_clip(&b, j),
+            );
+            poses.push(a.pose(i));
+            let (mut pb, mut out) = (Pose::identity(n), Pose::identity(n));
+            let mut last = i;
+            for f in j + 1..b.frame_count() {
+                b.write_pose(f, &mut pb);
+                if inert.update(dt, &pb, &mut out) {
+                    last = i + (f - j);
+                }
+                poses.push(out.clone());
+            }
+            [i, last]
+        }
+    };
+    let clip = Clip::from_poses(a.skeleton().clone(), a.frame_time(), &poses)?;
+    Ok(Concatenation {
+        clip,
+        transition,
+        alignment,
+    })
+}
+
+/// Rejects clips that cannot be joined as they are.
+fn check_inputs(a: &Clip, i: usize, b: &Clip, j: usize) -> Result<(), BlendError> {
+    if a.joint_count() != b.joint_count() {
+        return Err(BlendError::Joints(a.joint_count(), b.joint_count()));
+    }
+    if (a.frame_time() - b.frame_time()).abs() > 1e-6 * a.frame_time() {
+        return Err(BlendError::FrameTime(a.frame_time(), b.frame_time()));
+    }
+    for (frame, clip) in [(i, a), (j, b)] {
+        if frame >= clip.frame_count() {
+            return Err(BlendError::Frame {
+                frame,
+                frames: clip.frame_count(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A clip's pose at a frame, continuing past the last frame by holding the
+/// last pose and moving the root on at the last frame's velocity.
+pub fn extended_pose(clip: &Clip, frame: usize, out: &mut Pose) {
+    let last = clip.frame_count() - 1;
+    clip.write_pose(frame.min(last), out);
+    if frame > last && last > 0 {
+        let v = clip.root_position(last) - clip.root_position(last - 1);
+        out.root += v * (frame - last) as f64;
+    }
+}

@@ -1,0 +1,96 @@
+//! Crossfade: both clips keep playing while a smooth weight moves from the
+//! source to the destination.
+//!
+//! ```text
+//!  weight 1 |            ______ destination
+//!           |         .-'
+//!           |      .-'            w(t) = smootherstep(t / T)
+//!         0 |_____'________ source
+//!           0            T
+//! ```
+//!
+//! Joints are slerped per joint, translations and the root position lerped.
+//! The destination must already be aligned under the source (see
+//! [`crate::alignment`]), so the root is blended in the aligned frame.
+
+use super::BlendError;
+use super::rotation_math::smootherstep;
+use crate::pose::Pose;
+
+/// A crossfade of a fixed duration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossfade {
+    duration: f32,
+    elapsed: f32,
+}
+
+impl Crossfade {
+    /// An idle crossfade lasting `duration` seconds.
+    pub fn new(duration: f32) -> Result<Crossfade, BlendError> {
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(BlendError::Parameter(format!(
+                "crossfade duration must be positive, found {duration}"
+            )));
+        }
+        Ok(Crossfade {
+            duration,
+            elapsed: f32::INFINITY,
+        })
+    }
+
+    /// Seconds from all-source to all-destination.
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        self.duration
+    }
+
+    /// Begins the fade: the weight is 0 (all source).
+    pub fn start(&mut self) {
+        self.elapsed = 0.0;
+    }
+
+    /// The destination's weight now, in `[0, 1]`.
+    #[must_use]
+    pub fn weight(&self) -> f32 {
+        smootherstep(self.elapsed / self.duration)
+    }
+
+    /// Whether the source still shows.
+    #[must_use]
+    pub fn is_active(&self) -> bool {
+        self.elapsed < self.duration
+    }
+
+    /// Advances `dt` seconds and writes the blend of the two current poses.
+    /// Returns whether the source still shows; once `false`, `out` equals
+    /// `dst`. Allocation-free.
+    pub fn update(&mut self, dt: f32, src: &Pose, dst: &Pose, out: &mut Pose) -> bool {
+        self.elapsed += dt;
+        blend_poses(src, dst, self.weight(), out);
+        self.is_active()
+    }
+}
+
+/// `out = (1 − w)·a + w·b`: root and translations lerped, rotations slerped
+/// the short way. At `w = 1` the output is exactly `b`.
+///
+/// # Panics
+/// If the joint counts differ.
+pub fn blend_poses(a: &Pose, b: &Pose, w: f32, out: &mut Pose) {
+    if w >= 1.0 {
+        super::copy_pose(b, out);
+        return;
+    }
+    out.root = a.root.lerp(b.root, f64::from(w));
+    for ((o, qa), qb) in out.rotations.iter_mut().zip(&a.rotations).zip(&b.rotations) {
+        *o = qa.slerp(*qb, w);
+    }
+    for ((o, ta), tb) in out
+        .translations
+        .iter_mut()
+        .zip(&a.translations)
+        .zip(&b.translations)
+    {
+        *o = ta.lerp(*tb, w);
+    }
+}

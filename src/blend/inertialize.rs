@@ -1,0 +1,540 @@
+//! Inertialization: switch to the destination at once, then decay the offset
+//! between where the source was and where the destination is.
+//!
+//! ```text
+//!   offset o(t)                 output = destination ⊕ o(t)
+//!   o₀ ──╮
+//!        ╰──╮                   o(0)  = source − destination  (no jump)
+//!           ╰───╮               o'(0) = their velocity difference
+//!               ╰──────── 0     o(T)  = 0: the output is the destination
+//!   0           t           T
+//! ```
+//!
+//! Two decay forms, chosen separately for the root and the joints:
+//!
+//! * [`InertialForm::Spring`]: a critically damped spring (Holden,
+//!   "Spring-It-On"), `o(t) = e^{−yt} (o₀ + (v₀ + y o₀) t)`, `y = 2 ln2 / h`
+//!   for a halflife `h`. It matches position and velocity; its acceleration at
+//!   the switch is `−2y v₀ − y² o₀`, not the source's. It never quite reaches
+//!   zero, so it is faded out smoothly between 4 and 8 halflives.
+//! * [`InertialForm::Quintic`]: Bollo's quintic (GDC 2018), the polynomial
+//!   with `o(0) = o₀`, `o'(0) = v₀`, `o''(0) = a₀` and zero value, velocity and
+//!   acceleration at `T`. Matching `a₀` makes the acceleration continuous. It
+//!   runs per component; with `clamp_overshoot` each component's velocity is
+//!   clamped so that it never crosses zero (Bollo's rule), which drops the
+//!   part of the velocity change that moves away from zero.
+//!
+//! Rotation offsets are `o = q_src q_dst⁻¹`, decayed as rotation vectors
+//! (log map, hemisphere fixed). Their rate is the exact one,
+//! `ẋ = J⁻¹(x) (ω_src − R(o) ω_dst)`, so angular velocity stays continuous
+//! for large offsets too. The root's position and orientation offsets live in
+//! the destination character's own frame (its yaw), so they turn with it.
+
+use super::rotation_math::{
+    from_rotation_vector, rotation_vector, rotation_vector_rate, smootherstep,
+};
+use super::{BlendError, MotionState};
+use crate::pose::Pose;
+use crate::root_frame::RootFrame;
+use glam::{Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// How an offset decays to zero.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum InertialForm {
+    /// A critically damped spring with this halflife in seconds.
+    Spring {
+        /// Seconds for the offset (at rest) to halve.
+        halflife: f32,
+    },
+    /// Bollo's quintic over this duration in seconds.
+    Quintic {
+        /// Seconds until the offset is exactly zero.
+        duration: f32,
+        /// Whether to clamp the initial velocity so that no component
+        /// overshoots zero (Bollo's rule).
+        clamp_overshoot: bool,
+    },
+}
+
+impl InertialForm {
+    /// Seconds until this form's offset is exactly zero.
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        match *self {
+            InertialForm::Spring { halflife } => SPRING_SPAN * halflife,
+            InertialForm::Quintic { duration, .. } => duration,
+        }
+    }
+
+    fn validate(&self) -> Result<(), BlendError> {
+        let value = match *self {
+            InertialForm::Spring { halflife } => halflife,
+            InertialForm::Quintic { duration, .. } => duration,
+        };
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(BlendError::Parameter(format!(
+                "inertialization time must be positive, found {value}"
+            )))
+        }
+    }
+}
+
+/// A spring's offset is faded out from `SPRING_SPAN / 2` to `SPRING_SPAN`
+/// halflives, where it is below 3% of its start.
+const SPRING_SPAN: f32 = 8.0;
+
+/// The decay forms for the root (position and orientation) and for the other
+/// joints (rotations and animated translations).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct InertializeConfig {
+    /// The form for the root.
+    pub root: InertialForm,
+    /// The form for every other joint.
+    pub joints: InertialForm,
+}
+
+impl Default for InertializeConfig {
+    /// The best forms measured on games105 and Edinburgh walk → run.
+    fn default() -> Self {
+        InertializeConfig {
+            root: InertialForm::Quintic {
+                duration: 0.4,
+                clamp_overshoot: false,
+            },
+            joints: InertialForm::Quintic {
+                duration: 0.4,
+                clamp_overshoot: false,
+            },
+        }
+    }
+}
+
+impl InertializeConfig {
+    /// Both forms set to one spring halflife.
+    #[must_use]
+    pub fn spring(halflife: f32) -> InertializeConfig {
+        let form = InertialForm::Spring { halflife };
+        InertializeConfig {
+            root: form,
+            joints: form,
+        }
+    }
+
+    /// Both forms set to one quintic duration.
+    #[must_use]
+    pub fn quintic(duration: f32, clamp_overshoot: bool) -> InertializeConfig {
+        let form = InertialForm::Quintic {
+            duration,
+            clamp_overshoot,
+        };
+        InertializeConfig {
+            root: form,
+            joints: form,
+        }
+    }
+
+    /// Seconds until every offset is zero.
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        self.root.duration().max(self.joints.duration())
+    }
+}
+
+/// The decay of one 3-vector offset, set up at the switch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Decay {
+    Spring {
+        x0: Vec3,
+        v0: Vec3,
+        damping: f32,
+        halflife: f32,
+    },
+    /// `o(t) = Σ c[k] tᵏ` per component, zero from `duration` on.
+    Quintic { c: [Vec3; 6], duration: Vec3 },
+}
+
+impl Decay {
+    const ZERO: Decay = Decay::Quintic {
+        c: [Vec3::ZERO; 6],
+        duration: Vec3::ZERO,
+    };
+
+    fn new(form: InertialForm, x0: Vec3, v0: Vec3, a0: Vec3) -> Decay {
+        match form {
+            InertialForm::Spring { halflife } => Decay::Spring {
+                x0,
+                v0,
+                damping: 2.0 * std::f32::consts::LN_2 / halflife,
+                halflife,
+            },
+            InertialForm::Quintic {
+                duration,
+                clamp_overshoot,
+            } => {
+                let mut c = [Vec3::ZERO; 6];
+                let mut durations = Vec3::ZERO;
+                for k in 0..3 {
+                    let (coeffs, t1) = quintic(x0[k], v0[k], a0[k], duration, clamp_overshoot);
+                    for (ck, value) in c.iter_mut().zip(coeffs) {
+                        ck[k] = value;
+                    }
+                    durations[k] = t1;
+                }
+                Decay::Quintic {
+                    c,
+                    duration: durations,
+                }
+            }
+        }
+    }
+
+    /// The offset `t` seconds after the switch.
+    fn at(&self, t: f32) -> Vec3 {
+        match *self {
+            Decay::Spring {
+                x0,
+                v0,
+                damping,
+                halflife,
+            } => {
+                let fade =
+                    1.0 - smootherstep((t / halflife - 0.5 * SPRING_SPAN) / (0.5 * SPRING_SPAN));
+                (x0 + (v0 + damping * x0) * t) * ((-damping * t).exp() * fade)
+            }
+            Decay::Quintic { c, duration } => {
+                let poly = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+                Vec3::select(Vec3::splat(t).cmplt(duration), poly, Vec3::ZERO)
+            }
+        }
+    }
+}
+
+/// The coefficients `c₀..c₅` of Bollo's quintic for one component and the
+/// duration it ends at:
+///
+/// `c₅ = −(a₀T² + 6v₀T + 12x₀) / 2T⁵`, `c₄ = (3a₀T² + 16v₀T + 30x₀) / 2T⁴`,
+/// `c₃ = −(3a₀T² + 12v₀T + 20x₀) / 2T³`, `c₂ = a₀/2`, `c₁ = v₀`, `c₀ = x₀`.
+///
+/// With `clamp`, in the frame where `x₀ ≥ 0`: `v₀ ← min(v₀, 0)`, the
+/// duration shortens to `−5x₀/v₀` when that is sooner, and
+/// `a₀ ← max(a₀, (−8v₀T − 20x₀)/T²)`, so the curve never crosses zero.
+fn quintic(x0: f32, v0: f32, a0: f32, duration: f32, clamp: bool) -> ([f32; 6], f32) {
+    let (mut x0, mut v0, mut a0, mut t1) = (x0, v0, a0, duration);
+    let sign = if x0 < 0.0 { -1.0 } else { 1.0 };
+    if clamp {
+        x0 *= sign;
+        v0 *= sign;
+        a0 *= sign;
+        v0 = v0.min(0.0);
+        if v0 < 0.0 {
+            t1 = t1.min(-5.0 * x0 / v0);
+        }
+        if t1 <= 1e-6 {
+            return ([0.0; 6], 0.0);
+        }
+        a0 = a0.max((-8.0 * v0 * t1 - 20.0 * x0) / (t1 * t1));
+    }
+    let s = if clamp { sign } else { 1.0 };
+    let t2 = t1 * t1;
+    let t3 = t2 * t1;
+    let c5 = -(a0 * t2 + 6.0 * v0 * t1 + 12.0 * x0) / (2.0 * t3 * t2);
+    let c4 = (3.0 * a0 * t2 + 16.0 * v0 * t1 + 30.0 * x0) / (2.0 * t2 * t2);
+    let c3 = -(3.0 * a0 * t2 + 12.0 * v0 * t1 + 20.0 * x0) / (2.0 * t3);
+    ([x0, v0, 0.5 * a0, c3, c4, c5].map(|c| c * s), t1)
+}
+
+/// The yaw of a root orientation, as the character's frame sees it.
+fn yaw_rotation(root: Quat) -> Quat {
+    Quat::from_rotation_y(RootFrame::from_hips(glam::DVec3::ZERO, root, Vec3::Z).yaw)
+}
+
+/// Decays the offset between a source and a destination pose to zero.
+///
+/// ```
+/// # use clipgraph::blend::{Inertializer, InertializeConfig, MotionState};
+/// # use clipgraph::Pose;
+/// let joints = 3;
+/// let mut inert = Inertializer::new(joints, InertializeConfig::default()).unwrap();
+/// let (src, dst) = (MotionState::new(joints), MotionState::new(joints));
+/// inert.start(&src, &dst);
+/// let mut out = Pose::identity(joints);
+/// while inert.update(1.0 / 60.0, &dst.pose, &mut out) {}
+/// assert_eq!(out, dst.pose); // ends exactly on the destination
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inertializer {
+    config: InertializeConfig,
+    elapsed: f32,
+    root_position: Decay,
+    root_rotation: Decay,
+    rotations: Vec<Decay>,
+    translations: Vec<Decay>,
+}
+
+impl Inertializer {
+    /// An idle inertializer for poses of `joints` joints. Allocates its
+    /// per-joint state once; `start` and `update` never allocate.
+    pub fn new(joints: usize, config: InertializeConfig) -> Result<Inertializer, BlendError> {
+        config.root.validate()?;
+        config.joints.validate()?;
+        Ok(Inertializer {
+            config,
+            elapsed: f32::INFINITY,
+            root_position: Decay::ZERO,
+            root_rotation: Decay::ZERO,
+            rotations: vec![Decay::ZERO; joints],
+            translations: vec![Decay::ZERO; joints],
+        })
+    }
+
+    /// The decay forms.
+    #[must_use]
+    pub fn config(&self) -> &InertializeConfig {
+        &self.config
+    }
+
+    /// Seconds from the switch until the output is exactly the destination.
+    #[must_use]
+    pub fn duration(&self) -> f32 {
+        self.config.duration()
+    }
+
+    /// Whether an offset is still being decayed.
+    #[must_use]
+    pub fn is_active(&self) -> bool {
+        self.elapsed < self.duration()
+    }
+
+    /// Begins a transition: records the offsets from `dst` (the destination
+    /// at the switch, already aligned) to `src` (where the character is) and
+    /// their rates. The output at the switch is `src.pose` exactly.
+    ///
+    /// # Panics
+    /// If the states' joint counts differ from the inertializer's.
+    pub fn start(&mut self, src: &MotionState, dst: &MotionState) {
+        let n = self.rotations.len();
+        assert!(
+            src.pose.len() == n && dst.pose.len() == n,
+            "inertializer and motion states differ in joints"
+        );
+        self.elapsed = 0.0;
+        self.start_root(src, dst);
+        for j in 1..n {
+            let (x0, v0, a0) = rotation_offset(
+                src.pose.rotations[j],
+                src.velocity.angular[j],
+                src.acceleration.angular[j],
+                dst.pose.rotations[j],
+                dst.velocity.angular[j],
+                dst.acceleration.angular[j],
+            );
+            self.rotations[j] = Decay::new(self.config.joints, x0, v0, a0);
+            self.translations[j] = Decay::new(
+                self.config.joints,
+                src.pose.translations[j] - dst.pose.translations[j],
+                src.velocity.translations[j] - dst.velocity.translations[j],
+                src.acceleration.translations[j] - dst.acceleration.translations[j],
+            );
+        }
+    }
+
+    /// The root's offsets, moved into the destination's yaw frame `Y`:
+    /// `x = Y⁻¹ r`, `ẋ = Y⁻¹ ṙ − ω × x`,
+    /// `ẍ = Y⁻¹ r̈ − ω × Y⁻¹ ṙ − α × x − ω × ẋ`, with `ω`, `α` the
+    /// destination's turning rate and its rate about up.
+    fn start_root(&mut self, src: &MotionState, dst: &MotionState) {
+        let yaw_inv = yaw_rotation(dst.pose.rotations[0]).inverse();
+        let omega = Vec3::Y * dst.velocity.angular[0].y;
+        let alpha = Vec3::Y * dst.acceleration.angular[0].y;
+        let to_frame = |r: Vec3, rd: Vec3, rdd: Vec3| {
+            let x = yaw_inv * r;
+            let rd_local = yaw_inv * rd;
+            let v = rd_local - omega.cross(x);
+            let a = yaw_inv * rdd - omega.cross(rd_local) - alpha.cross(x) - omega.cross(v);
+            (x, v, a)
+        };
+        let (x, v, a) = to_frame(
+            (src.pose.root - dst.pose.root).as_vec3(),
+            src.velocity.root - dst.velocity.root,
+            src.acceleration.root - dst.acceleration.root,
+        );
+        self.root_position = Decay::new(self.config.root, x, v, a);
+        let (r, rd, rdd) = rotation_offset(
+            src.pose.rotations[0],
+            src.velocity.angular[0],
+            src.acceleration.angular[0],
+            dst.pose.rotations[0],
+            dst.velocity.angular[0],
+            dst.acceleration.angular[0],
+        );
+        let (x, v, a) = to_frame(r, rd, rdd);
+        self.root_rotation = Decay::new(self.config.root, x, v, a);
+    }
+
+    /// Advances one step of `dt` seconds and writes the destination pose
+    /// plus the remaining offset into `out`. Returns whether the transition
+    /// is still running; once it returns `false`, `out` equals `dst`.
+    /// Allocation-free.
+    ///
+    /// # Panics
+    /// If the poses' joint counts differ from the inertializer's.
+    pub fn update(&mut self, dt: f32, dst: &Pose, out: &mut Pose) -> bool {
+        self.elapsed += dt;
+        self.write(dst, out)
+    }
+
+    /// Writes the destination plus the offset at the current time, without
+    /// advancing. Returns whether the transition is still running.
+    pub fn write(&self, dst: &Pose, out: &mut Pose) -> bool {
+        let n = self.rotations.len();
+        assert!(
+            dst.len() == n && out.len() == n,
+            "inertializer and poses differ in joints"
+        );
+        super::copy_pose(dst, out);
+        if !self.is_active() {
+            return false;
+        }
+        let t = self.elapsed;
+        let yaw = yaw_rotation(dst.rotations[0]);
+        out.root = dst.root + (yaw * self.root_position.at(t)).as_dvec3();
+        out.rotations[0] =
+            (from_rotation_vector(yaw * self.root_rotation.at(t)) * dst.rotations[0]).normalize();
+        for j in 1..n {
+            out.rotations[j] =
+                (from_rotation_vector(self.rotations[j].at(t)) * dst.rotations[j]).normalize();
+            out.translations[j] = dst.translations[j] + self.translations[j].at(t);
+        }
+        out.translations[0] = dst.translations[0];
+        true
+    }
+}
+
+/// The rotation offset `o = q_s q_d⁻¹` as a rotation vector `x`, with its
+/// exact rate `ẋ = J⁻¹(x) ω_o`, `ω_o = ω_s − R(o) ω_d`, and its acceleration
+/// `ẍ ≈ J⁻¹(x) α_o`, `α_o = α_s − R(o) α_d − ω_o × R(o) ω_d` (the Jacobian's
+/// own rate is left out).
+fn rotation_offset(
+    qs: Quat,
+    ws: Vec3,
+    as_: Vec3,
+    qd: Quat,
+    wd: Vec3,
+    ad: Vec3,
+) -> (Vec3, Vec3, Vec3) {
+    let o = qs * qd.inverse();
+    let x = rotation_vector(o);
+    let wd_rot = o * wd;
+    let wo = ws - wd_rot;
+    let ao = as_ - o * ad - wo.cross(wd_rot);
+    (x, rotation_vector_rate(x, wo), rotation_vector_rate(x, ao))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blend::{BlendKind, blend_clips};
+    use crate::fk::{ModelPose, local_to_model};
+    use crate::synthetic::walk;
+
+    fn forms() -> Vec<InertializeConfig> {
+        vec![
+            InertializeConfig::spring(0.1),
+            InertializeConfig::quintic(0.3, false),
+            InertializeConfig::quintic(0.3, true),
+            InertializeConfig::default(),
+        ]
+    }
+
+    #[test]
+    fn no_jump_at_switch_and_ends_on_destination() {
+        let a = walk(120, 1.2, 0.2, 0.0, 0.5);
+        let b = walk(150, 2.6, -1.9, 1.7, 0.9);
+        let (i, j) = (60, 30);
+        for config in forms() {
+            let cat = blend_clips(&a, i, &b, j, &BlendKind::Inertialize(config)).unwrap();
+            let out = &cat.clip;
+            // The switch frame is A's frame exactly.
+            assert_eq!(out.pose(i), a.pose(i));
+            let skel = a.skeleton();
+            let (mut m0, mut m1) = (ModelPose::new(5), ModelPose::new(5));
+            local_to_model(skel, &out.pose(i), &mut m0);
+            local_to_model(skel, &a.pose(i), &mut m1);
+            for k in 0..5 {
+                assert!((m0.world_position(k) - m1.world_position(k)).length() < 1e-6);
+            }
+            // After the transition the output is aligned B, exactly.
+            let aligned = crate::alignment::align_clip(&b, &cat.alignment);
+            let end = cat.transition[1] + 1;
+            assert!(end < out.frame_count());
+            for f in end..out.frame_count() {
+                assert_eq!(out.pose(f), aligned.pose(j + f - i), "{config:?} frame {f}");
+            }
+            // While it runs, the output differs from B.
+            assert_ne!(out.pose(i + 1), aligned.pose(j + 1));
+        }
+    }
+
+    #[test]
+    fn angular_velocity_is_continuous_for_large_offsets() {
+        // Source spins fast about X with a large offset from the destination.
+        // A tiny step, so that the offset's own acceleration does not show.
+        let joints = 5;
+        let dt = 1e-4;
+        let mut src = MotionState::new(joints);
+        let mut dst = MotionState::new(joints);
+        src.pose.rotations[1] = Quat::from_rotation_x(1.5) * Quat::from_rotation_z(1.0);
+        src.velocity.angular[1] = Vec3::new(3.0, -1.0, 2.0);
+        dst.velocity.angular[1] = Vec3::new(-1.0, 2.5, 0.5);
+        for config in forms().into_iter().filter(|c| {
+            !matches!(
+                c.joints,
+                InertialForm::Quintic {
+                    clamp_overshoot: true,
+                    ..
+                }
+            )
+        }) {
+            let mut inert = Inertializer::new(joints, config).unwrap();
+            inert.start(&src, &dst);
+            // Step the destination along its own angular velocity.
+            let mut dst_pose = dst.pose.clone();
+            dst_pose.rotations[1] =
+                from_rotation_vector(dst.velocity.angular[1] * dt) * dst.pose.rotations[1];
+            let mut out = Pose::identity(joints);
+            inert.update(dt, &dst_pose, &mut out);
+            let omega = rotation_vector(out.rotations[1] * src.pose.rotations[1].inverse()) / dt;
+            let err = (omega - src.velocity.angular[1]).length();
+            assert!(
+                err < 0.05,
+                "{config:?}: {omega} vs {}",
+                src.velocity.angular[1]
+            );
+        }
+    }
+
+    #[test]
+    fn quintic_clamp_never_crosses_zero() {
+        for (x0, v0, a0) in [
+            (0.1f32, -3.0f32, 0.0f32),
+            (-0.2, 1.5, 4.0),
+            (0.3, 2.0, -10.0),
+        ] {
+            let (c, t1) = quintic(x0, v0, a0, 0.5, true);
+            for k in 0..=100 {
+                let t = t1 * k as f32 / 100.0;
+                let x = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+                assert!(x * x0.signum() >= -1e-6, "{x0} {v0} {a0}: {x} at {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn rejects_bad_times() {
+        assert!(Inertializer::new(3, InertializeConfig::spring(0.0)).is_err());
+        assert!(Inertializer::new(3, InertializeConfig::quintic(f32::NAN, false)).is_err());
+    }
+}

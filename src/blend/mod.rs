@@ -1,0 +1,262 @@
+//! Blends that hide the seam when a character switches from clip A at frame
+//! `i` to clip B at frame `j` (B already aligned under A, see
+//! [`crate::alignment`]).
+//!
+//! ```text
+//!  cut          A A A A|B B B B          switch at once
+//!  interpolate  A A A A|x x x|B B B      N extra frames, joints slerped,
+//!                                        root follows blended velocities
+//!  crossfade    A A A A|a→b a→b|B B      both play, weight 0 → 1
+//!  inertialize  A A A A|B+o B+o|B B      switch at once, offset o = A − B
+//!                                        decays to zero (spring or quintic)
+//! ```
+//!
+//! Every blend is a type that a controller advances one fixed step at a time
+//! with caller-owned buffers and no allocation per step, and every blend has
+//! an offline form over clips ([`concat::blend_clips`]) that drives the same
+//! type.
+
+pub mod concat;
+pub mod crossfade;
+pub mod cut;
+pub mod inertialize;
+pub mod interpolate;
+pub mod rotation_math;
+
+pub use concat::{Concatenation, blend_clips};
+pub use crossfade::Crossfade;
+pub use cut::Cut;
+pub use inertialize::{InertialForm, InertializeConfig, Inertializer};
+pub use interpolate::Interpolation;
+
+use crate::clip::Clip;
+use crate::pose::Pose;
+use glam::Vec3;
+use rotation_math::rotation_vector;
+use serde::{Deserialize, Serialize};
+
+/// Why a blend could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BlendError {
+    /// The two clips do not animate the same skeleton layout.
+    #[error("clips differ in joints: {0} against {1}")]
+    Joints(usize, usize),
+    /// A transition frame lies outside its clip.
+    #[error("frame {frame} is outside a clip of {frames} frames")]
+    Frame {
+        /// The requested frame.
+        frame: usize,
+        /// The clip's frame count.
+        frames: usize,
+    },
+    /// A parameter is out of range (negative duration, zero frames...).
+    #[error("bad blend parameter: {0}")]
+    Parameter(String),
+    /// The clips have different frame rates; resample B first.
+    #[error("clips differ in frame time: {0} s against {1} s")]
+    FrameTime(f64, f64),
+    /// The output clip could not be assembled.
+    #[error(transparent)]
+    Clip(#[from] crate::clip::ClipError),
+}
+
+/// Which blend to use and its parameter. Serde-deserialisable, so a state
+/// machine's RON file names it directly, e.g. `Inertialize(( root: Spring((
+/// halflife: 0.1)), joints: Quintic(( duration: 0.3, clamp_overshoot: false))))`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum BlendKind {
+    /// Switch at once: the baseline.
+    Cut,
+    /// The course's method: `frames` in-between frames.
+    Interpolate {
+        /// The number of in-between frames.
+        frames: usize,
+    },
+    /// Both clips play for `duration` seconds under a smooth weight.
+    Crossfade {
+        /// Seconds from all-A to all-B.
+        duration: f32,
+    },
+    /// Switch at once and decay the offset.
+    Inertialize(InertializeConfig),
+}
+
+impl Default for BlendKind {
+    /// The measured best: inertialization with its default forms.
+    fn default() -> Self {
+        BlendKind::Inertialize(InertializeConfig::default())
+    }
+}
+
+/// The time derivative of a [`Pose`] (a velocity, or an acceleration when
+/// taken twice), with the same joint layout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseDerivative {
+    /// Rate of the root's world position.
+    pub root: Vec3,
+    /// Angular rate of each local rotation, in the parent's frame (the
+    /// root's in world): `q̇ = ½ ω q`.
+    pub angular: Vec<Vec3>,
+    /// Rate of each local translation.
+    pub translations: Vec<Vec3>,
+}
+
+impl PoseDerivative {
+    /// All zero, for `joints` joints.
+    #[must_use]
+    pub fn zero(joints: usize) -> PoseDerivative {
+        PoseDerivative {
+            root: Vec3::ZERO,
+            angular: vec![Vec3::ZERO; joints],
+            translations: vec![Vec3::ZERO; joints],
+        }
+    }
+
+    /// The number of joints.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.angular.len()
+    }
+
+    /// Whether it has no joints.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.angular.is_empty()
+    }
+}
+
+/// A pose with its velocity and acceleration: what a blend needs to know
+/// about each side at the switch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotionState {
+    /// The pose at the switch.
+    pub pose: Pose,
+    /// Its velocity.
+    pub velocity: PoseDerivative,
+    /// Its acceleration.
+    pub acceleration: PoseDerivative,
+}
+
+impl MotionState {
+    /// A resting state (identity pose, zero rates) for `joints` joints, to be
+    /// filled by [`MotionState::set_from_samples`] or
+    /// [`MotionState::set_from_clip`].
+    #[must_use]
+    pub fn new(joints: usize) -> MotionState {
+        MotionState {
+            pose: Pose::identity(joints),
+            velocity: PoseDerivative::zero(joints),
+            acceleration: PoseDerivative::zero(joints),
+        }
+    }
+
+    /// Fills the state at `current` from its neighbours one step `dt` before
+    /// and after, with central differences. Allocation-free.
+    ///
+    /// Linear: `v = (x₊ − x₋) / 2dt`, `a = (x₊ − 2x + x₋) / dt²`.
+    /// Angular: with `d₋ = log(q q₋⁻¹)` and `d₊ = log(q₊ q⁻¹)`,
+    /// `ω = (d₋ + d₊) / 2dt` and `α = (d₊ − d₋) / dt²`.
+    ///
+    /// These are the rates for which `x + v dt + a dt²/2` is exactly the next
+    /// sample, so a blend that matches them leaves the first output step where
+    /// the source would have gone.
+    ///
+    /// # Panics
+    /// If the poses and the state differ in joint count.
+    pub fn set_from_samples(&mut self, before: &Pose, current: &Pose, after: &Pose, dt: f32) {
+        let n = self.pose.len();
+        assert!(
+            before.len() == n && current.len() == n && after.len() == n,
+            "motion state and poses differ in joints"
+        );
+        copy_pose(current, &mut self.pose);
+        fill_rates(
+            before,
+            current,
+            after,
+            dt,
+            &mut self.velocity,
+            &mut self.acceleration,
+        );
+    }
+
+    /// Fills the state at a frame of a clip, with its neighbours clamped at
+    /// the clip's ends (so the first and last frames get one-sided rates).
+    ///
+    /// # Panics
+    /// If the frame is outside the clip or the joint counts differ.
+    pub fn set_from_clip(&mut self, clip: &Clip, frame: usize, scratch: &mut [Pose; 2]) {
+        let last = clip.frame_count() - 1;
+        let [before, after] = scratch;
+        clip.write_pose(frame.saturating_sub(1), before);
+        clip.write_pose((frame + 1).min(last), after);
+        clip.write_pose(frame, &mut self.pose);
+        fill_rates(
+            before,
+            &self.pose,
+            after,
+            clip.frame_time() as f32,
+            &mut self.velocity,
+            &mut self.acceleration,
+        );
+    }
+
+    /// The state at a frame of a clip, allocating (offline use).
+    #[must_use]
+    pub fn from_clip(clip: &Clip, frame: usize) -> MotionState {
+        let n = clip.joint_count();
+        let mut state = MotionState::new(n);
+        let mut scratch = [Pose::identity(n), Pose::identity(n)];
+        state.set_from_clip(clip, frame, &mut scratch);
+        state
+    }
+}
+
+/// Central-difference rates of every channel of a pose (see
+/// [`MotionState::set_from_samples`]).
+fn fill_rates(
+    before: &Pose,
+    current: &Pose,
+    after: &Pose,
+    dt: f32,
+    velocity: &mut PoseDerivative,
+    acceleration: &mut PoseDerivative,
+) {
+    let (vr, ar) = linear_rates(
+        (before.root - current.root).as_vec3(),
+        (after.root - current.root).as_vec3(),
+        dt,
+    );
+    velocity.root = vr;
+    acceleration.root = ar;
+    for j in 0..current.len() {
+        let back = rotation_vector(current.rotations[j] * before.rotations[j].inverse());
+        let ahead = rotation_vector(after.rotations[j] * current.rotations[j].inverse());
+        velocity.angular[j] = (back + ahead) / (2.0 * dt);
+        acceleration.angular[j] = (ahead - back) / (dt * dt);
+        let (vt, at) = linear_rates(
+            before.translations[j] - current.translations[j],
+            after.translations[j] - current.translations[j],
+            dt,
+        );
+        velocity.translations[j] = vt;
+        acceleration.translations[j] = at;
+    }
+}
+
+/// Central-difference velocity and acceleration from the offsets to the
+/// previous and next samples.
+fn linear_rates(back: Vec3, ahead: Vec3, dt: f32) -> (Vec3, Vec3) {
+    ((ahead - back) / (2.0 * dt), (ahead + back) / (dt * dt))
+}
+
+/// Copies one pose into another of the same joint count without allocating
+/// (a derived `clone_from` would reallocate).
+///
+/// # Panics
+/// If the joint counts differ.
+pub fn copy_pose(from: &Pose, to: &mut Pose) {
+    to.root = from.root;
+    to.rotations.copy_from_slice(&from.rotations);
+    to.translations.copy_from_slice(&from.translations);
+}

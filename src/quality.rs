@@ -1,0 +1,248 @@
+//! Quality figures for transitions: how visible the seam is, and how much
+//! the feet slide while the blend runs.
+//!
+//! Seam figures use finite differences of world joint positions, per frame:
+//!
+//! ```text
+//!   step                 |p[f+1] − p[f]|
+//!   velocity change      |p[f+1] − 2p[f] + p[f−1]|
+//!   acceleration change  |p[f+2] − 3p[f+1] + 3p[f] − p[f−1]|
+//! ```
+//!
+//! Each is reported as the largest value over joints and the frames around a
+//! transition, divided by the 99th percentile of the same quantity over every
+//! joint and frame of the source clips (at the same frame rate). A figure of
+//! 1 means the seam is as rough as the roughest 1% of ordinary motion.
+//!
+//! Foot skating is the horizontal speed of each contact joint weighted by how
+//! close it is to the floor, `w = clamp(2 − 2^(h/H), 0, 1)` with `H = 2.5 cm`,
+//! averaged over frames and feet, in cm/s.
+
+use crate::body_parts::contact_joints;
+use crate::clip::Clip;
+use crate::fk::clip_positions;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// The three seam quantities: absolute (per frame, metres) or relative to
+/// the source clips' 99th percentiles.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SeamFigures {
+    /// The largest per-joint position step.
+    pub position_step: f64,
+    /// The largest per-joint change of velocity.
+    pub velocity_change: f64,
+    /// The largest per-joint change of acceleration.
+    pub acceleration_change: f64,
+}
+
+impl SeamFigures {
+    /// Each figure divided by the matching reference figure.
+    #[must_use]
+    pub fn relative_to(&self, reference: &SeamFigures) -> SeamFigures {
+        let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+        SeamFigures {
+            position_step: ratio(self.position_step, reference.position_step),
+            velocity_change: ratio(self.velocity_change, reference.velocity_change),
+            acceleration_change: ratio(self.acceleration_change, reference.acceleration_change),
+        }
+    }
+
+    /// The larger of each figure.
+    #[must_use]
+    pub fn max(&self, other: &SeamFigures) -> SeamFigures {
+        SeamFigures {
+            position_step: self.position_step.max(other.position_step),
+            velocity_change: self.velocity_change.max(other.velocity_change),
+            acceleration_change: self.acceleration_change.max(other.acceleration_change),
+        }
+    }
+}
+
+/// Every world joint position of a clip in f64, frame-major.
+#[must_use]
+pub fn world_positions(clip: &Clip) -> Vec<DVec3> {
+    let n = clip.joint_count();
+    clip_positions(clip)
+        .chunks_exact(n)
+        .enumerate()
+        .flat_map(|(f, frame)| {
+            let root = clip.root_position(f);
+            frame.iter().map(move |p| root + p.as_dvec3())
+        })
+        .collect()
+}
+
+/// The three difference magnitudes of one joint whose stencils start at
+/// frame `f` (step over `f, f+1`; velocity change over `f..=f+2`; acceleration
+/// change over `f..=f+3`), or `None` where a stencil leaves the frames.
+fn differences(p: &[DVec3], n: usize, joint: usize, f: usize, frames: usize) -> [Option<f64>; 3] {
+    let at = |k: usize| p[k * n + joint];
+    let step = (f + 1 < frames).then(|| (at(f + 1) - at(f)).length());
+    let vel = (f + 2 < frames).then(|| (at(f + 2) - 2.0 * at(f + 1) + at(f)).length());
+    let acc =
+        (f + 3 < frames).then(|| (at(f + 3) - 3.0 * at(f + 2) + 3.0 * at(f + 1) - at(f)).length());
+    [step, vel, acc]
+}
+
+/// The largest step, velocity change and acceleration change over every
+/// joint and every stencil that lies inside frames `first..=last` of a clip
+/// (clamped to the clip).
+#[must_use]
+pub fn seam_raw(clip: &Clip, first: usize, last: usize) -> SeamFigures {
+    let p = world_positions(clip);
+    let n = clip.joint_count();
+    let frames = (last + 1).min(clip.frame_count());
+    let mut out = [0.0f64; 3];
+    for f in first..frames {
+        for j in 0..n {
+            for (o, d) in out.iter_mut().zip(differences(&p, n, j, f, frames)) {
+                if let Some(d) = d {
+                    *o = o.max(d);
+                }
+            }
+        }
+    }
+    SeamFigures {
+        position_step: out[0],
+        velocity_change: out[1],
+        acceleration_change: out[2],
+    }
+}
+
+/// The 99th percentile of each difference over every joint and frame of the
+/// given clips, pooled.
+#[must_use]
+pub fn source_percentiles(clips: &[&Clip]) -> SeamFigures {
+    let mut values: [Vec<f64>; 3] = Default::default();
+    for clip in clips {
+        let p = world_positions(clip);
+        let n = clip.joint_count();
+        let frames = clip.frame_count();
+        for f in 0..frames {
+            for j in 0..n {
+                for (v, d) in values.iter_mut().zip(differences(&p, n, j, f, frames)) {
+                    v.extend(d);
+                }
+            }
+        }
+    }
+    let [a, b, c] = values.map(|v| percentile(v, 0.99));
+    SeamFigures {
+        position_step: a,
+        velocity_change: b,
+        acceleration_change: c,
+    }
+}
+
+/// The `q` quantile of some values (nearest rank), 0 for none.
+#[must_use]
+pub fn percentile(mut values: Vec<f64>, q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    let rank = ((values.len() - 1) as f64 * q).round() as usize;
+    values[rank]
+}
+
+/// The seam figures of a transition, relative to the source clips: the
+/// stencils inside `[first − 2, last + 2]` (so the steps into and out of the
+/// transition count) against `reference` (from [`source_percentiles`]).
+#[must_use]
+pub fn seam_figures(clip: &Clip, transition: [usize; 2], reference: &SeamFigures) -> SeamFigures {
+    let [first, last] = transition;
+    seam_raw(clip, first.saturating_sub(2), last + 2).relative_to(reference)
+}
+
+/// The half-weight height of the foot-skating weight, in metres.
+pub const SKATING_HEIGHT: f64 = 0.025;
+
+/// The weight of a foot `h` metres above the floor:
+/// `w = clamp(2 − 2^(h/H), 0, 1)`, 1 on the floor, 0 from `H` up.
+#[must_use]
+pub fn contact_weight(h: f64) -> f64 {
+    (2.0 - (h / SKATING_HEIGHT).exp2()).clamp(0.0, 1.0)
+}
+
+/// The floor height under some clips: the lowest a contact joint goes.
+#[must_use]
+pub fn floor_height(clips: &[&Clip]) -> f64 {
+    let mut floor = f64::INFINITY;
+    for clip in clips {
+        let n = clip.joint_count();
+        let feet = contact_joints(clip.skeleton());
+        let p = world_positions(clip);
+        for f in 0..clip.frame_count() {
+            for &j in &feet {
+                floor = floor.min(p[f * n + j].y);
+            }
+        }
+    }
+    floor
+}
+
+/// Foot skating over frames `first..=last` of a clip, in cm/s: the mean over
+/// frame steps and contact joints of `w(h) · |Δp_xz| / dt`, with `h` the
+/// foot's mean height over the step above `floor` (from [`floor_height`]).
+/// Zero for a clip without contact joints or a range without steps.
+#[must_use]
+pub fn foot_skating(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
+    let feet = contact_joints(clip.skeleton());
+    let n = clip.joint_count();
+    let p = world_positions(clip);
+    let last = last.min(clip.frame_count().saturating_sub(1));
+    let mut total = 0.0;
+    let mut count = 0usize;
+    for f in first..last {
+        for &j in &feet {
+            let (a, b) = (p[f * n + j], p[(f + 1) * n + j]);
+            let h = 0.5 * (a.y + b.y) - floor;
+            let speed = DVec3::new(b.x - a.x, 0.0, b.z - a.z).length() / clip.frame_time();
+            total += contact_weight(h) * speed;
+            count += 1;
+        }
+    }
+    if count == 0 {
+        0.0
+    } else {
+        100.0 * total / count as f64
+    }
+}
+
+/// The quality of one transition, as reports write it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TransitionQuality {
+    /// Seam figures relative to the source clips' 99th percentiles.
+    pub seam: SeamFigures,
+    /// Foot skating inside the transition window, cm/s.
+    pub skating: f64,
+    /// Foot skating over the whole output clip, cm/s.
+    pub skating_whole: f64,
+    /// Foot skating over the whole source clips (their mean), cm/s.
+    pub skating_sources: f64,
+}
+
+/// All quality figures of an output clip whose transition spans `transition`,
+/// made from the source clips `sources` (same frame rate as the output).
+#[must_use]
+pub fn transition_quality(
+    output: &Clip,
+    transition: [usize; 2],
+    sources: &[&Clip],
+) -> TransitionQuality {
+    let reference = source_percentiles(sources);
+    let floor = floor_height(sources);
+    let [first, last] = transition;
+    let sources_skating = sources
+        .iter()
+        .map(|c| foot_skating(c, 0, c.frame_count(), floor))
+        .sum::<f64>()
+        / sources.len().max(1) as f64;
+    TransitionQuality {
+        seam: seam_figures(output, transition, &reference),
+        skating: foot_skating(output, first.saturating_sub(1), last + 1, floor),
+        skating_whole: foot_skating(output, 0, output.frame_count(), floor),
+        skating_sources: sources_skating,
+    }
+}
