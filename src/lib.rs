@@ -4,17 +4,26 @@
 //! similarity matrices (at load) → controller tick (per step) → [`Pose`] →
 //! renderer or writer. See `ARCHITECTURE.md` for the module map.
 
+pub mod alignment;
+pub mod blend;
+pub mod body_parts;
 pub mod bvh;
 pub mod clip;
 pub mod editing;
 pub mod fk;
 pub mod interp;
+pub mod machine;
+pub mod matching;
 pub mod pose;
+pub mod quality;
 pub mod remap;
 pub mod root_frame;
 pub mod rotation;
 pub mod sampling;
+pub mod similarity;
 pub mod skeleton;
+#[cfg(test)]
+pub(crate) mod synthetic;
 pub mod testdata;
 pub mod units;
 

@@ -3,6 +3,7 @@
 //! Exit codes: 0 for success, 1 for bad input (a file that does not parse, a
 //! clip that cannot be processed), 2 for a usage error (clap reports most).
 
+mod check;
 mod convert;
 mod fk;
 mod inspect;
@@ -32,6 +33,8 @@ enum Command {
     Convert(convert::Args),
     /// Reorder a clip's joints to another skeleton's order, by name.
     Remap(remap::Args),
+    /// Validate a states file and print its states, transitions and costs.
+    Check(check::Args),
 }
 
 /// An error a subcommand reports to the user.
@@ -62,6 +65,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Fk(args) => fk::run(args),
         Command::Convert(args) => convert::run(args),
         Command::Remap(args) => remap::run(args),
+        Command::Check(args) => check::run(args),
     }
 }
 

@@ -117,11 +117,41 @@ pub fn known_keys() -> Vec<String> {
     keys.extend((1..=12).map(|d| format!("F{d}")));
     keys.extend(
         [
-            "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Space", "Enter", "Tab",
-            "Escape", "Backspace", "ShiftLeft", "ShiftRight", "ControlLeft", "ControlRight",
-            "AltLeft", "AltRight", "SuperLeft", "SuperRight", "CapsLock", "Comma", "Period",
-            "Slash", "Semicolon", "Quote", "BracketLeft", "BracketRight", "Minus", "Equal",
-            "Backquote", "Backslash", "Home", "End", "PageUp", "PageDown", "Insert", "Delete",
+            "ArrowUp",
+            "ArrowDown",
+            "ArrowLeft",
+            "ArrowRight",
+            "Space",
+            "Enter",
+            "Tab",
+            "Escape",
+            "Backspace",
+            "ShiftLeft",
+            "ShiftRight",
+            "ControlLeft",
+            "ControlRight",
+            "AltLeft",
+            "AltRight",
+            "SuperLeft",
+            "SuperRight",
+            "CapsLock",
+            "Comma",
+            "Period",
+            "Slash",
+            "Semicolon",
+            "Quote",
+            "BracketLeft",
+            "BracketRight",
+            "Minus",
+            "Equal",
+            "Backquote",
+            "Backslash",
+            "Home",
+            "End",
+            "PageUp",
+            "PageDown",
+            "Insert",
+            "Delete",
         ]
         .map(String::from),
     );
@@ -150,10 +180,23 @@ mod tests {
             ],
             buttons: vec![ButtonBinding {
                 name: "run".into(),
-                sources: vec![ButtonInput::Key("ShiftLeft".into()), ButtonInput::Gamepad(GamepadButton::South)],
+                sources: vec![
+                    ButtonInput::Key("ShiftLeft".into()),
+                    ButtonInput::Gamepad(GamepadButton::South),
+                ],
             }],
         };
-        let f = b.input_frame(|k| k == "KeyW" || k == "ShiftLeft", |a| if a == GamepadAxis::LeftStickX { 0.5 } else { 0.5 }, |_| false);
+        let f = b.input_frame(
+            |k| k == "KeyW" || k == "ShiftLeft",
+            |a| {
+                if a == GamepadAxis::LeftStickX {
+                    0.5
+                } else {
+                    0.5
+                }
+            },
+            |_| false,
+        );
         assert_eq!(f.stick, Vec2::new(0.5, 1.0));
         assert!(f.buttons.is_held(0));
         let f = b.input_frame(|_| false, |_| 0.0, |g| g == GamepadButton::South);

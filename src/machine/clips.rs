@@ -36,9 +36,13 @@ pub fn read_clip(def: &ClipDef, file: &Path) -> Result<Clip, ClipProblem> {
     if !file.exists() {
         return Err(at_file(missing_file_message(&def.file.value, file)));
     }
-    let clip = crate::bvh::read_file(file).map_err(|e| at_file(format!("cannot read clip: {e}")))?;
+    let clip =
+        crate::bvh::read_file(file).map_err(|e| at_file(format!("cannot read clip: {e}")))?;
     if clip.frame_count() < 2 {
-        return Err(at_file(format!("clip {} has fewer than 2 frames", file.display())));
+        return Err(at_file(format!(
+            "clip {} has fewer than 2 frames",
+            file.display()
+        )));
     }
     Ok(convert(
         clip,
@@ -103,7 +107,12 @@ pub fn renamed_skeleton(skeleton: &Skeleton, table: &Renames) -> Skeleton {
 }
 
 /// Maps a clip onto the controller's skeleton by joint name.
-pub fn onto(clip: &Clip, target: &Arc<Skeleton>, table: &Renames, def: &ClipDef) -> Result<Clip, ClipProblem> {
+pub fn onto(
+    clip: &Clip,
+    target: &Arc<Skeleton>,
+    table: &Renames,
+    def: &ClipDef,
+) -> Result<Clip, ClipProblem> {
     remap(clip, target, table).map_err(|e| ClipProblem {
         offset: def.file.offset,
         message: format!("clip skeleton does not match the controller's (the first clip's) after the joint map: {e}"),
@@ -122,13 +131,28 @@ pub fn trim(clip: &Clip, def: &ClipDef) -> Result<Clip, ClipProblem> {
         message,
     };
     if !(start.value.is_finite() && start.value >= 0.0) {
-        return Err(bad(start, format!("trim start {} s must be 0 or more", start.value)));
+        return Err(bad(
+            start,
+            format!("trim start {} s must be 0 or more", start.value),
+        ));
     }
     if !(end.value.is_finite() && end.value <= duration + slack) {
-        return Err(bad(end, format!("trim end {} s is past the clip's end ({duration:.3} s)", end.value)));
+        return Err(bad(
+            end,
+            format!(
+                "trim end {} s is past the clip's end ({duration:.3} s)",
+                end.value
+            ),
+        ));
     }
     if end.value <= start.value {
-        return Err(bad(end, format!("trim end {} s must be after its start {} s", end.value, start.value)));
+        return Err(bad(
+            end,
+            format!(
+                "trim end {} s must be after its start {} s",
+                end.value, start.value
+            ),
+        ));
     }
     let first = (start.value / clip.frame_time()).round() as usize;
     let last = ((end.value / clip.frame_time()).round() as usize).min(clip.frame_count() - 1);
@@ -148,8 +172,14 @@ fn slice(clip: &Clip, first: usize, last: usize) -> Clip {
             .flat_map(|f| clip.translations(f).unwrap_or_default().iter().copied())
             .collect()
     });
-    Clip::new(Arc::clone(clip.skeleton()), clip.frame_time(), roots, rotations, translations)
-        .expect("a slice keeps every array's shape")
+    Clip::new(
+        Arc::clone(clip.skeleton()),
+        clip.frame_time(),
+        roots,
+        rotations,
+        translations,
+    )
+    .expect("a slice keeps every array's shape")
 }
 
 /// Resamples to one frame per tick (a no-op when the rates already agree).

@@ -87,17 +87,24 @@ mod tests {
             Condition::Not(Box::new(Condition::Held(1))),
             Condition::Or(vec![Condition::StateTime(0.5), Condition::ClipEnded]),
         ]);
-        let cx = |speed, run, t, ended| Context {
-            parameters: &[speed, run][..],
-            state_time: t,
-            clip_ended: ended,
+        let holds = |speed: f32, run: f32, t: f64, ended: bool| {
+            c.holds(&Context {
+                parameters: &[speed, run],
+                state_time: t,
+                clip_ended: ended,
+            })
         };
-        assert!(c.holds(&cx(0.5, 0.0, 0.6, false)));
-        assert!(c.holds(&cx(0.5, 0.0, 0.0, true)));
-        assert!(!c.holds(&cx(0.5, 1.0, 0.6, false)));
-        assert!(!c.holds(&cx(0.05, 0.0, 0.6, false)));
-        assert!(!c.holds(&cx(0.5, 0.0, 0.1, false)));
-        assert!(Condition::And(vec![]).holds(&cx(0.0, 0.0, 0.0, false)));
-        assert!(!Condition::Or(vec![]).holds(&cx(0.0, 0.0, 0.0, false)));
+        assert!(holds(0.5, 0.0, 0.6, false));
+        assert!(holds(0.5, 0.0, 0.0, true));
+        assert!(!holds(0.5, 1.0, 0.6, false));
+        assert!(!holds(0.05, 0.0, 0.6, false));
+        assert!(!holds(0.5, 0.0, 0.1, false));
+        let cx = Context {
+            parameters: &[],
+            state_time: 0.0,
+            clip_ended: false,
+        };
+        assert!(Condition::And(vec![]).holds(&cx));
+        assert!(!Condition::Or(vec![]).holds(&cx));
     }
 }

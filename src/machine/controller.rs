@@ -281,13 +281,21 @@ impl Controller {
     pub fn swap_definition(&mut self, def: Arc<Definition>) {
         let old = Arc::clone(&self.def);
         let next = self.speculate_next(&old);
-        self.source_motion
-            .set_from_samples(&self.previous, &self.pose, &self.scratch[next], old.dt() as f32);
+        self.source_motion.set_from_samples(
+            &self.previous,
+            &self.pose,
+            &self.scratch[next],
+            old.dt() as f32,
+        );
         let state = def
             .state_index(&old.states[self.state].name)
             .unwrap_or(def.initial);
         let clip = def.states[state].clip;
-        let time = self.top().time.min((def.clips[clip].frames() - 1) as f64).floor();
+        let time = self
+            .top()
+            .time
+            .min((def.clips[clip].frames() - 1) as f64)
+            .floor();
         let placement = displayed_root_frame(&self.pose);
         self.inertializers = make_inertializers(&def);
         self.parameters = vec![0.0; def.parameters.len()];
@@ -362,7 +370,11 @@ impl Controller {
         let window = SearchWindow {
             first_source,
             look_ahead: t.look_ahead_frames,
-            source_frames: if source.looping { last.max(1) } else { source.frames() },
+            source_frames: if source.looping {
+                last.max(1)
+            } else {
+                source.frames()
+            },
             source_looping: source.looping,
             entry: t.entry,
             seconds_per_frame: def.dt() / f64::from(speed),
@@ -372,7 +384,7 @@ impl Controller {
             .matrix(top.clip, target_clip)
             .expect("a matrix exists for every pair a transition can use");
         let choice: Choice = window
-            .best(|i, j| matrix.cost(i, j))
+            .best(|i, j| matrix.cost(i, j).unwrap_or(f32::INFINITY))
             .expect("validated windows are never empty");
         let event = Event {
             tick: self.tick,
@@ -402,7 +414,7 @@ impl Controller {
         evaluate_stack(def, &mut self.layers[..self.layer_count], &mut stack, a, b);
         match self.active_inertializer {
             Some(k) => {
-                let inert = self.inertializer_mut(k);
+                let inert = pick(&mut self.inertializers, &mut self.reload_inertializer, k);
                 if !inert.update(def.dt() as f32, &stack, &mut self.pose) {
                     self.active_inertializer = None;
                 }
@@ -410,16 +422,6 @@ impl Controller {
             None => self.pose.clone_from(&stack),
         }
         self.scratch[0] = stack;
-    }
-
-    fn inertializer_mut(&mut self, k: usize) -> &mut Inertializer {
-        if k == usize::MAX {
-            &mut self.reload_inertializer
-        } else {
-            self.inertializers[k]
-                .as_mut()
-                .expect("inertialized transitions have an inertializer")
-        }
     }
 
     /// What the output would be one tick on, with no new transition: into
@@ -435,7 +437,11 @@ impl Controller {
             Some(k) => {
                 let mut out = std::mem::replace(&mut self.scratch[1], Pose::identity(0));
                 let stack = std::mem::replace(&mut self.scratch[0], Pose::identity(0));
-                self.inertializer_mut(k).update(def.dt() as f32, &stack, &mut out);
+                pick(&mut self.inertializers, &mut self.reload_inertializer, k).update(
+                    def.dt() as f32,
+                    &stack,
+                    &mut out,
+                );
                 self.scratch[0] = stack;
                 self.scratch[1] = out;
                 1
@@ -463,7 +469,12 @@ impl Controller {
     /// source's pose on screen.
     fn start_transition(&mut self, def: &Definition, requested: Event) {
         let placement = displayed_root_frame(&self.pose);
-        let target = Layer::new(requested.to, requested.target_clip, requested.target_frame as f64, placement);
+        let target = Layer::new(
+            requested.to,
+            requested.target_clip,
+            requested.target_frame as f64,
+            placement,
+        );
         let full = self.layer_count == MAX_LAYERS;
         let blend = match requested.blend {
             BlendSpec::Crossfade { .. } if full => None,
@@ -495,12 +506,13 @@ impl Controller {
                 self.layers[0] = target;
                 self.layer_count = 1;
                 self.fill_target_motion(&target);
-                let k = if blend.is_some() { requested.transition } else { usize::MAX };
-                let (src, dst) = (&self.source_motion, &self.target_motion);
-                let inert = match k {
-                    usize::MAX => &mut self.reload_inertializer,
-                    k => self.inertializers[k].as_mut().expect("inertialized transitions have one"),
+                let k = if blend.is_some() {
+                    requested.transition
+                } else {
+                    usize::MAX
                 };
+                let (src, dst) = (&self.source_motion, &self.target_motion);
+                let inert = pick(&mut self.inertializers, &mut self.reload_inertializer, k);
                 inert.start(src, dst);
                 inert.write(&dst.pose, &mut self.pose);
                 self.active_inertializer = Some(k);
@@ -538,7 +550,9 @@ impl Controller {
         let Some(event) = self.in_flight else { return };
         let over = match event.blend {
             BlendSpec::Cut => true,
-            BlendSpec::Crossfade { .. } => self.layer_count == 1 && self.active_inertializer.is_none(),
+            BlendSpec::Crossfade { .. } => {
+                self.layer_count == 1 && self.active_inertializer.is_none()
+            }
             BlendSpec::Inertialize(_) => self.active_inertializer.is_none(),
         };
         let _ = def;
@@ -557,14 +571,29 @@ impl Controller {
     }
 }
 
+/// The inertializer of transition `k`, or the reload one for `usize::MAX`.
+fn pick<'a>(
+    list: &'a mut [Option<Inertializer>],
+    reload: &'a mut Inertializer,
+    k: usize,
+) -> &'a mut Inertializer {
+    if k == usize::MAX {
+        reload
+    } else {
+        list[k]
+            .as_mut()
+            .expect("inertialized transitions have an inertializer")
+    }
+}
+
 /// One inertializer per inertialized transition, made once.
 fn make_inertializers(def: &Definition) -> Vec<Option<Inertializer>> {
     def.transitions
         .iter()
         .map(|t| match t.blend {
-            BlendSpec::Inertialize(config) => Some(
-                Inertializer::new(def.skeleton.len(), config).expect("validated at load"),
-            ),
+            BlendSpec::Inertialize(config) => {
+                Some(Inertializer::new(def.skeleton.len(), config).expect("validated at load"))
+            }
             _ => None,
         })
         .collect()
@@ -575,7 +604,11 @@ fn advance_layers(def: &Definition, layers: &mut [Layer], stick: Vec2) {
     let top = layers.len() - 1;
     for (k, layer) in layers.iter_mut().enumerate() {
         let state = &def.states[layer.state];
-        layer.advance(&def.clips[layer.clip], f64::from(state.speed), state.root_motion);
+        layer.advance(
+            &def.clips[layer.clip],
+            f64::from(state.speed),
+            state.root_motion,
+        );
         if k == top && state.steer {
             steer(&mut layer.placement, stick, def.turn_rate * def.dt() as f32);
         }
@@ -611,7 +644,13 @@ fn displayed_root_frame(pose: &Pose) -> RootFrame {
 }
 
 /// Blends the layers bottom to top into `out`, advancing their fades.
-fn evaluate_stack(def: &Definition, layers: &mut [Layer], out: &mut Pose, a: &mut Pose, b: &mut Pose) {
+fn evaluate_stack(
+    def: &Definition,
+    layers: &mut [Layer],
+    out: &mut Pose,
+    a: &mut Pose,
+    b: &mut Pose,
+) {
     layers[0].write_pose(&def.clips[layers[0].clip], out);
     for layer in layers.iter_mut().skip(1) {
         layer.write_pose(&def.clips[layer.clip], a);

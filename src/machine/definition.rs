@@ -161,7 +161,7 @@ pub struct Definition {
     /// Stick turning rate, radians per second.
     pub turn_rate: f32,
     /// The matching configuration the matrices were built with.
-    pub matching: crate::similarity::MatchConfig,
+    pub matching: crate::matching::MatchConfig,
     /// One matrix per clip pair that some transition can use.
     pub matrices: Vec<crate::similarity::SimilarityMatrix>,
     /// For clip pair `(a, b)`, entry `a * clips + b` indexes `matrices`.

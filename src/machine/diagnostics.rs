@@ -115,13 +115,17 @@ impl<'a> Reporter<'a> {
 }
 
 /// The closest of `candidates` to `name`, if close enough to be a likely
-/// typo: normalised Levenshtein similarity of 0.6 or more.
+/// typo: normalised Damerau-Levenshtein similarity (transpositions count
+/// as one edit) of 0.5 or more.
 #[must_use]
-pub fn did_you_mean<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> Option<&'c str> {
+pub fn did_you_mean<'c>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'c str>,
+) -> Option<&'c str> {
     candidates
         .into_iter()
-        .map(|c| (strsim::normalized_levenshtein(name, c), c))
-        .filter(|(score, _)| *score >= 0.6)
+        .map(|c| (strsim::normalized_damerau_levenshtein(name, c), c))
+        .filter(|(score, _)| *score >= 0.5)
         .max_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, c)| c)
 }
@@ -150,7 +154,9 @@ mod tests {
     fn suggests_close_names_only() {
         assert_eq!(did_you_mean("wlak", ["walk", "run", "idle"]), Some("walk"));
         assert_eq!(did_you_mean("jump", ["walk", "run", "idle"]), None);
-        assert!(unknown_name("state", "jump", ["walk", "run"]).contains("known: \"walk\", \"run\""));
+        assert!(
+            unknown_name("state", "jump", ["walk", "run"]).contains("known: \"walk\", \"run\"")
+        );
     }
 
     #[test]

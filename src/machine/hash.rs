@@ -7,13 +7,35 @@
 //! hash (with overwhelming likelihood); nothing else goes in.
 
 use crate::pose::Pose;
-use std::hash::Hasher;
+
+/// The FNV-1a 64-bit offset basis.
+const OFFSET_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
+/// The FNV-1a 64-bit prime.
+const PRIME: u64 = 0x0000_0100_0000_01b3;
+
+/// One FNV-1a round per byte: `h = (h ⊕ byte) · prime` (mod 2⁶⁴).
+#[must_use]
+pub fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        h = (h ^ u64::from(b)).wrapping_mul(PRIME);
+    }
+    h
+}
 
 /// A running hash of poses.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PoseHash {
-    hasher: fnv::FnvHasher,
+    hash: u64,
     poses: u64,
+}
+
+impl Default for PoseHash {
+    fn default() -> Self {
+        PoseHash {
+            hash: OFFSET_BASIS,
+            poses: 0,
+        }
+    }
 }
 
 impl PoseHash {
@@ -26,11 +48,11 @@ impl PoseHash {
     /// Adds one pose.
     pub fn add(&mut self, pose: &Pose) {
         for v in pose.root.to_array() {
-            self.hasher.write(&v.to_bits().to_le_bytes());
+            self.hash = fnv1a(self.hash, &v.to_bits().to_le_bytes());
         }
         for (q, t) in pose.rotations.iter().zip(&pose.translations) {
             for v in q.to_array().into_iter().chain(t.to_array()) {
-                self.hasher.write(&v.to_bits().to_le_bytes());
+                self.hash = fnv1a(self.hash, &v.to_bits().to_le_bytes());
             }
         }
         self.poses += 1;
@@ -45,7 +67,7 @@ impl PoseHash {
     /// The hash so far.
     #[must_use]
     pub fn value(&self) -> u64 {
-        self.hasher.finish()
+        self.hash
     }
 
     /// The hash as 16 hex digits, as `replay` prints it.
@@ -59,6 +81,13 @@ impl PoseHash {
 mod tests {
     use super::*;
     use glam::Quat;
+
+    #[test]
+    fn fnv1a_matches_the_published_vectors() {
+        assert_eq!(fnv1a(OFFSET_BASIS, b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(OFFSET_BASIS, b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a(OFFSET_BASIS, b"foobar"), 0x8594_4171_f739_67e8);
+    }
 
     #[test]
     fn one_bit_changes_the_hash() {

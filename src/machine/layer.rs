@@ -107,7 +107,11 @@ pub fn root_frame_at(data: &ClipData, time: f64) -> RootFrame {
 pub fn write_frame_pose(data: &ClipData, time: f64, placement: &RootFrame, out: &mut Pose) {
     let f = time.floor();
     let alpha = (time - f) as f32;
-    let wrap = if data.looping { Wrap::Loop } else { Wrap::Clamp };
+    let wrap = if data.looping {
+        Wrap::Loop
+    } else {
+        Wrap::Clamp
+    };
     sample_frame(&data.clip, f as isize, alpha, Interp::Slerp, wrap, out);
     let anchor = root_frame_at(data, time);
     RootAlignment::between(&anchor, placement).apply_pose(out);
@@ -136,7 +140,9 @@ pub fn write_neighbour_pose(
             let k = (reference + last - 1) % last;
             (k, Some(inverse(&data.deltas[k])))
         }
-        (false, false) if reference > 0 => (reference - 1, Some(inverse(&data.deltas[reference - 1]))),
+        (false, false) if reference > 0 => {
+            (reference - 1, Some(inverse(&data.deltas[reference - 1])))
+        }
         _ => (reference, None),
     };
     let here = match delta {

@@ -14,9 +14,13 @@
 //! * states that no chain of transitions reaches from the initial state.
 
 use super::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource, known_keys};
-use super::clips::{ClipProblem, at_tick_rate, clip_data, onto, read_clip, renamed_skeleton, renames, trim};
+use super::clips::{
+    ClipProblem, at_tick_rate, clip_data, onto, read_clip, renamed_skeleton, renames, trim,
+};
 use super::condition::{Compare, Condition};
-use super::definition::{BlendSpec, ClipData, Definition, Parameter, ParameterSource, State, Transition};
+use super::definition::{
+    BlendSpec, ClipData, Definition, Parameter, ParameterSource, State, Transition,
+};
 use super::diagnostics::{Diagnostic, LoadErrors, Reporter, unknown_name};
 use super::schema::{
     BlendDef, ButtonSource, ConditionDef, ControllerFile, Named, ParameterDef, StickBinding,
@@ -48,7 +52,9 @@ pub fn load(path: &Path) -> Result<Definition, LoadErrors> {
 /// anchors its relative clip paths.
 pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> {
     let mut r = Reporter::new(path, source);
-    let file: ControllerFile = match with_scanner(source, || ron::from_str(source)) {
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let file: ControllerFile = match with_scanner(source, || options.from_str(source)) {
         Ok(file) => file,
         Err(e) => {
             r.error_at(e.span.start.line, e.span.start.col, e.code.to_string());
@@ -57,7 +63,10 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
     };
     let tick_rate = file.tick_rate.value;
     if !(tick_rate.is_finite() && tick_rate > 0.0 && tick_rate <= 10_000.0) {
-        r.error(file.tick_rate.offset, format!("tick_rate must be between 0 and 10000 per second, found {tick_rate}"));
+        r.error(
+            file.tick_rate.offset,
+            format!("tick_rate must be between 0 and 10000 per second, found {tick_rate}"),
+        );
     }
     let tick_rate = if r.has_errors() { 60.0 } else { tick_rate };
     duplicates(&mut r, "clip", &file.clips);
@@ -72,7 +81,10 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
     let transitions = check_transitions(&mut r, &file, &states, &clips, &parameters, tick_rate);
     let turn_rate = file.locomotion.turn_rate.value;
     if !(turn_rate.is_finite() && turn_rate >= 0.0) {
-        r.error(file.locomotion.turn_rate.offset, format!("turn_rate must be 0 or more degrees per second, found {turn_rate}"));
+        r.error(
+            file.locomotion.turn_rate.offset,
+            format!("turn_rate must be 0 or more degrees per second, found {turn_rate}"),
+        );
     }
     if let Some(initial) = initial {
         unreachable_states(&mut r, &file, initial, &transitions);
@@ -82,14 +94,20 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
     let clips: Vec<ClipData> = clips.into_iter().map(|c| c.expect("no errors")).collect();
     let mut transitions: Vec<Transition> = transitions.into_iter().flatten().collect();
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
-    let matching = crate::similarity::MatchConfig::default();
-    let (matrices, matrix_index) = super::matrices::build(&clips, &states, &transitions, &matching);
+    let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
+    let matching = file.matching.clone();
+    let (matrices, matrix_index) = super::matrices::build(&clips, &states, &transitions, &matching)
+        .map_err(|message| {
+            let mut r = Reporter::new(path, source);
+            r.error(None, message);
+            r.finish().expect_err("an error was reported")
+        })?;
     Ok(Definition {
         path: path.to_path_buf(),
         tick_rate,
         skeleton,
         clips,
-        states: states.into_iter().map(|s| s.expect("no errors")).collect(),
+        states,
         transitions,
         parameters,
         bindings,
@@ -105,13 +123,21 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
 fn duplicates<T>(r: &mut Reporter<'_>, what: &str, named: &Named<T>) {
     for (i, (name, _)) in named.0.iter().enumerate() {
         if named.0[..i].iter().any(|(n, _)| n.value == name.value) {
-            r.error(name.offset, format!("{what} \"{}\" is defined twice", name.value));
+            r.error(
+                name.offset,
+                format!("{what} \"{}\" is defined twice", name.value),
+            );
         }
     }
 }
 
 /// The index of a name in a map, or an "unknown" error with a suggestion.
-fn find<T>(r: &mut Reporter<'_>, what: &str, name: &Spanned<String>, named: &Named<T>) -> Option<usize> {
+fn find<T>(
+    r: &mut Reporter<'_>,
+    what: &str,
+    name: &Spanned<String>,
+    named: &Named<T>,
+) -> Option<usize> {
     let found = named.0.iter().position(|(n, _)| n.value == name.value);
     if found.is_none() {
         let known = named.0.iter().map(|(n, _)| n.value.as_str());
@@ -181,7 +207,10 @@ fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
     let keys = known_keys();
     let mut key = |k: &Spanned<String>| {
         if !keys.contains(&k.value) {
-            r.error(k.offset, unknown_name("key", &k.value, keys.iter().map(String::as_str)));
+            r.error(
+                k.offset,
+                unknown_name("key", &k.value, keys.iter().map(String::as_str)),
+            );
         }
         k.value.clone()
     };
@@ -190,7 +219,12 @@ fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
         .stick
         .iter()
         .map(|s| match s {
-            StickBinding::Keys { up, down, left, right } => StickSource::Keys {
+            StickBinding::Keys {
+                up,
+                down,
+                left,
+                right,
+            } => StickSource::Keys {
                 up: key(up),
                 down: key(down),
                 left: key(left),
@@ -217,10 +251,16 @@ fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
         .collect::<Vec<_>>();
     let dz = &file.bindings.dead_zone;
     if !(dz.value.is_finite() && (0.0..1.0).contains(&dz.value)) {
-        r.error(dz.offset, format!("dead_zone must be in [0, 1), found {}", dz.value));
+        r.error(
+            dz.offset,
+            format!("dead_zone must be in [0, 1), found {}", dz.value),
+        );
     }
     if buttons.len() > super::input::Buttons::CAPACITY {
-        r.error(file.bindings.buttons.0[64].0.offset, "a controller binds at most 64 buttons");
+        r.error(
+            file.bindings.buttons.0[64].0.offset,
+            "a controller binds at most 64 buttons",
+        );
     }
     Bindings {
         dead_zone: dz.value,
@@ -230,7 +270,11 @@ fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
 }
 
 /// Compiles the parameters; a button parameter must name a bound button.
-fn check_parameters(r: &mut Reporter<'_>, file: &ControllerFile, bindings: &Bindings) -> Vec<Parameter> {
+fn check_parameters(
+    r: &mut Reporter<'_>,
+    file: &ControllerFile,
+    bindings: &Bindings,
+) -> Vec<Parameter> {
     file.parameters
         .0
         .iter()
@@ -263,7 +307,11 @@ fn check_parameters(r: &mut Reporter<'_>, file: &ControllerFile, bindings: &Bind
 }
 
 /// Compiles the states: their clips exist and their speeds are positive.
-fn check_states(r: &mut Reporter<'_>, file: &ControllerFile, clips: &[Option<ClipData>]) -> Vec<Option<State>> {
+fn check_states(
+    r: &mut Reporter<'_>,
+    file: &ControllerFile,
+    clips: &[Option<ClipData>],
+) -> Vec<Option<State>> {
     file.states
         .0
         .iter()
@@ -271,7 +319,10 @@ fn check_states(r: &mut Reporter<'_>, file: &ControllerFile, clips: &[Option<Cli
             let clip = find(r, "clip", &def.clip, &file.clips);
             let speed = def.speed.value;
             if !(speed.is_finite() && speed > 0.0) {
-                r.error(def.speed.offset, format!("speed must be positive, found {speed}"));
+                r.error(
+                    def.speed.offset,
+                    format!("speed must be positive, found {speed}"),
+                );
             }
             let clip = clip.filter(|&c| clips[c].is_some())?;
             Some(State {
@@ -307,11 +358,16 @@ fn check_transitions(
             if let (Some(Some(f)), Some(to)) = (from, to)
                 && f == to
             {
-                r.error(t.to.offset, format!("transition from \"{}\" to itself", t.to.value));
+                r.error(
+                    t.to.offset,
+                    format!("transition from \"{}\" to itself", t.to.value),
+                );
             }
             let condition = compile_condition(r, &t.when, parameters);
             let blend = check_blend(r, t.blend.as_ref());
-            let target = to.and_then(|s| states[s].as_ref()).and_then(|s| clips[s.clip].as_ref());
+            let target = to
+                .and_then(|s| states[s].as_ref())
+                .and_then(|s| clips[s.clip].as_ref());
             let search = check_search(r, t, target, tick_rate);
             Some(Transition {
                 index,
@@ -329,7 +385,11 @@ fn check_transitions(
 }
 
 /// Compiles a condition, resolving parameter names.
-fn compile_condition(r: &mut Reporter<'_>, def: &ConditionDef, parameters: &[Parameter]) -> Option<Condition> {
+fn compile_condition(
+    r: &mut Reporter<'_>,
+    def: &ConditionDef,
+    parameters: &[Parameter],
+) -> Option<Condition> {
     let mut param = |name: &Spanned<String>| {
         let found = parameters.iter().position(|p| p.name == name.value);
         if found.is_none() {
@@ -337,7 +397,10 @@ fn compile_condition(r: &mut Reporter<'_>, def: &ConditionDef, parameters: &[Par
                 "parameter \"{}\" is used but never bound (declare it under parameters)",
                 name.value
             );
-            if let Some(best) = super::diagnostics::did_you_mean(&name.value, parameters.iter().map(|p| p.name.as_str())) {
+            if let Some(best) = super::diagnostics::did_you_mean(
+                &name.value,
+                parameters.iter().map(|p| p.name.as_str()),
+            ) {
                 message.push_str(&format!("; did you mean \"{best}\"?"));
             }
             r.error(name.offset, message);
@@ -354,7 +417,10 @@ fn compile_condition(r: &mut Reporter<'_>, def: &ConditionDef, parameters: &[Par
         ConditionDef::Held(p) => param(p).map(Condition::Held),
         ConditionDef::StateTime(t) => {
             if !(t.value.is_finite() && t.value >= 0.0) {
-                r.error(t.offset, format!("state time must be 0 or more seconds, found {}", t.value));
+                r.error(
+                    t.offset,
+                    format!("state time must be 0 or more seconds, found {}", t.value),
+                );
                 return None;
             }
             Some(Condition::StateTime(f64::from(t.value)))
@@ -362,13 +428,22 @@ fn compile_condition(r: &mut Reporter<'_>, def: &ConditionDef, parameters: &[Par
         ConditionDef::ClipEnded => Some(Condition::ClipEnded),
         ConditionDef::And(all) => all_of(r, all, parameters).map(Condition::And),
         ConditionDef::Or(any) => all_of(r, any, parameters).map(Condition::Or),
-        ConditionDef::Not(inner) => compile_condition(r, inner, parameters).map(|c| Condition::Not(Box::new(c))),
+        ConditionDef::Not(inner) => {
+            compile_condition(r, inner, parameters).map(|c| Condition::Not(Box::new(c)))
+        }
     }
 }
 
 /// Compiles a list of conditions, reporting every bad one.
-fn all_of(r: &mut Reporter<'_>, defs: &[ConditionDef], parameters: &[Parameter]) -> Option<Vec<Condition>> {
-    let compiled: Vec<Option<Condition>> = defs.iter().map(|d| compile_condition(r, d, parameters)).collect();
+fn all_of(
+    r: &mut Reporter<'_>,
+    defs: &[ConditionDef],
+    parameters: &[Parameter],
+) -> Option<Vec<Condition>> {
+    let compiled: Vec<Option<Condition>> = defs
+        .iter()
+        .map(|d| compile_condition(r, d, parameters))
+        .collect();
     compiled.into_iter().collect()
 }
 
@@ -377,16 +452,18 @@ fn check_blend(r: &mut Reporter<'_>, def: Option<&BlendDef>) -> Option<BlendSpec
     let positive = |r: &mut Reporter<'_>, what: &str, v: &Spanned<f32>| {
         let ok = v.value.is_finite() && v.value > 0.0;
         if !ok {
-            r.error(v.offset, format!("{what} must be positive, found {}", v.value));
+            r.error(
+                v.offset,
+                format!("{what} must be positive, found {}", v.value),
+            );
         }
         ok.then_some(v.value)
     };
     match def {
         None => Some(BlendSpec::Inertialize(InertializeConfig::default())),
         Some(BlendDef::Cut) => Some(BlendSpec::Cut),
-        Some(BlendDef::Crossfade { duration }) => {
-            positive(r, "crossfade duration", duration).map(|duration| BlendSpec::Crossfade { duration })
-        }
+        Some(BlendDef::Crossfade { duration }) => positive(r, "crossfade duration", duration)
+            .map(|duration| BlendSpec::Crossfade { duration }),
         Some(BlendDef::Inertialize { halflife }) => positive(r, "halflife", halflife)
             .map(|h| BlendSpec::Inertialize(InertializeConfig::spring(h))),
         Some(BlendDef::Quintic { duration }) => positive(r, "quintic duration", duration)
@@ -406,49 +483,64 @@ fn check_search(
     let mut ok = true;
     let look = s.look_ahead.value;
     if !(look.is_finite() && look >= 0.0) {
-        r.error(s.look_ahead.offset, format!("look_ahead must be 0 or more seconds, found {look}"));
+        r.error(
+            s.look_ahead.offset,
+            format!("look_ahead must be 0 or more seconds, found {look}"),
+        );
         ok = false;
     }
     let penalty = s.wait_penalty.value;
     if !(penalty.is_finite() && penalty >= 0.0) {
-        r.error(s.wait_penalty.offset, format!("wait_penalty must be 0 or more, found {penalty}"));
+        r.error(
+            s.wait_penalty.offset,
+            format!("wait_penalty must be 0 or more, found {penalty}"),
+        );
         ok = false;
     }
     let target = target?;
     let frames = target.frames();
     let duration = (frames - 1) as f64 / tick_rate;
-    let entry = match &s.entry {
-        None => (0, frames),
-        Some((start, end)) => {
-            let (a, b) = (f64::from(start.value), f64::from(end.value));
-            let slack = 0.5 / tick_rate;
-            if !(a.is_finite() && a >= 0.0 && a <= duration + slack) {
-                r.error(start.offset, format!(
+    let entry =
+        match &s.entry {
+            None => (0, frames),
+            Some((start, end)) => {
+                let (a, b) = (f64::from(start.value), f64::from(end.value));
+                let slack = 0.5 / tick_rate;
+                if !(a.is_finite() && a >= 0.0 && a <= duration + slack) {
+                    r.error(start.offset, format!(
                     "entry start {a} s is outside the target clip \"{}\" (0 to {duration:.3} s)",
                     target.name
                 ));
-                ok = false;
-            }
-            if !(b.is_finite() && b <= duration + slack) {
-                r.error(end.offset, format!(
+                    ok = false;
+                }
+                if !(b.is_finite() && b <= duration + slack) {
+                    r.error(end.offset, format!(
                     "entry end {b} s is outside the target clip \"{}\" (0 to {duration:.3} s)",
                     target.name
                 ));
-                ok = false;
-            } else if b < a {
-                r.error(end.offset, format!("entry end {b} s is before its start {a} s"));
-                ok = false;
+                    ok = false;
+                } else if b < a {
+                    r.error(
+                        end.offset,
+                        format!("entry end {b} s is before its start {a} s"),
+                    );
+                    ok = false;
+                }
+                let first = (a * tick_rate).round().max(0.0) as usize;
+                let last = ((b * tick_rate).round() as usize).min(frames - 1);
+                (first.min(frames - 1), last.max(first) + 1)
             }
-            let first = (a * tick_rate).round().max(0.0) as usize;
-            let last = ((b * tick_rate).round() as usize).min(frames - 1);
-            (first.min(frames - 1), last.max(first) + 1)
-        }
-    };
+        };
     ok.then(|| ((f64::from(look) * tick_rate).round() as usize, entry))
 }
 
 /// Reports states that no chain of transitions reaches from the initial one.
-fn unreachable_states(r: &mut Reporter<'_>, file: &ControllerFile, initial: usize, transitions: &[Option<Transition>]) {
+fn unreachable_states(
+    r: &mut Reporter<'_>,
+    file: &ControllerFile,
+    initial: usize,
+    transitions: &[Option<Transition>],
+) {
     let n = file.states.0.len();
     let mut reached = vec![false; n];
     reached[initial] = true;
@@ -468,7 +560,11 @@ fn unreachable_states(r: &mut Reporter<'_>, file: &ControllerFile, initial: usiz
     }
     let initial_name = &file.initial.value;
     for (s, (name, _)) in file.states.0.iter().enumerate() {
-        if !reached[s] && file.states.0[..s].iter().all(|(n, _)| n.value != name.value) {
+        if !reached[s]
+            && file.states.0[..s]
+                .iter()
+                .all(|(n, _)| n.value != name.value)
+        {
             r.error(name.offset, format!(
                 "state \"{}\" is unreachable: no chain of transitions leads to it from the initial state \"{initial_name}\"",
                 name.value

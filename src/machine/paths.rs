@@ -69,11 +69,18 @@ mod tests {
         // PATH is set in any test environment.
         let path = std::env::var("PATH").unwrap();
         assert_eq!(expand("a${PATH}b").unwrap(), format!("a{path}b"));
-        assert!(expand("${CLIPGRAPH_NO_SUCH_VARIABLE_X}").unwrap_err().contains("CLIPGRAPH_NO_SUCH_VARIABLE_X"));
+        assert!(
+            expand("${CLIPGRAPH_NO_SUCH_VARIABLE_X}")
+                .unwrap_err()
+                .contains("CLIPGRAPH_NO_SUCH_VARIABLE_X")
+        );
         assert!(expand("${oops").is_err());
         let p = resolve(Path::new("/a/states/x.ron"), "clips/w.bvh").unwrap();
         assert_eq!(p, PathBuf::from("/a/states/clips/w.bvh"));
-        assert_eq!(resolve(Path::new("x.ron"), "/abs/w.bvh").unwrap(), PathBuf::from("/abs/w.bvh"));
+        assert_eq!(
+            resolve(Path::new("x.ron"), "/abs/w.bvh").unwrap(),
+            PathBuf::from("/abs/w.bvh")
+        );
     }
 
     #[test]

@@ -72,7 +72,13 @@ pub fn lerp_frames(a: &RootFrame, b: &RootFrame, t: f64) -> RootFrame {
 /// `to ∘ from⁻¹`.
 #[must_use]
 pub fn reroot(from: &RootFrame, to: &RootFrame, p: DVec3, q: Quat) -> (DVec3, Quat) {
-    let rel = relative(from, &RootFrame { origin: p, yaw: 0.0 });
+    let rel = relative(
+        from,
+        &RootFrame {
+            origin: p,
+            yaw: 0.0,
+        },
+    );
     let position = to.origin + rotate_yaw(f64::from(to.yaw), rel.origin);
     let turn = wrap_angle(to.yaw - from.yaw);
     let rotation = (DQuat::from_rotation_y(f64::from(turn)).as_quat() * q).normalize();

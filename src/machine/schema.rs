@@ -9,6 +9,7 @@
 //! Durations and times are seconds, angles degrees, rates per second.
 
 use super::source::Spanned;
+use crate::matching::MatchConfig;
 use crate::rotation::Axis;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
@@ -64,9 +65,10 @@ pub struct ControllerFile {
     pub transitions: Vec<TransitionDef>,
     /// The state the character starts in.
     pub initial: Spanned<String>,
-    /// How frames are compared when searching for a transition.
+    /// How frames are compared when searching for a transition: the metric,
+    /// the joints and the feature weights (see [`crate::matching`]).
     #[serde(default)]
-    pub matching: MatchingDef,
+    pub matching: MatchConfig,
     /// Keyboard and gamepad bindings for the stick and the buttons.
     pub bindings: BindingsDef,
     /// How the character turns and moves.
@@ -253,15 +255,6 @@ impl Default for SearchDef {
             wait_penalty: Spanned::bare(0.0),
         }
     }
-}
-
-/// The matching metric and its weights (see the similarity module).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MatchingDef {
-    /// The metric's name and weights; defaults to pose features.
-    #[serde(default)]
-    pub metric: Option<ron::Value>,
 }
 
 /// A gamepad axis, named as gilrs names them.

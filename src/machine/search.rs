@@ -112,7 +112,13 @@ mod tests {
     #[test]
     fn picks_the_minimum_and_the_penalty_trades_waiting() {
         // Cheapest pair at source 7, target 3; staying at 5 costs 1.
-        let cost = |i: usize, j: usize| if (i, j) == (7, 3) { 0.0 } else { 1.0 + j as f32 * 0.01 };
+        let cost = |i: usize, j: usize| {
+            if (i, j) == (7, 3) {
+                0.0
+            } else {
+                1.0 + j as f32 * 0.01
+            }
+        };
         let c = window(5, 4, false, 0.0).best(cost).unwrap();
         assert_eq!((c.source_frame, c.target_frame, c.wait_frames), (7, 3, 2));
         // Waiting 2 frames costs 20 × 0.2 = 4 > 1: leave at once.

@@ -150,11 +150,15 @@ fn lex(source: &str) -> Vec<(Token, usize)> {
             let (text, end) = lex_string(source, i + 1);
             tokens.push((Token::Str(text), i));
             i = end;
-        } else if c == b'r' && matches!(bytes.get(i + 1), Some(b'"' | b'#')) && !ident_before(bytes, i) {
+        } else if c == b'r'
+            && matches!(bytes.get(i + 1), Some(b'"' | b'#'))
+            && !ident_before(bytes, i)
+        {
             let (text, end) = lex_raw_string(source, i + 1);
             tokens.push((Token::Str(text), i));
             i = end;
-        } else if (c.is_ascii_digit() || ((c == b'-' || c == b'+') && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)))
+        } else if (c.is_ascii_digit()
+            || ((c == b'-' || c == b'+') && bytes.get(i + 1).is_some_and(u8::is_ascii_digit)))
             && !ident_before(bytes, i)
         {
             let end = number_end(bytes, i);
@@ -250,7 +254,9 @@ fn lex_string(source: &str, start: usize) -> (String, usize) {
 fn lex_raw_string(source: &str, start: usize) -> (String, usize) {
     let hashes = source[start..].bytes().take_while(|&b| b == b'#').count();
     let open = start + hashes + 1;
-    let close: String = std::iter::once('"').chain("#".repeat(hashes).chars()).collect();
+    let close: String = std::iter::once('"')
+        .chain("#".repeat(hashes).chars())
+        .collect();
     match source.get(open..).and_then(|rest| rest.find(&close)) {
         Some(n) => (source[open..open + n].to_string(), open + n + close.len()),
         None => (String::new(), source.len()),
@@ -273,8 +279,12 @@ mod tests {
         let src = "(\n  // \"x\" 3\n  a: \"x\",\n  b: [1.5, -2, 3e1],\n  /* \"x\" */ c: \"x\",\n)";
         let doc: Doc = with_scanner(src, || ron::from_str(src)).unwrap();
         assert_eq!(line_column(src, doc.a.offset.unwrap()), (3, 6));
-        let cols: Vec<_> = doc.b.iter().map(|s| line_column(src, s.offset.unwrap())).collect();
-        assert_eq!(cols, vec![(4, 7), (4, 12), (4, 15)]);
+        let cols: Vec<_> = doc
+            .b
+            .iter()
+            .map(|s| line_column(src, s.offset.unwrap()))
+            .collect();
+        assert_eq!(cols, vec![(4, 7), (4, 12), (4, 16)]);
         assert_eq!(doc.b[1].value, -2.0);
         assert_eq!(line_column(src, doc.c.offset.unwrap()), (5, 16));
     }

@@ -49,7 +49,9 @@ pub enum TraceError {
         message: String,
     },
     /// An event names a button the controller does not bind.
-    #[error("trace event {event} (tick {tick}): unknown button \"{name}\"; the states file binds: {known}")]
+    #[error(
+        "trace event {event} (tick {tick}): unknown button \"{name}\"; the states file binds: {known}"
+    )]
     UnknownButton {
         /// Index of the event.
         event: usize,
@@ -145,7 +147,11 @@ impl Trace {
 
     /// Checks the trace against a controller's button names and tick rate
     /// and turns it into a player that yields one input per tick.
-    pub fn player(&self, button_names: &[String], tick_rate: f64) -> Result<TracePlayer, TraceError> {
+    pub fn player(
+        &self,
+        button_names: &[String],
+        tick_rate: f64,
+    ) -> Result<TracePlayer, TraceError> {
         if (f64::from(self.tick_rate) - tick_rate).abs() > 1e-9 {
             return Err(TraceError::Invalid(format!(
                 "trace tick_rate {} differs from the controller's {tick_rate}",
@@ -298,8 +304,11 @@ mod tests {
         let trace = Trace::parse(EXAMPLE, "t.ron").unwrap();
         let err = trace.player(&["jump".into()], 60.0).unwrap_err();
         assert!(err.to_string().contains("unknown button \"run\""), "{err}");
-        let err = Trace::parse("Trace(tick_rate: 60, ticks: 1, events: [], extra: 1)", "t.ron")
-            .unwrap_err();
+        let err = Trace::parse(
+            "Trace(tick_rate: 60, ticks: 1, events: [], extra: 1)",
+            "t.ron",
+        )
+        .unwrap_err();
         assert!(err.to_string().starts_with("t.ron:1:"), "{err}");
     }
 
@@ -307,12 +316,21 @@ mod tests {
     fn recording_then_replaying_gives_the_same_input() {
         let names = vec!["run".to_string()];
         let inputs: Vec<InputFrame> = (0..100)
-            .map(|t| InputFrame::new(Vec2::new(0.0, if t > 30 { 1.0 } else { 0.0 }), Buttons(u64::from(t > 70))))
+            .map(|t| {
+                InputFrame::new(
+                    Vec2::new(0.0, if t > 30 { 1.0 } else { 0.0 }),
+                    Buttons(u64::from(t > 70)),
+                )
+            })
             .collect();
         let mut rec = TraceRecorder::new(&names, 60);
         inputs.iter().for_each(|i| rec.record(i));
         let text = rec.trace().to_ron();
-        let back: Vec<InputFrame> = Trace::parse(&text, "r").unwrap().player(&names, 60.0).unwrap().collect();
+        let back: Vec<InputFrame> = Trace::parse(&text, "r")
+            .unwrap()
+            .player(&names, 60.0)
+            .unwrap()
+            .collect();
         assert_eq!(back, inputs);
     }
 }
