@@ -16,6 +16,10 @@ pub enum ClipError {
     FrameTime(f64),
 }
 
+/// A clip taken apart: skeleton, frame time, root positions, rotations and
+/// optional translations, in the order [`Clip::new`] takes them.
+pub type ClipParts = (Arc<Skeleton>, f64, Vec<DVec3>, Vec<Quat>, Option<Vec<Vec3>>);
+
 /// A motion clip: per frame, the root's world position and every joint's
 /// local rotation, plus local translations where the source animates them.
 ///
@@ -229,7 +233,7 @@ impl Clip {
 
     /// Takes the animation apart, for operations that rebuild it.
     #[must_use]
-    pub fn into_parts(self) -> (Arc<Skeleton>, f64, Vec<DVec3>, Vec<Quat>, Option<Vec<Vec3>>) {
+    pub fn into_parts(self) -> ClipParts {
         (
             self.skeleton,
             self.frame_time,

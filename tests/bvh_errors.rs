@@ -83,7 +83,7 @@ fn truncated_file() {
 fn frame_count_that_disagrees_with_the_rows() {
     let (line, _, message) = error(&GOOD.replace("Frames: 2", "Frames: 3"));
     assert!(message.contains("expected 3 frames"), "{message}");
-    assert_eq!(line, 20);
+    assert_eq!(line, 21, "end of file, after the last newline");
     let (line, column, message) = error(&GOOD.replace("Frames: 2", "Frames: 1"));
     assert!(message.contains("another motion row"), "{message}");
     assert_eq!((line, column), (20, 1));
@@ -162,7 +162,7 @@ fn crlf_tabs_trailing_spaces_and_odd_numbers_are_fine() {
         .replace("Frame Time: 0.5", "Frame Time:\t.5")
         .replace("10 20 30", "1e1 2.0E+1 390");
     let clip = bvh::parse(&odd, "odd.bvh").unwrap();
-    let plain = bvh::parse(&GOOD.replace("10 20 30", "10 20 30"), "plain.bvh").unwrap();
+    let plain = bvh::parse(GOOD, "plain.bvh").unwrap();
     assert_eq!(clip.skeleton().names, plain.skeleton().names);
     assert_eq!(clip.frame_time(), 0.5);
     // 390° is the same rotation as 30°.

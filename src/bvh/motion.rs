@@ -19,8 +19,9 @@ pub(super) type RowError = (TextPos, String);
 
 /// Scans the motion rows that start at byte `start` (on line `line`).
 ///
-/// Calls `row(values)` for each non-blank line, with exactly
-/// `channels` finite values, and checks that there are exactly `frames` rows.
+/// Calls `row(values)` for each non-blank line, with exactly `channels`
+/// finite values, and checks that there are exactly `frames` rows. One pass
+/// over the bytes: lines are split while tokens are scanned.
 pub(super) fn scan_rows(
     text: &str,
     start: usize,
@@ -32,37 +33,34 @@ pub(super) fn scan_rows(
     let bytes = text.as_bytes();
     let mut values = vec![0.0f64; channels];
     let mut pos = start;
+    let mut line_start = start;
     let mut frame = 0;
-    while pos < bytes.len() {
-        let end = bytes[pos..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map_or(bytes.len(), |k| pos + k);
-        let line_bytes = &bytes[pos..end];
-        if line_bytes.iter().any(|b| !b.is_ascii_whitespace()) {
-            if frame == frames {
-                let col = first_non_space(line_bytes);
-                return Err((
-                    column_pos(text, pos, pos + col, line),
-                    format!(
-                        "expected end of file after {frames} frames (Frames: {frames}), found another motion row"
-                    ),
-                ));
-            }
-            scan_row(text, pos, line_bytes, line, &mut values)?;
-            row(&values);
-            frame += 1;
+    loop {
+        pos = skip_blanks(bytes, pos);
+        if pos == bytes.len() {
+            break;
         }
-        pos = end + 1;
-        line += 1;
+        if bytes[pos] == b'\n' {
+            pos += 1;
+            line += 1;
+            line_start = pos;
+            continue;
+        }
+        if frame == frames {
+            return Err((
+                column_pos(text, line_start, pos, line),
+                format!(
+                    "expected end of file after {frames} frames (Frames: {frames}), found another motion row"
+                ),
+            ));
+        }
+        pos = scan_row(text, line_start, pos, line, &mut values)?;
+        row(&values);
+        frame += 1;
     }
     if frame < frames {
-        let last_line = line.saturating_sub(1).max(1);
         return Err((
-            TextPos {
-                line: last_line,
-                column: 1,
-            },
+            column_pos(text, line_start, pos, line),
             format!(
                 "expected {frames} frames (Frames: {frames}), found end of file after {frame}: the file is truncated or the count is wrong"
             ),
@@ -71,10 +69,12 @@ pub(super) fn scan_rows(
     Ok(())
 }
 
-fn first_non_space(line: &[u8]) -> usize {
-    line.iter()
-        .position(|b| !b.is_ascii_whitespace())
-        .unwrap_or(0)
+/// Skips spaces, tabs and carriage returns, but not newlines.
+fn skip_blanks(bytes: &[u8], mut pos: usize) -> usize {
+    while pos < bytes.len() && matches!(bytes[pos], b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c') {
+        pos += 1;
+    }
+    pos
 }
 
 /// The text position of byte `at`, on a line that starts at byte `line_start`.
@@ -86,64 +86,63 @@ fn column_pos(text: &str, line_start: usize, at: usize, line: usize) -> TextPos 
     TextPos { line, column }
 }
 
-/// Parses one row of `values.len()` numbers.
+/// Parses one row of `values.len()` numbers starting at byte `pos`, up to
+/// the end of its line; returns where it stopped (at the newline or the end).
 fn scan_row(
     text: &str,
     line_start: usize,
-    line_bytes: &[u8],
+    mut pos: usize,
     line: usize,
     values: &mut [f64],
-) -> Result<(), RowError> {
+) -> Result<usize, RowError> {
+    let bytes = text.as_bytes();
     let expected = values.len();
-    let mut i = 0;
     let mut count = 0;
+    let mut last_end = pos;
     loop {
-        while i < line_bytes.len() && line_bytes[i].is_ascii_whitespace() {
-            i += 1;
-        }
-        if i == line_bytes.len() {
+        pos = skip_blanks(bytes, pos);
+        if pos == bytes.len() || bytes[pos] == b'\n' {
             break;
         }
-        let token_start = i;
-        while i < line_bytes.len() && !line_bytes[i].is_ascii_whitespace() {
-            i += 1;
-        }
-        let at = |k: usize| column_pos(text, line_start, line_start + k, line);
+        let token_start = pos;
+        let at = || column_pos(text, line_start, token_start, line);
         if count == expected {
             return Err((
-                at(token_start),
+                at(),
                 format!("expected {expected} values in this motion row, found more"),
             ));
         }
-        let token = &line_bytes[token_start..i];
-        match parse_number(token) {
-            Some(v) if v.is_finite() => values[count] = v,
-            Some(_) => {
+        let (value, end) = parse_number_at(bytes, pos);
+        pos = end;
+        let whole = pos == bytes.len() || bytes[pos].is_ascii_whitespace();
+        match value {
+            Some(v) if whole && v.is_finite() => values[count] = v,
+            _ => {
+                while pos < bytes.len() && !bytes[pos].is_ascii_whitespace() {
+                    pos += 1;
+                }
+                let token = &bytes[token_start..pos];
+                let expected_what = if whole && value.is_some() {
+                    "a finite number"
+                } else {
+                    "a number"
+                };
                 return Err((
-                    at(token_start),
-                    format!("expected a finite number, found `{}`", lossy(token)),
-                ));
-            }
-            None => {
-                return Err((
-                    at(token_start),
-                    format!("expected a number, found `{}`", lossy(token)),
+                    at(),
+                    format!("expected {expected_what}, found `{}`", lossy(token)),
                 ));
             }
         }
         count += 1;
+        last_end = pos;
     }
     if count < expected {
-        let end = line_bytes
-            .iter()
-            .rposition(|b| !b.is_ascii_whitespace())
-            .map_or(0, |k| k + 1);
         return Err((
-            column_pos(text, line_start, line_start + end, line),
+            column_pos(text, line_start, last_end, line),
             format!("expected {expected} values in this motion row, found {count}"),
         ));
     }
-    Ok(())
+    Ok(pos)
 }
 
 fn lossy(token: &[u8]) -> String {
@@ -155,46 +154,58 @@ fn lossy(token: &[u8]) -> String {
     }
 }
 
-/// Parses a decimal number such as `-12.5`, `.0083333` or `1.5e-05`.
-/// Returns `None` for anything that is not a decimal number (including
-/// `nan` and `inf`, which the standard parser would accept); may return an
-/// infinite value for an overflowing exponent, which the caller rejects.
+/// Parses a decimal number such as `-12.5`, `.0083333` or `1.5e-05` that
+/// makes up the whole token. Returns `None` for anything that is not a
+/// decimal number (including `nan` and `inf`, which the standard parser
+/// would accept); may return an infinite value for an overflowing exponent,
+/// which the caller rejects.
 pub(super) fn parse_number(token: &[u8]) -> Option<f64> {
-    let mut i = 0;
-    let negative = match token.first() {
+    match parse_number_at(token, 0) {
+        (Some(v), end) if end == token.len() => Some(v),
+        _ => None,
+    }
+}
+
+/// Parses the longest decimal number starting at `bytes[start]` and returns
+/// it with the index just past it. The caller checks what follows, so that a
+/// motion row is scanned in one pass.
+fn parse_number_at(bytes: &[u8], start: usize) -> (Option<f64>, usize) {
+    let mut i = start;
+    let negative = match bytes.get(i) {
         Some(b'-') => {
-            i = 1;
+            i += 1;
             true
         }
         Some(b'+') => {
-            i = 1;
+            i += 1;
             false
         }
         _ => false,
     };
+    let body_start = i;
     let mut mantissa: u64 = 0;
-    let mut digits = 0usize;
-    let mut exponent: i64 = 0;
-    let mut any_digit = false;
-    while i < token.len() && token[i].is_ascii_digit() {
-        any_digit = true;
-        push_digit(&mut mantissa, &mut digits, &mut exponent, token[i], false);
+    while let Some(d) = digit(bytes, i) {
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(d);
         i += 1;
     }
-    if i < token.len() && token[i] == b'.' {
+    let integer_digits = i - body_start;
+    let mut fraction_digits = 0;
+    if bytes.get(i) == Some(&b'.') {
         i += 1;
-        while i < token.len() && token[i].is_ascii_digit() {
-            any_digit = true;
-            push_digit(&mut mantissa, &mut digits, &mut exponent, token[i], true);
+        let fraction_start = i;
+        while let Some(d) = digit(bytes, i) {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(d);
             i += 1;
         }
+        fraction_digits = i - fraction_start;
     }
-    if !any_digit {
-        return None;
+    if integer_digits + fraction_digits == 0 {
+        return (None, i);
     }
-    if i < token.len() && (token[i] == b'e' || token[i] == b'E') {
+    let mut exponent: i64 = 0;
+    if matches!(bytes.get(i), Some(b'e' | b'E')) {
         i += 1;
-        let exp_negative = match token.get(i) {
+        let exp_negative = match bytes.get(i) {
             Some(b'-') => {
                 i += 1;
                 true
@@ -206,20 +217,20 @@ pub(super) fn parse_number(token: &[u8]) -> Option<f64> {
             _ => false,
         };
         let exp_start = i;
-        let mut e: i64 = 0;
-        while i < token.len() && token[i].is_ascii_digit() {
-            e = (e * 10 + i64::from(token[i] - b'0')).min(100_000);
+        while let Some(d) = digit(bytes, i) {
+            exponent = (exponent * 10 + d as i64).min(100_000);
             i += 1;
         }
         if i == exp_start {
-            return None;
+            return (None, i);
         }
-        exponent += if exp_negative { -e } else { e };
+        if exp_negative {
+            exponent = -exponent;
+        }
     }
-    if i != token.len() {
-        return None;
-    }
-    let value = if digits <= 19 && mantissa < (1 << 53) && exponent.abs() <= 22 {
+    let exponent = exponent - fraction_digits as i64;
+    let exact = integer_digits + fraction_digits <= 19 && mantissa < (1 << 53);
+    let value = if exact && exponent.abs() <= 22 {
         let m = mantissa as f64;
         if exponent >= 0 {
             m * POW10[exponent as usize]
@@ -227,32 +238,20 @@ pub(super) fn parse_number(token: &[u8]) -> Option<f64> {
             m / POW10[(-exponent) as usize]
         }
     } else {
-        std::str::from_utf8(&token[usize::from(negative || token[0] == b'+')..])
-            .ok()?
-            .parse::<f64>()
-            .ok()?
+        // Long mantissas and large exponents: the standard library's parser,
+        // which is correctly rounded; the syntax was checked above.
+        match std::str::from_utf8(&bytes[body_start..i]).map(str::parse::<f64>) {
+            Ok(Ok(v)) => v,
+            _ => return (None, i),
+        }
     };
-    Some(if negative { -value } else { value })
+    (Some(if negative { -value } else { value }), i)
 }
 
-/// Accumulates one digit, counting only significant ones; digits beyond 19
-/// are dropped into the exponent so the fallback is taken.
-fn push_digit(mantissa: &mut u64, digits: &mut usize, exponent: &mut i64, d: u8, fraction: bool) {
-    if *digits == 0 && d == b'0' {
-        if fraction {
-            *exponent -= 1;
-        }
-        return;
-    }
-    if *digits < 19 {
-        *mantissa = *mantissa * 10 + u64::from(d - b'0');
-        if fraction {
-            *exponent -= 1;
-        }
-    } else if !fraction {
-        *exponent += 1;
-    }
-    *digits += 1;
+/// The value of the ASCII digit at `bytes[i]`, if there is one.
+fn digit(bytes: &[u8], i: usize) -> Option<u64> {
+    let d = bytes.get(i)?.wrapping_sub(b'0');
+    (d < 10).then_some(u64::from(d))
 }
 
 #[cfg(test)]

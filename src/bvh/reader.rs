@@ -515,13 +515,64 @@ impl ClipBuilder {
     }
 }
 
-/// A rotation of `degrees` about one axis. The angle is reduced modulo 360°
-/// in f64 first so that large values keep their precision in f32.
+/// A rotation of `degrees` about one axis, as a unit quaternion.
+///
+/// The angle is reduced into [−180°, 180°] in f64 first, so values beyond
+/// ±360° keep their precision, and the half-angle (within ±π/2) goes through
+/// a Taylor polynomial in f64, whose truncation error there is below 6e-8:
+/// far inside the reader's 1e-5 rad contract and several times cheaper than
+/// two calls into libm for every channel of every frame.
 fn axis_rotation(axis: Axis, degrees: f64) -> Quat {
-    let radians = (degrees % 360.0).to_radians() as f32;
+    let (s, c) = half_angle_sin_cos(degrees);
+    let (s, c) = (s as f32, c as f32);
     match axis {
-        Axis::X => Quat::from_rotation_x(radians),
-        Axis::Y => Quat::from_rotation_y(radians),
-        Axis::Z => Quat::from_rotation_z(radians),
+        Axis::X => Quat::from_xyzw(s, 0.0, 0.0, c),
+        Axis::Y => Quat::from_xyzw(0.0, s, 0.0, c),
+        Axis::Z => Quat::from_xyzw(0.0, 0.0, s, c),
+    }
+}
+
+/// `(sin θ/2, cos θ/2)` for an angle θ in degrees.
+fn half_angle_sin_cos(degrees: f64) -> (f64, f64) {
+    let d = if degrees.abs() <= 180.0 {
+        degrees
+    } else {
+        degrees - (degrees / 360.0).round() * 360.0
+    };
+    let x = d * (std::f64::consts::PI / 360.0);
+    let x2 = x * x;
+    // sin x = x − x³/3! + x⁵/5! − … − x¹¹/11!;  cos x = 1 − x²/2! + … + x¹²/12!
+    let sin = x
+        * (1.0
+            - x2 / 6.0
+                * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0)))));
+    let cos = 1.0
+        - x2 / 2.0
+            * (1.0
+                - x2 / 12.0
+                    * (1.0
+                        - x2 / 30.0 * (1.0 - x2 / 56.0 * (1.0 - x2 / 90.0 * (1.0 - x2 / 132.0)))));
+    (sin, cos)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::half_angle_sin_cos;
+
+    #[test]
+    fn half_angle_polynomial_matches_libm() {
+        for k in -7200..=7200 {
+            let degrees = f64::from(k) * 0.1;
+            let (s, c) = half_angle_sin_cos(degrees);
+            let half = (degrees / 2.0).to_radians();
+            // The same rotation: (s, c) may be the negated quaternion.
+            let sign = if (c * half.cos() + s * half.sin()) < 0.0 {
+                -1.0
+            } else {
+                1.0
+            };
+            assert!((sign * s - half.sin()).abs() < 1e-7, "{degrees}");
+            assert!((sign * c - half.cos()).abs() < 1e-7, "{degrees}");
+        }
     }
 }
