@@ -37,12 +37,11 @@ fn describe(def: &Definition) -> String {
         let clip = &def.clips[s.clip];
         let _ = writeln!(
             out,
-            "  {:<12} clip {:<20} {:>4} frames{}{}, speed {}, root motion {}, steer {}",
+            "  {:<12} clip {:<20} {:>4} frames{}, speed {}, root motion {}, steer {}",
             s.name,
             clip.name,
             clip.frames(),
             if clip.looping { ", looping" } else { "" },
-            "",
             s.speed,
             on_off(s.root_motion),
             on_off(s.steer)

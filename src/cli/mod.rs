@@ -8,6 +8,7 @@ mod convert;
 mod fk;
 mod inspect;
 mod remap;
+mod replay;
 
 use clap::{Parser, Subcommand};
 use clipgraph::Clip;
@@ -35,6 +36,8 @@ enum Command {
     Remap(remap::Args),
     /// Validate a states file and print its states, transitions and costs.
     Check(check::Args),
+    /// Run a controller headless over an input trace; print the pose hash.
+    Replay(replay::Args),
 }
 
 /// An error a subcommand reports to the user.
@@ -66,6 +69,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Convert(args) => convert::run(args),
         Command::Remap(args) => remap::run(args),
         Command::Check(args) => check::run(args),
+        Command::Replay(args) => replay::run(args),
     }
 }
 

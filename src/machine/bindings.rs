@@ -188,16 +188,14 @@ mod tests {
         };
         let f = b.input_frame(
             |k| k == "KeyW" || k == "ShiftLeft",
-            |a| {
-                if a == GamepadAxis::LeftStickX {
-                    0.5
-                } else {
-                    0.5
-                }
+            |a| match a {
+                GamepadAxis::LeftStickX => 0.25,
+                GamepadAxis::LeftStickY => -0.5,
+                _ => 9.0,
             },
             |_| false,
         );
-        assert_eq!(f.stick, Vec2::new(0.5, 1.0));
+        assert_eq!(f.stick, Vec2::new(0.25, 0.5));
         assert!(f.buttons.is_held(0));
         let f = b.input_frame(|_| false, |_| 0.0, |g| g == GamepadButton::South);
         assert!(f.buttons.is_held(0));

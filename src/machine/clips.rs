@@ -193,12 +193,29 @@ pub fn at_tick_rate(clip: Clip, tick_rate: f64, def: &ClipDef) -> Result<Clip, C
     })
 }
 
-/// The root frame of every frame (from the root joint, facing +Z) and the
-/// root motion of every frame step.
+/// Half the width of the window over which a clip's facing is averaged,
+/// in seconds: about half a walk cycle, so that the hips' sway from step to
+/// step averages out and only the heading remains.
+pub const FACING_SMOOTHING: f64 = 0.5;
+
+/// The root frame of every frame and the root motion of every frame step.
+///
+/// The origin is the root joint on the floor. The yaw is the root joint's
+/// facing averaged over ±[`FACING_SMOOTHING`] seconds (a circular mean,
+/// wrapping around a loop), so that the frame follows the heading and not the
+/// sway of each step: steering then turns the heading, and the sway stays in
+/// the pose.
 #[must_use]
 pub fn clip_data(name: &str, file: &Path, clip: Clip, looping: bool) -> ClipData {
-    let root_frames: Vec<RootFrame> = (0..clip.frame_count())
+    let raw: Vec<RootFrame> = (0..clip.frame_count())
         .map(|f| RootFrame::from_hips(clip.root_position(f), clip.rotations(f)[0], Vec3::Z))
+        .collect();
+    let half = (FACING_SMOOTHING / clip.frame_time()).round() as isize;
+    let root_frames: Vec<RootFrame> = (0..raw.len())
+        .map(|f| RootFrame {
+            origin: raw[f].origin,
+            yaw: mean_yaw(&raw, f as isize, half, looping),
+        })
         .collect();
     let deltas = root_frames
         .windows(2)
@@ -212,4 +229,28 @@ pub fn clip_data(name: &str, file: &Path, clip: Clip, looping: bool) -> ClipData
         root_frames,
         deltas,
     }
+}
+
+/// The circular mean of the yaws within `half` frames of `center`:
+/// `atan2(Σ sin ψ, Σ cos ψ)`. A loop wraps with period `n − 1`; other clips
+/// clamp the window to their frames.
+fn mean_yaw(frames: &[RootFrame], center: isize, half: isize, looping: bool) -> f32 {
+    let last = frames.len() as isize - 1;
+    let (mut s, mut c) = (0.0f64, 0.0f64);
+    for k in center - half..=center + half {
+        let index = if looping && last > 0 {
+            k.rem_euclid(last)
+        } else if (0..=last).contains(&k) {
+            k
+        } else {
+            continue;
+        };
+        let yaw = f64::from(frames[index as usize].yaw);
+        s += yaw.sin();
+        c += yaw.cos();
+    }
+    if s == 0.0 && c == 0.0 {
+        return frames[center as usize].yaw;
+    }
+    s.atan2(c) as f32
 }

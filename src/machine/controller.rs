@@ -48,7 +48,7 @@ use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::Skeleton;
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -296,7 +296,7 @@ impl Controller {
             .time
             .min((def.clips[clip].frames() - 1) as f64)
             .floor();
-        let placement = displayed_root_frame(&self.pose);
+        let placement = self.top().placement;
         self.inertializers = make_inertializers(&def);
         self.parameters = vec![0.0; def.parameters.len()];
         self.def = def;
@@ -451,24 +451,40 @@ impl Controller {
     }
 
     /// Fills `target_motion` with a layer's pose and its rates from the
-    /// neighbouring frames, as placed.
+    /// neighbouring frames, as placed. At frame 0 the rates come from frames
+    /// 0, 1 and 2 (one frame late) rather than across the loop seam, which
+    /// many loops do not close smoothly.
     fn fill_target_motion(&mut self, layer: &Layer) {
         let def = &self.def;
         let data = &def.clips[layer.clip];
         let root_motion = def.states[layer.state].root_motion;
         let frame = layer.time as usize;
         let [before, current, after] = &mut self.scratch;
-        layer.write_pose(data, current);
-        write_neighbour_pose(data, frame, -1, root_motion, &layer.placement, before);
-        write_neighbour_pose(data, frame, 1, root_motion, &layer.placement, after);
-        self.target_motion
-            .set_from_samples(before, current, after, def.dt() as f32);
+        let dt = def.dt() as f32;
+        if frame == 0 && data.frames() > 2 {
+            layer.write_pose(data, before);
+            write_neighbour_pose(data, 0, 1, root_motion, &layer.placement, current);
+            let mut next = *layer;
+            next.advance(data, 1.0, root_motion);
+            write_neighbour_pose(data, 1, 1, root_motion, &next.placement, after);
+            self.target_motion
+                .set_from_samples(before, current, after, dt);
+            self.target_motion.pose.clone_from(before);
+        } else {
+            layer.write_pose(data, current);
+            write_neighbour_pose(data, frame, -1, root_motion, &layer.placement, before);
+            write_neighbour_pose(data, frame, 1, root_motion, &layer.placement, after);
+            self.target_motion
+                .set_from_samples(before, current, after, dt);
+        }
     }
 
     /// Starts a requested transition this tick: the output so far is the
     /// source's pose on screen.
     fn start_transition(&mut self, def: &Definition, requested: Event) {
-        let placement = displayed_root_frame(&self.pose);
+        // The target's root frame lands on the current state's: the heading
+        // the character walks along, not the sway of one step.
+        let placement = self.top().placement;
         let target = Layer::new(
             requested.to,
             requested.target_clip,
@@ -636,11 +652,6 @@ pub fn stick_yaw(stick: Vec2) -> f32 {
 /// rounding: `⌈u − 10⁻⁹⌉`.
 fn first_frame_shown(u: f64) -> f64 {
     (u - 1e-9).ceil()
-}
-
-/// The root frame of a pose on screen (from its root joint).
-fn displayed_root_frame(pose: &Pose) -> RootFrame {
-    RootFrame::from_hips(pose.root, pose.rotations[0], Vec3::Z)
 }
 
 /// Blends the layers bottom to top into `out`, advancing their fades.

@@ -59,6 +59,7 @@ pub mod load;
 pub mod matrices;
 pub mod paths;
 pub mod placement;
+pub mod replay;
 pub mod schema;
 pub mod search;
 pub mod source;

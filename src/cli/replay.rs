@@ -1,0 +1,71 @@
+//! `clipgraph replay STATES.ron TRACE.ron [-o OUT.bvh] [--timeline FILE.json] [--hash]`:
+//! run a controller headless over an input trace.
+
+use super::CliError;
+use clipgraph::Clip;
+use clipgraph::machine::replay::{ReplayOptions, replay};
+use clipgraph::machine::{Controller, Trace};
+use std::path::PathBuf;
+
+/// Arguments of `replay`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The states file.
+    pub states: PathBuf,
+    /// The input trace.
+    pub trace: PathBuf,
+    /// Write the motion as BVH, world root included.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// Write the event timeline as JSON, with seam figures on finished
+    /// transitions.
+    #[arg(long)]
+    pub timeline: Option<PathBuf>,
+    /// Print only the `hash: <hex>` line (it is printed in any case).
+    #[arg(long)]
+    pub hash: bool,
+}
+
+/// Replays the trace and writes what was asked for.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let mut controller =
+        Controller::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
+    let trace = Trace::load(&args.trace).map_err(|e| CliError::Input(e.to_string()))?;
+    let def = controller.definition().clone();
+    let inputs = trace
+        .player(&def.button_names(), def.tick_rate)
+        .map_err(|e| CliError::Input(format!("{}: {e}", args.trace.display())))?;
+    let options = ReplayOptions {
+        keep_poses: args.output.is_some(),
+        seams: args.timeline.is_some(),
+    };
+    let out = replay(&mut controller, inputs, options);
+    if let Some(path) = &args.output {
+        let clip = Clip::from_poses(def.skeleton.clone(), def.dt(), &out.poses)
+            .map_err(|e| CliError::Input(e.to_string()))?;
+        clipgraph::bvh::write_file(&clip, path, &Default::default())
+            .map_err(|e| CliError::Input(e.to_string()))?;
+    }
+    if let Some(path) = &args.timeline {
+        let json = serde_json::to_string_pretty(&out.timeline)
+            .map_err(|e| CliError::Input(e.to_string()))?;
+        std::fs::write(path, json + "\n")
+            .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    }
+    if !args.hash {
+        let visited: Vec<String> = out
+            .timeline
+            .iter()
+            .filter(|e| e.event == "started")
+            .map(|e| format!("{}@{}", e.to, e.tick))
+            .collect();
+        println!(
+            "{} ticks, {} transitions: {}",
+            out.hash.poses(),
+            visited.len(),
+            visited.join(" ")
+        );
+    }
+    println!("hash: {}", out.hash.hex());
+    Ok(())
+}

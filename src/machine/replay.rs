@@ -1,0 +1,231 @@
+//! Headless replay: run a controller over a trace, hash the pose stream,
+//! collect the timeline, and measure each finished transition's seam.
+//!
+//! ```text
+//!   trace ─▶ InputFrame per tick ─▶ Controller::tick ─▶ pose ─┬─▶ hash
+//!                                                           ├─▶ recent poses (ring)
+//!                                   events ─▶ timeline ◀──── seam figures
+//! ```
+//!
+//! Seam figures follow [`crate::quality`]: the output over the transition
+//! (from 3 ticks before it starts to 3 after it finishes) is compared with
+//! the 99th percentiles of the source and target clips. Alongside, the
+//! *floor* is the same figure measured on the clips themselves over the same
+//! frames (the source from its leaving frame on, the target from its entry
+//! frame on): ordinary motion is not perfectly smooth either.
+
+use super::controller::Controller;
+use super::events::{Event, EventKind};
+use super::hash::PoseHash;
+use super::input::InputFrame;
+use crate::clip::Clip;
+use crate::pose::Pose;
+use crate::quality::{SeamFigures, seam_figures, seam_raw, source_percentiles};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Ticks of output kept for seam figures (8.5 s at 60 Hz).
+const RING: usize = 512;
+
+/// Ticks recorded on either side of a transition for its seam figures.
+const MARGIN: u64 = 3;
+
+/// What a replay records besides the hash.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ReplayOptions {
+    /// Keep every pose (for BVH output).
+    pub keep_poses: bool,
+    /// Measure seam figures of finished transitions.
+    pub seams: bool,
+}
+
+/// One line of the JSON timeline.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimelineEntry {
+    /// The tick it happened in.
+    pub tick: u64,
+    /// `requested`, `started`, `finished` or `interrupted`.
+    pub event: &'static str,
+    /// The source state.
+    pub from: String,
+    /// The target state.
+    pub to: String,
+    /// The source frame.
+    pub source_frame: usize,
+    /// The target frame.
+    pub target_frame: usize,
+    /// Matrix cost plus wait penalty.
+    pub cost: f32,
+    /// The matrix cost alone.
+    pub matrix_cost: f32,
+    /// `cut`, `crossfade` or `inertialize`.
+    pub blend: &'static str,
+    /// On finished transitions: the output's seam figures, relative to the
+    /// clips' 99th percentiles.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub seam: Option<SeamFigures>,
+    /// On finished transitions: the same figures of the clips themselves over
+    /// the same frames.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor: Option<SeamFigures>,
+    /// The raw event.
+    #[serde(skip)]
+    pub raw: Event,
+}
+
+/// What a replay produced.
+#[derive(Debug, Clone)]
+pub struct ReplayOutput {
+    /// The hash of every pose, in order.
+    pub hash: PoseHash,
+    /// Every event, in order.
+    pub timeline: Vec<TimelineEntry>,
+    /// Every pose, if asked for.
+    pub poses: Vec<Pose>,
+}
+
+/// A finished transition waiting for its trailing ticks.
+#[derive(Debug, Clone, Copy)]
+struct SeamJob {
+    entry: usize,
+    started: u64,
+    finished: u64,
+}
+
+/// Runs `controller` over `inputs`, one tick per input.
+pub fn replay(
+    controller: &mut Controller,
+    inputs: impl IntoIterator<Item = InputFrame>,
+    options: ReplayOptions,
+) -> ReplayOutput {
+    let joints = controller.skeleton().len();
+    let mut hash = PoseHash::new();
+    let mut timeline = Vec::new();
+    let mut poses = Vec::new();
+    let mut ring: Vec<Pose> = if options.seams {
+        vec![Pose::identity(joints); RING]
+    } else {
+        Vec::new()
+    };
+    // Only one transition blends at a time: a finished one started last.
+    let mut last_started = 0;
+    let mut jobs: Vec<SeamJob> = Vec::new();
+    let mut references: BTreeMap<(usize, usize), SeamFigures> = BTreeMap::new();
+    for input in inputs {
+        let tick = controller.ticks();
+        controller.tick(&input);
+        let pose = controller.pose();
+        hash.add(pose);
+        if options.keep_poses {
+            poses.push(pose.clone());
+        }
+        if options.seams {
+            ring[(tick as usize) % RING].clone_from(pose);
+        }
+        for event in controller.events() {
+            let entry = entry(controller, event);
+            match event.kind {
+                EventKind::Started => last_started = event.tick,
+                EventKind::Finished if options.seams => jobs.push(SeamJob {
+                    entry: timeline.len(),
+                    started: last_started,
+                    finished: event.tick,
+                }),
+                _ => {}
+            }
+            timeline.push(entry);
+        }
+        controller.clear_events();
+        let done = tick;
+        jobs.retain(|job| {
+            if job.finished + MARGIN > done {
+                return true;
+            }
+            measure(
+                controller,
+                &ring,
+                done,
+                *job,
+                &mut timeline,
+                &mut references,
+            );
+            false
+        });
+    }
+    let done = controller.ticks().saturating_sub(1);
+    for job in jobs {
+        measure(controller, &ring, done, job, &mut timeline, &mut references);
+    }
+    ReplayOutput {
+        hash,
+        timeline,
+        poses,
+    }
+}
+
+/// A timeline entry for an event.
+fn entry(controller: &Controller, e: &Event) -> TimelineEntry {
+    let def = controller.definition();
+    TimelineEntry {
+        tick: e.tick,
+        event: e.kind.name(),
+        from: def.states[e.from].name.clone(),
+        to: def.states[e.to].name.clone(),
+        source_frame: e.source_frame,
+        target_frame: e.target_frame,
+        cost: e.cost,
+        matrix_cost: e.matrix_cost,
+        blend: e.blend.name(),
+        seam: None,
+        floor: None,
+        raw: *e,
+    }
+}
+
+/// Fills in the seam figures of a finished transition from the recent
+/// output, if it is all still in the ring.
+fn measure(
+    controller: &Controller,
+    ring: &[Pose],
+    last_tick: u64,
+    job: SeamJob,
+    timeline: &mut [TimelineEntry],
+    references: &mut BTreeMap<(usize, usize), SeamFigures>,
+) {
+    let first = job.started.saturating_sub(MARGIN);
+    let last = (job.finished + MARGIN).min(last_tick);
+    if last_tick - first >= RING as u64 || last <= first {
+        return;
+    }
+    let def = controller.definition();
+    let raw = timeline[job.entry].raw;
+    let (source, target) = (
+        &def.clips[raw.source_clip].clip,
+        &def.clips[raw.target_clip].clip,
+    );
+    let reference = *references
+        .entry((raw.source_clip, raw.target_clip))
+        .or_insert_with(|| source_percentiles(&[source, target]));
+    let window: Vec<Pose> = (first..=last)
+        .map(|t| ring[(t as usize) % RING].clone())
+        .collect();
+    let Ok(output) = Clip::from_poses(controller.skeleton().clone(), def.dt(), &window) else {
+        return;
+    };
+    let span = [
+        (job.started - first) as usize,
+        (job.finished - first) as usize,
+    ];
+    let seam = seam_figures(&output, span, &reference);
+    let length = job.finished - job.started;
+    let before = job.started - first;
+    let on = |clip: &Clip, frame: usize| {
+        let from = frame.saturating_sub(before as usize + 2);
+        seam_raw(clip, from, frame + (length + MARGIN) as usize + 2)
+    };
+    let floor = on(source, raw.source_frame)
+        .max(&on(target, raw.target_frame))
+        .relative_to(&reference);
+    timeline[job.entry].seam = Some(seam);
+    timeline[job.entry].floor = Some(floor);
+}
