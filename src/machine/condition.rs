@@ -40,6 +40,8 @@ pub enum Condition {
     StateTime(f64),
     /// The current clip has reached its end since the state was entered.
     ClipEnded,
+    /// At most this many seconds of the current clip are left.
+    ClipRemaining(f64),
     /// All hold.
     And(Vec<Condition>),
     /// Any holds.
@@ -57,6 +59,8 @@ pub struct Context<'a> {
     pub state_time: f64,
     /// Whether the current clip has ended (or wrapped) since entering.
     pub clip_ended: bool,
+    /// Seconds of the current clip left to play.
+    pub clip_remaining: f64,
 }
 
 impl Condition {
@@ -69,6 +73,7 @@ impl Condition {
             Condition::Held(p) => cx.parameters[*p] >= 0.5,
             Condition::StateTime(t) => cx.state_time >= *t,
             Condition::ClipEnded => cx.clip_ended,
+            Condition::ClipRemaining(t) => cx.clip_remaining <= *t,
             Condition::And(all) => all.iter().all(|c| c.holds(cx)),
             Condition::Or(any) => any.iter().any(|c| c.holds(cx)),
             Condition::Not(inner) => !inner.holds(cx),
@@ -92,6 +97,7 @@ mod tests {
                 parameters: &[speed, run],
                 state_time: t,
                 clip_ended: ended,
+                clip_remaining: 1.0,
             })
         };
         assert!(holds(0.5, 0.0, 0.6, false));
@@ -103,7 +109,10 @@ mod tests {
             parameters: &[],
             state_time: 0.0,
             clip_ended: false,
+            clip_remaining: 0.25,
         };
+        assert!(Condition::ClipRemaining(0.5).holds(&cx));
+        assert!(!Condition::ClipRemaining(0.1).holds(&cx));
         assert!(Condition::And(vec![]).holds(&cx));
         assert!(!Condition::Or(vec![]).holds(&cx));
     }

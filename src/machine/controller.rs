@@ -29,6 +29,9 @@
 //!   definition's reload blend);
 //! * a cut drops everything, as cuts do.
 //!
+//! A transition from a state to itself (a loop through the matrix) never
+//! jumps less than 0.2 s or a quarter of the clip, whichever is less.
+//!
 //! A pending (requested, not yet started) transition is committed: no other
 //! transition is evaluated until it starts.
 //!
@@ -99,6 +102,8 @@ pub struct Controller {
     in_flight: Option<Event>,
     parameters: Vec<f32>,
     stick: Vec2,
+    /// The steering turn rate, radians per second (see [`steer`]).
+    turning: f32,
     pose: Pose,
     previous: Pose,
     scratch: [Pose; 3],
@@ -137,6 +142,7 @@ impl Controller {
             in_flight: None,
             parameters: vec![0.0; def.parameters.len()],
             stick: Vec2::ZERO,
+            turning: 0.0,
             pose: Pose::identity(n),
             previous: Pose::identity(n),
             scratch: [Pose::identity(n), Pose::identity(n), Pose::identity(n)],
@@ -158,7 +164,7 @@ impl Controller {
         if self.pending.is_none() {
             self.evaluate_transitions(&def);
         }
-        advance_layers(&def, &mut self.layers[..self.layer_count], self.stick);
+        advance_layers(&def, &mut self.layers[..self.layer_count], self.stick, &mut self.turning);
         self.write_output(&def);
         let starts = self.pending.as_mut().is_some_and(|p| {
             let speed = f64::from(def.states[p.event.from].speed);
@@ -343,10 +349,13 @@ impl Controller {
     /// whose condition holds is searched and becomes pending.
     fn evaluate_transitions(&mut self, def: &Definition) {
         let top = *self.top();
+        let last = (def.clips[top.clip].frames() - 1) as f64;
+        let speed = f64::from(def.states[self.state].speed);
         let cx = Context {
             parameters: &self.parameters,
             state_time: self.state_time,
             clip_ended: top.ended,
+            clip_remaining: (last - top.time) * def.dt() / speed,
         };
         let Some((index, t)) = def
             .transitions
@@ -379,6 +388,11 @@ impl Controller {
             entry: t.entry,
             seconds_per_frame: def.dt() / f64::from(speed),
             wait_penalty: t.wait_penalty,
+            min_jump: if target_clip == top.clip {
+                self_jump_frames(def, source.frames())
+            } else {
+                0
+            },
         };
         let matrix = def
             .matrix(top.clip, target_clip)
@@ -430,7 +444,8 @@ impl Controller {
     fn speculate_next(&mut self, def: &Definition) -> usize {
         let mut layers = self.layers;
         let count = self.layer_count;
-        advance_layers(def, &mut layers[..count], self.stick);
+        let mut turning = self.turning;
+        advance_layers(def, &mut layers[..count], self.stick, &mut turning);
         let [stack, a, b] = &mut self.scratch;
         evaluate_stack(def, &mut layers[..count], stack, a, b);
         match self.active_inertializer {
@@ -616,36 +631,56 @@ fn make_inertializers(def: &Definition) -> Vec<Option<Inertializer>> {
 }
 
 /// Plays every layer one tick; the top one turns toward the stick.
-fn advance_layers(def: &Definition, layers: &mut [Layer], stick: Vec2) {
+fn advance_layers(def: &Definition, layers: &mut [Layer], stick: Vec2, turning: &mut f32) {
     let top = layers.len() - 1;
     for (k, layer) in layers.iter_mut().enumerate() {
         let state = &def.states[layer.state];
-        layer.advance(
-            &def.clips[layer.clip],
-            f64::from(state.speed),
-            state.root_motion,
-        );
-        if k == top && state.steer {
-            steer(&mut layer.placement, stick, def.turn_rate * def.dt() as f32);
+        layer.advance(&def.clips[layer.clip], f64::from(state.speed), state.root_motion);
+        if k == top {
+            if state.steer {
+                steer(&mut layer.placement, turning, stick, def.turn_rate, def.dt() as f32);
+            } else {
+                *turning = 0.0;
+            }
         }
     }
 }
 
-/// Turns a placement toward the stick by at most `max_turn` radians:
-/// `ψ += clamp(wrap(ψ* − ψ), −max, max)`, with `ψ* = atan2(stick.x, stick.y)`.
-/// A centred stick turns nothing.
-pub fn steer(placement: &mut RootFrame, stick: Vec2, max_turn: f32) {
-    if stick == Vec2::ZERO {
-        return;
-    }
-    let error = wrap_angle(stick_yaw(stick) - placement.yaw);
-    placement.yaw = wrap_angle(placement.yaw + error.clamp(-max_turn, max_turn));
+/// Seconds over which the heading error sets the wanted turning rate:
+/// `ω* = clamp(error / STEER_TIME, ±turn_rate)`.
+pub const STEER_TIME: f32 = 0.25;
+
+/// Seconds over which the turning rate follows the wanted one (a first-order
+/// lag), so that the turn starts and stops without a jolt.
+pub const STEER_LAG: f32 = 0.15;
+
+/// Turns a placement toward the stick. The wanted rate is proportional to
+/// the heading error, `ω* = clamp(wrap(ψ* − ψ) / STEER_TIME, ±max_rate)`
+/// with `ψ* = atan2(stick.x, stick.y)` (zero for a centred stick); the rate
+/// follows it with a lag, `ω += (ω* − ω)(1 − e^(−dt/STEER_LAG))`, and the
+/// heading turns by `ω·dt`. A smooth rate keeps steering from adding jolts
+/// that the clips do not have.
+pub fn steer(placement: &mut RootFrame, turning: &mut f32, stick: Vec2, max_rate: f32, dt: f32) {
+    let wanted = if stick == Vec2::ZERO {
+        0.0
+    } else {
+        let error = wrap_angle(stick_yaw(stick) - placement.yaw);
+        (error / STEER_TIME).clamp(-max_rate, max_rate)
+    };
+    *turning += (wanted - *turning) * (1.0 - (-dt / STEER_LAG).exp());
+    placement.yaw = wrap_angle(placement.yaw + *turning * dt);
 }
 
 /// The yaw the stick points to: `atan2(x, y)` (x along world +X, y along +Z).
 #[must_use]
 pub fn stick_yaw(stick: Vec2) -> f32 {
     stick.x.atan2(stick.y)
+}
+
+/// The shortest jump a clip may make into itself: 0.2 s or a quarter of
+/// the clip, whichever is less.
+fn self_jump_frames(def: &Definition, frames: usize) -> usize {
+    ((0.2 * def.tick_rate).round() as usize).min(frames / 4).max(1)
 }
 
 /// The first whole frame at or after a frame position, allowing for

@@ -355,14 +355,6 @@ fn check_transitions(
                 find(r, "state", &t.from, &file.states).map(Some)
             };
             let to = find(r, "state", &t.to, &file.states);
-            if let (Some(Some(f)), Some(to)) = (from, to)
-                && f == to
-            {
-                r.error(
-                    t.to.offset,
-                    format!("transition from \"{}\" to itself", t.to.value),
-                );
-            }
             let condition = compile_condition(r, &t.when, parameters);
             let blend = check_blend(r, t.blend.as_ref());
             let target = to
@@ -426,6 +418,13 @@ fn compile_condition(
             Some(Condition::StateTime(f64::from(t.value)))
         }
         ConditionDef::ClipEnded => Some(Condition::ClipEnded),
+        ConditionDef::ClipRemaining(t) => {
+            if !(t.value.is_finite() && t.value >= 0.0) {
+                r.error(t.offset, format!("remaining time must be 0 or more seconds, found {}", t.value));
+                return None;
+            }
+            Some(Condition::ClipRemaining(f64::from(t.value)))
+        }
         ConditionDef::And(all) => all_of(r, all, parameters).map(Condition::And),
         ConditionDef::Or(any) => all_of(r, any, parameters).map(Condition::Or),
         ConditionDef::Not(inner) => {

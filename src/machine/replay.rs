@@ -60,7 +60,7 @@ pub struct TimelineEntry {
     pub matrix_cost: f32,
     /// `cut`, `crossfade` or `inertialize`.
     pub blend: &'static str,
-    /// On finished transitions: the output's seam figures, relative to the
+    /// On finished (and interrupted) transitions: the output's seam figures, relative to the
     /// clips' 99th percentiles.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub seam: Option<SeamFigures>,
@@ -126,7 +126,7 @@ pub fn replay(
             let entry = entry(controller, event);
             match event.kind {
                 EventKind::Started => last_started = event.tick,
-                EventKind::Finished if options.seams => jobs.push(SeamJob {
+                EventKind::Finished | EventKind::Interrupted if options.seams => jobs.push(SeamJob {
                     entry: timeline.len(),
                     started: last_started,
                     finished: event.tick,

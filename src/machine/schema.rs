@@ -194,6 +194,10 @@ pub enum ConditionDef {
     /// The current state's clip has played to its end at least once since
     /// the state was entered (for a looping clip: wrapped once).
     ClipEnded,
+    /// At most this many seconds of the current clip are left to play (to
+    /// its end, or to the loop point of a looping clip): where a loop
+    /// through the matrix looks for its exit.
+    ClipRemaining(Spanned<f32>),
     /// Every one holds (true when empty).
     And(Vec<ConditionDef>),
     /// At least one holds (false when empty).

@@ -12,6 +12,9 @@
 //!  choose (i, j) minimising C(i, j) + λ · (seconds waited)
 //! ```
 //!
+//! A transition from a clip to itself leaves out pairs closer than
+//! [`SearchWindow::min_jump`] frames, which would jump nowhere.
+//!
 //! Source frames wrap at the end of a looping clip and stop at the last
 //! frame of one that does not loop. Ties go to the earliest source frame,
 //! then the earliest target frame, so the choice is deterministic.
@@ -33,6 +36,10 @@ pub struct SearchWindow {
     pub seconds_per_frame: f64,
     /// Cost per second waited.
     pub wait_penalty: f32,
+    /// For a transition from a clip to itself: pairs closer than this many
+    /// frames (around the loop, for a looping clip) are left out, so that
+    /// the jump really goes somewhere. 0 for other transitions.
+    pub min_jump: usize,
 }
 
 /// The search's answer.
@@ -68,6 +75,14 @@ impl SearchWindow {
         (f64::from(self.wait_penalty) * w as f64 * self.seconds_per_frame) as f32
     }
 
+    /// Whether a pair is a jump shorter than [`SearchWindow::min_jump`].
+    #[must_use]
+    pub fn too_close(&self, i: usize, j: usize) -> bool {
+        let d = i.abs_diff(j);
+        let d = if self.source_looping { d.min(self.source_frames - d.min(self.source_frames)) } else { d };
+        d < self.min_jump
+    }
+
     /// The best pair under `cost(i, j)`. Returns `None` only if the window
     /// is empty.
     pub fn best(&self, cost: impl Fn(usize, usize) -> f32) -> Option<Choice> {
@@ -76,6 +91,9 @@ impl SearchWindow {
             let Some(i) = self.source_at(w) else { break };
             let penalty = self.penalty(w);
             for j in self.entry.0..self.entry.1 {
+                if self.too_close(i, j) {
+                    continue;
+                }
                 let c = cost(i, j);
                 let total = c + penalty;
                 if best.is_none_or(|b| total < b.total_cost) {
@@ -106,6 +124,7 @@ mod tests {
             entry: (2, 5),
             seconds_per_frame: 0.1,
             wait_penalty: penalty,
+            min_jump: 0,
         }
     }
 
@@ -125,6 +144,16 @@ mod tests {
         let c = window(5, 4, false, 20.0).best(cost).unwrap();
         assert_eq!((c.source_frame, c.target_frame, c.wait_frames), (5, 2, 0));
         assert!((c.total_cost - 1.02).abs() < 1e-6);
+    }
+
+    #[test]
+    fn self_jumps_skip_the_diagonal() {
+        let cost = |i: usize, j: usize| i.abs_diff(j) as f32;
+        let mut w = window(4, 0, false, 0.0);
+        w.min_jump = 2;
+        let c = w.best(cost).unwrap();
+        assert_eq!(c.target_frame, 2);
+        assert!(w.too_close(4, 3) && !w.too_close(4, 2));
     }
 
     #[test]
