@@ -59,11 +59,19 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .filter(|e| e.event == "started")
             .map(|e| format!("{}@{}", e.to, e.tick))
             .collect();
-        println!(
-            "{} ticks, {} transitions: {}",
-            out.hash.poses(),
-            visited.len(),
+        let shown = if visited.len() > 24 {
+            format!(
+                "{} … {}",
+                visited[..12].join(" "),
+                visited[visited.len() - 12..].join(" ")
+            )
+        } else {
             visited.join(" ")
+        };
+        println!(
+            "{} ticks, {} transitions: {shown}",
+            out.hash.poses(),
+            visited.len()
         );
     }
     println!("hash: {}", out.hash.hex());

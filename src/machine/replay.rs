@@ -90,6 +90,8 @@ struct SeamJob {
     entry: usize,
     started: u64,
     finished: u64,
+    /// Ticks measured after `finished`.
+    trailing: u64,
 }
 
 /// Runs `controller` over `inputs`, one tick per input.
@@ -126,11 +128,22 @@ pub fn replay(
             let entry = entry(controller, event);
             match event.kind {
                 EventKind::Started => last_started = event.tick,
-                EventKind::Finished | EventKind::Interrupted if options.seams => jobs.push(SeamJob {
+                EventKind::Finished if options.seams => jobs.push(SeamJob {
                     entry: timeline.len(),
                     started: last_started,
                     finished: event.tick,
+                    trailing: MARGIN,
                 }),
+                // An interrupted blend is measured up to the tick before the
+                // next one starts, so that none of the next one counts.
+                EventKind::Interrupted if options.seams && event.tick > last_started => {
+                    jobs.push(SeamJob {
+                        entry: timeline.len(),
+                        started: last_started,
+                        finished: event.tick - 1,
+                        trailing: 0,
+                    });
+                }
                 _ => {}
             }
             timeline.push(entry);
@@ -138,7 +151,7 @@ pub fn replay(
         controller.clear_events();
         let done = tick;
         jobs.retain(|job| {
-            if job.finished + MARGIN > done {
+            if job.finished + job.trailing > done {
                 return true;
             }
             measure(
@@ -193,7 +206,7 @@ fn measure(
     references: &mut BTreeMap<(usize, usize), SeamFigures>,
 ) {
     let first = job.started.saturating_sub(MARGIN);
-    let last = (job.finished + MARGIN).min(last_tick);
+    let last = (job.finished + job.trailing).min(last_tick);
     if last_tick - first >= RING as u64 || last <= first {
         return;
     }
@@ -216,12 +229,17 @@ fn measure(
         (job.started - first) as usize,
         (job.finished - first) as usize,
     ];
-    let seam = seam_figures(&output, span, &reference);
+    let seam = if job.trailing == 0 {
+        // No ticks after: measure only the stencils inside the window.
+        seam_raw(&output, span[0].saturating_sub(2), span[1]).relative_to(&reference)
+    } else {
+        seam_figures(&output, span, &reference)
+    };
     let length = job.finished - job.started;
     let before = job.started - first;
     let on = |clip: &Clip, frame: usize| {
         let from = frame.saturating_sub(before as usize + 2);
-        seam_raw(clip, from, frame + (length + MARGIN) as usize + 2)
+        seam_raw(clip, from, frame + (length + job.trailing) as usize + 2)
     };
     let floor = on(source, raw.source_frame)
         .max(&on(target, raw.target_frame))

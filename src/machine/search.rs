@@ -26,7 +26,9 @@ pub struct SearchWindow {
     pub first_source: usize,
     /// How many further source frames it may wait for.
     pub look_ahead: usize,
-    /// Frames in the source clip.
+    /// Source frames the search may leave from: a looping clip's period
+    /// (`n − 1`), or for a clip that does not loop every frame but its last
+    /// (`n − 1` as well).
     pub source_frames: usize,
     /// Whether the source clip loops (wrapping the look-ahead).
     pub source_looping: bool,
@@ -79,7 +81,11 @@ impl SearchWindow {
     #[must_use]
     pub fn too_close(&self, i: usize, j: usize) -> bool {
         let d = i.abs_diff(j);
-        let d = if self.source_looping { d.min(self.source_frames - d.min(self.source_frames)) } else { d };
+        let d = if self.source_looping {
+            d.min(self.source_frames - d.min(self.source_frames))
+        } else {
+            d
+        };
         d < self.min_jump
     }
 
