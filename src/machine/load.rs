@@ -87,7 +87,7 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
         );
     }
     if let Some(initial) = initial {
-        unreachable_states(&mut r, &file, initial, &transitions);
+        unreachable_states(&mut r, &file, initial);
     }
     r.finish()?;
     let skeleton = skeleton.expect("no errors means the clips loaded");
@@ -540,25 +540,36 @@ fn check_search(
 }
 
 /// Reports states that no chain of transitions reaches from the initial one.
-fn unreachable_states(
-    r: &mut Reporter<'_>,
-    file: &ControllerFile,
-    initial: usize,
-    transitions: &[Option<Transition>],
-) {
+/// Works on the names as written, so that a transition with some other
+/// problem still counts as an edge (one mistake gives one error).
+fn unreachable_states(r: &mut Reporter<'_>, file: &ControllerFile, initial: usize) {
     let n = file.states.0.len();
+    let index = |name: &str| file.states.0.iter().position(|(s, _)| s.value == name);
+    let edges: Vec<(Option<usize>, usize)> = file
+        .transitions
+        .iter()
+        .filter_map(|t| {
+            let to = index(&t.to.value)?;
+            let from = if t.from.value == ANY_STATE {
+                None
+            } else {
+                Some(index(&t.from.value)?)
+            };
+            Some((from, to))
+        })
+        .collect();
     let mut reached = vec![false; n];
     reached[initial] = true;
     let mut changed = true;
     while changed {
         changed = false;
-        for t in transitions.iter().flatten() {
-            let from_reached = match t.from {
+        for &(from, to) in &edges {
+            let from_reached = match from {
                 Some(f) => reached[f],
-                None => (0..n).any(|s| s != t.to && reached[s]),
+                None => (0..n).any(|s| s != to && reached[s]),
             };
-            if from_reached && !reached[t.to] {
-                reached[t.to] = true;
+            if from_reached && !reached[to] {
+                reached[to] = true;
                 changed = true;
             }
         }
@@ -570,10 +581,13 @@ fn unreachable_states(
                 .iter()
                 .all(|(n, _)| n.value != name.value)
         {
-            r.error(name.offset, format!(
-                "state \"{}\" is unreachable: no chain of transitions leads to it from the initial state \"{initial_name}\"",
-                name.value
-            ));
+            r.error(
+                name.offset,
+                format!(
+                    "state \"{}\" is unreachable: no chain of transitions leads to it from the initial state \"{initial_name}\"",
+                    name.value
+                ),
+            );
         }
     }
 }

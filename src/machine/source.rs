@@ -78,14 +78,14 @@ pub fn with_scanner<R>(source: &str, f: impl FnOnce() -> R) -> R {
     result
 }
 
-/// Claims the next token equal to `token`, returning its offset.
-fn claim(token: &Token) -> Option<usize> {
+/// Claims the next token that `value` was read from, returning its offset.
+fn claim<T: Claim + ?Sized>(value: &T) -> Option<usize> {
     SCANNER.with(|s| {
         let mut guard = s.borrow_mut();
         let scanner = guard.as_mut()?;
         let found = scanner.tokens[scanner.next..]
             .iter()
-            .position(|(t, _)| t == token)?;
+            .position(|(t, _)| value.matches(t))?;
         let index = scanner.next + found;
         scanner.next = index + 1;
         Some(scanner.tokens[index].1)
@@ -94,21 +94,23 @@ fn claim(token: &Token) -> Option<usize> {
 
 /// Values that can find their own token in the source.
 pub trait Claim {
-    /// The token this value was read from.
-    fn token(&self) -> Token;
+    /// Whether this value could have been read from `token`.
+    fn matches(&self, token: &Token) -> bool;
 }
 
 impl Claim for String {
-    fn token(&self) -> Token {
-        Token::Str(self.clone())
+    fn matches(&self, token: &Token) -> bool {
+        matches!(token, Token::Str(s) if s == self)
     }
 }
 
+/// Numbers match a token whose value, read as their own type, is equal:
+/// `-0.3` read as f32 is not the f64 `-0.3`.
 macro_rules! claim_number {
     ($($t:ty),*) => {$(
         impl Claim for $t {
-            fn token(&self) -> Token {
-                Token::Num(*self as f64)
+            fn matches(&self, token: &Token) -> bool {
+                matches!(token, Token::Num(v) if (*v as $t) == *self)
             }
         }
     )*};
@@ -118,7 +120,7 @@ claim_number!(f32, f64, u32, u64, i32, usize);
 impl<'de, T: Deserialize<'de> + Claim> Deserialize<'de> for Spanned<T> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let value = T::deserialize(deserializer)?;
-        let offset = claim(&value.token());
+        let offset = claim(&value);
         Ok(Spanned { value, offset })
     }
 }

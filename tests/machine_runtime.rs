@@ -1,0 +1,254 @@
+//! The controller on small procedural clips (no mocap needed): determinism,
+//! blends and interruption, the frame search, locomotion and hot reload.
+
+mod common;
+
+use clipgraph::machine::replay::{ReplayOptions, replay};
+use clipgraph::machine::{Controller, EventKind, InputFrame, Trace};
+use common::{STATES, TOGGLE_TRACE, controller_dir};
+use glam::Vec2;
+
+/// The pose-stream hash of the toggle trace on the test controller. The
+/// same constant is checked by `cargo test` and `cargo test --release`, so a
+/// difference between build profiles fails one of them.
+const GOLDEN: &str = "3eaf3fcbe541a0b9";
+
+fn inputs(c: &Controller, text: &str) -> Vec<InputFrame> {
+    let def = c.definition();
+    Trace::parse(text, "trace")
+        .unwrap()
+        .player(&def.button_names(), def.tick_rate)
+        .unwrap()
+        .collect()
+}
+
+fn load_with_threads(path: &std::path::Path, threads: usize) -> Controller {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| Controller::load(path)).unwrap()
+}
+
+#[test]
+fn replays_agree_bit_for_bit_across_runs_and_thread_counts() {
+    let (_dir, path) = controller_dir(STATES);
+    let mut hashes = Vec::new();
+    let mut matrices = Vec::new();
+    for threads in [1, 3, 1] {
+        let mut c = load_with_threads(&path, threads);
+        matrices.push(
+            c.definition()
+                .matrices
+                .iter()
+                .map(|m| m.costs().to_vec())
+                .collect::<Vec<_>>(),
+        );
+        let frames = inputs(&c, TOGGLE_TRACE);
+        hashes.push(replay(&mut c, frames, ReplayOptions::default()).hash.hex());
+    }
+    assert!(hashes.windows(2).all(|w| w[0] == w[1]), "{hashes:?}");
+    assert!(matrices.windows(2).all(|w| w[0] == w[1]));
+    assert_eq!(hashes[0], GOLDEN, "golden hash of the toggle trace");
+}
+
+#[test]
+fn rapid_toggling_interrupts_blends_with_the_documented_kinds() {
+    let (_dir, path) = controller_dir(STATES);
+    let mut c = Controller::load(&path).unwrap();
+    let frames = inputs(&c, TOGGLE_TRACE);
+    let mut saw_nested_fade = false;
+    let mut events = Vec::new();
+    for input in &frames {
+        c.tick(input);
+        if let Some(t) = c.transition_in_flight() {
+            // The matrix it offers is the one its frames came from.
+            let def = c.definition();
+            assert_eq!(t.matrix.rows(), 0..def.clips[t.event.source_clip].frames());
+            assert_eq!(t.matrix.cols(), 0..def.clips[t.event.target_clip].frames());
+            saw_nested_fade |= t.event.blend.name() == "crossfade" && t.elapsed > 0.0;
+        }
+        events.extend_from_slice(c.events());
+        c.clear_events();
+        assert!(c.pose().root.is_finite());
+    }
+    let def = c.definition();
+    let started: Vec<(&str, u64, &str)> = events
+        .iter()
+        .filter(|e| e.kind == EventKind::Started)
+        .map(|e| (def.states[e.to].name.as_str(), e.tick, e.blend.name()))
+        .collect();
+    // idle → walk after the stick moves (tick 20, within its look-ahead).
+    assert_eq!(started[0].0, "walk");
+    assert!((20..=40).contains(&started[0].1), "{started:?}");
+    // run is entered by crossfade, walk by inertialization, idle by cut.
+    for (state, _, blend) in &started {
+        let expected = match *state {
+            "run" => "crossfade",
+            "walk" => "inertialize",
+            _ => "cut",
+        };
+        assert_eq!(*blend, expected, "{started:?}");
+    }
+    assert!(started.iter().any(|s| s.0 == "run"));
+    assert_eq!(started.last().unwrap().0, "idle");
+    assert!(
+        events.iter().any(|e| e.kind == EventKind::Interrupted),
+        "no blend was interrupted"
+    );
+    assert!(saw_nested_fade);
+    // Every request starts, and every start ends (finished or interrupted).
+    let count = |k: EventKind| events.iter().filter(|e| e.kind == k).count();
+    assert_eq!(count(EventKind::Requested), count(EventKind::Started));
+    assert_eq!(
+        count(EventKind::Started),
+        count(EventKind::Finished) + count(EventKind::Interrupted)
+    );
+}
+
+#[test]
+fn each_chosen_transition_is_the_window_minimum_plus_wait_penalty() {
+    let (_dir, path) = controller_dir(STATES);
+    let mut c = Controller::load(&path).unwrap();
+    let frames = inputs(&c, TOGGLE_TRACE);
+    let out = replay(&mut c, frames, ReplayOptions::default());
+    let def = c.definition();
+    let mut checked = 0;
+    for e in out
+        .timeline
+        .iter()
+        .filter(|e| e.event == "requested")
+        .map(|e| e.raw)
+    {
+        let m = def.matrix(e.source_clip, e.target_clip).unwrap();
+        let w = e.window;
+        let frames = def.clips[e.source_clip].frames();
+        let mut best = f32::INFINITY;
+        for wait in 0..=w.look_ahead {
+            let i = w.first_source + wait;
+            let i = if def.clips[e.source_clip].looping {
+                i % (frames - 1)
+            } else if i < frames - 1 {
+                i
+            } else {
+                break;
+            };
+            let penalty = (f64::from(w.wait_penalty) * wait as f64 * w.seconds_per_frame) as f32;
+            for j in w.entry.0..w.entry.1 {
+                best = best.min(m.cost(i, j).unwrap() + penalty);
+            }
+        }
+        assert_eq!(e.cost, best, "transition at tick {}", e.tick);
+        assert_eq!(m.cost(e.source_frame, e.target_frame), Some(e.matrix_cost));
+        checked += 1;
+    }
+    assert!(checked >= 5, "only {checked} transitions");
+}
+
+#[test]
+fn idle_stays_in_place_and_walking_never_snaps_back() {
+    let (_dir, path) = controller_dir(STATES);
+    let mut c = Controller::load(&path).unwrap();
+    let start = c.pose().root;
+    for _ in 0..300 {
+        c.tick(&InputFrame::NEUTRAL);
+        let d = c.pose().root - start;
+        assert!(d.x.hypot(d.z) < 1e-9, "idle moved {d:?}");
+    }
+    let walk = InputFrame::new(Vec2::new(0.0, 1.0), Default::default());
+    for _ in 0..120 {
+        c.tick(&walk);
+    }
+    assert_eq!(c.state_name(), "walk");
+    // Two seconds of walking cross the 2 s loop seam at least once.
+    let mut last = c.root_frame().origin;
+    let from = last;
+    for _ in 0..240 {
+        c.tick(&walk);
+        let now = c.root_frame().origin;
+        let step = now - last;
+        assert!(step.z > 0.0 && step.z < 0.05, "root stepped {step:?}");
+        last = now;
+    }
+    let speed = (last - from).length() / 4.0;
+    assert!((speed - 1.2).abs() < 0.02, "walked at {speed} m/s");
+}
+
+#[test]
+fn the_stick_steers_the_character() {
+    let (_dir, path) = controller_dir(STATES);
+    let mut c = Controller::load(&path).unwrap();
+    let walk = InputFrame::new(Vec2::new(0.0, 1.0), Default::default());
+    for _ in 0..120 {
+        c.tick(&walk);
+    }
+    assert!(c.root_frame().yaw.abs() < 0.05);
+    let right = InputFrame::new(Vec2::new(1.0, 0.0), Default::default());
+    for _ in 0..120 {
+        c.tick(&right);
+    }
+    let yaw = c.root_frame().yaw;
+    assert!(
+        (yaw - std::f32::consts::FRAC_PI_2).abs() < 0.05,
+        "facing {yaw}"
+    );
+    let before = c.root_frame().origin;
+    for _ in 0..60 {
+        c.tick(&right);
+    }
+    let moved = c.root_frame().origin - before;
+    assert!(moved.x > 1.0 && moved.z.abs() < 0.1, "walked {moved:?}");
+}
+
+#[test]
+fn hot_reload_keeps_the_character_where_it_is() {
+    let (dir, path) = controller_dir(STATES);
+    let mut c = Controller::load(&path).unwrap();
+    let mut twin = Controller::load(&path).unwrap();
+    let walk = InputFrame::new(Vec2::new(0.3, 1.0), Default::default());
+    for _ in 0..200 {
+        c.tick(&walk);
+        twin.tick(&walk);
+    }
+    // A broken file: the error names the place, and nothing changes.
+    let broken = dir.path().join("broken.ron");
+    std::fs::write(
+        &broken,
+        STATES.replace("\"walk\": (clip: \"walk\")", "\"walk\": (clip: \"wlak\")"),
+    )
+    .unwrap();
+    let err = c.reload(&broken).unwrap_err().to_string();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("broken.ron:13:24: unknown clip \"wlak\"; did you mean \"walk\"?"),
+        "{err}"
+    );
+    for _ in 0..50 {
+        c.tick(&walk);
+        twin.tick(&walk);
+        assert_eq!(c.pose(), twin.pose());
+    }
+    // A good file with a faster turn: same state, same place, no jump.
+    let faster = dir.path().join("faster.ron");
+    std::fs::write(
+        &faster,
+        STATES.replace(
+            "initial: \"idle\",",
+            "initial: \"idle\",\n    locomotion: (turn_rate: 360.0),",
+        ),
+    )
+    .unwrap();
+    let before = c.pose().clone();
+    let state = c.state_name().to_string();
+    c.reload(&faster).unwrap();
+    assert_eq!(c.state_name(), state);
+    assert_eq!(c.pose(), &before, "the pose on screen is kept at the swap");
+    let mut last = c.pose().root;
+    for _ in 0..60 {
+        c.tick(&walk);
+        let step = (c.pose().root - last).length();
+        assert!(step < 0.05, "jumped {step} m");
+        last = c.pose().root;
+    }
+    assert!((c.definition().turn_rate - 360f32.to_radians()).abs() < 1e-6);
+}
