@@ -7,6 +7,7 @@
 pub mod bvh;
 pub mod clip;
 pub mod fk;
+pub mod ik;
 pub mod pose;
 pub mod root_frame;
 pub mod rotation;
