@@ -9,9 +9,11 @@ pub mod clip;
 pub mod fk;
 pub mod ik;
 pub mod pose;
+pub mod preview;
 pub mod root_frame;
 pub mod rotation;
 pub mod skeleton;
+pub mod synth;
 pub mod testdata;
 
 pub use clip::Clip;

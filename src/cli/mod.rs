@@ -5,6 +5,8 @@
 
 use clap::{Parser, Subcommand};
 
+mod synth;
+
 /// Data-driven character animation: inspect, edit and play motion clips.
 #[derive(Debug, Parser)]
 #[command(name = "clipgraph", version, about)]
@@ -14,7 +16,10 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Generate a procedural idle, walk or run clip as BVH.
+    Synth(synth::Args),
+}
 
 /// An error a subcommand reports to the user.
 #[derive(Debug, thiserror::Error)]
@@ -46,5 +51,7 @@ impl From<clipgraph::clip::ClipError> for CliError {
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<(), CliError> {
-    match cli.command {}
+    match cli.command {
+        Command::Synth(args) => synth::run(args),
+    }
 }

@@ -1,0 +1,66 @@
+//! `clipgraph synth`: generate a procedural idle, walk or run clip as BVH.
+
+use super::CliError;
+use clipgraph::bvh::{WriteOptions, write_file};
+use clipgraph::preview::{StripOptions, write_stick_strip};
+use clipgraph::synth::{Gait, GaitParams, SynthError, Timing, synthesize};
+use std::path::PathBuf;
+
+/// Generate a looping locomotion clip with planted feet.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Which gait.
+    #[arg(long, value_enum)]
+    gait: Gait,
+    /// Speed in m/s (walk 0.6–2.0, default 1.4; run 2.5–5.0, default 3.5).
+    #[arg(long)]
+    speed: Option<f64>,
+    /// Gait cycles in the clip (walk and run: 2; idle: 1 loop of 8 s).
+    #[arg(long)]
+    cycles: Option<usize>,
+    /// Frames per second.
+    #[arg(long, default_value_t = 60.0)]
+    fps: f64,
+    /// The BVH file to write.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Also write a PNG strip of stick figures over one cycle.
+    #[arg(long)]
+    preview: Option<PathBuf>,
+}
+
+/// Generates the clip and writes it (and the preview, if asked).
+pub fn run(args: Args) -> Result<(), CliError> {
+    if args.gait == Gait::Idle && args.speed.is_some_and(|s| s != 0.0) {
+        return Err(CliError::Usage("idle has no speed".to_owned()));
+    }
+    let params =
+        GaitParams::new(args.gait, args.speed).map_err(|e| CliError::Usage(e.to_string()))?;
+    let cycles = args.cycles.unwrap_or(match args.gait {
+        Gait::Idle => 1,
+        Gait::Walk | Gait::Run => 2,
+    });
+    let clip = synthesize(&params, cycles, args.fps).map_err(synth_error)?;
+    write_file(&clip, &args.output, &WriteOptions::default())
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    if let Some(path) = &args.preview {
+        let options = StripOptions {
+            panels: 8,
+            span: Timing::new(&params, args.fps).cycle_frames,
+            scale: 150.0,
+        };
+        write_stick_strip(&clip, &options, path).map_err(|e| CliError::Input(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// Bad numbers are usage errors; a failure inside the generator is not.
+fn synth_error(err: SynthError) -> CliError {
+    match err {
+        SynthError::Speed { .. }
+        | SynthError::Cycles(_)
+        | SynthError::Fps(_)
+        | SynthError::Stride { .. } => CliError::Usage(err.to_string()),
+        _ => CliError::Input(err.to_string()),
+    }
+}

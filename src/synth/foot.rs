@@ -1,0 +1,281 @@
+//! Foot trajectories: planted in stance, a smooth arc in swing.
+//!
+//! ```text
+//!   heel rocker          foot flat           forefoot rocker        swing
+//!   (pivot: heel)        (nothing moves)     (pivot: toe joint)
+//!        ╱ankle              ankle                 ankle             ankle ⌒ ankle
+//!   ____╱______         ______●______       ______╲●_____
+//!      ▲ heel fixed      heel+ball fixed          ▲ toe joint fixed
+//! ```
+//!
+//! Stance is three rockers (Perry & Burnfield's heel, ankle and forefoot
+//! rockers, with the ankle rocker carried by the shank over a flat foot):
+//! the pivot of each does not move, so the foot's world position is fixed
+//! while it bears weight. The foot's pitch is a C¹ curve over the whole
+//! cycle, and the swing's ankle path is a cubic Hermite curve that starts and
+//! ends with the stance rockers' velocities, plus a lift that vanishes with
+//! its slope at both ends: the foot leaves and meets the ground without a
+//! jerk.
+
+use super::gait::GaitParams;
+use super::humanoid::{ANKLE_HEIGHT, BALL_FORWARD, BALL_HEIGHT, HEEL_BACK};
+use glam::{DVec3, Vec2};
+
+/// The foot's pose at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootState {
+    /// Ankle (Foot joint) world position.
+    pub ankle: DVec3,
+    /// Pitch of the foot, toes up positive, radians.
+    pub pitch: f32,
+    /// Toe joint dorsiflexion relative to the foot, radians.
+    pub toe_bend: f32,
+    /// The foot's yaw about +Y (toe-out), radians.
+    pub yaw: f32,
+}
+
+/// One foot's plan: where its prints are and how it rolls over them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootPlan {
+    /// Lateral position of the foot's line of progression (x).
+    pub lateral: f64,
+    /// Heel print z of the first cycle's contact.
+    pub first_print: f64,
+    /// Distance between successive prints of this foot.
+    pub stride: f64,
+    /// Yaw of the foot (toe-out), radians about +Y.
+    pub yaw: f32,
+    /// The foot's phase offset in the cycle: 0 left, 0.5 right.
+    pub offset: f64,
+    /// Phases (since heel strike) of foot flat, heel off and toe off.
+    pub foot_flat: f64,
+    /// See `foot_flat`.
+    pub heel_off: f64,
+    /// See `foot_flat`.
+    pub toe_off: f64,
+    /// Pitch at heel strike and toe-off.
+    pub strike_pitch: f32,
+    /// See `strike_pitch`.
+    pub toe_off_pitch: f32,
+    /// Ankle lift in swing.
+    pub lift: f32,
+}
+
+/// The heel's contact point in the foot's sagittal frame (forward, up),
+/// relative to the ankle.
+const HEEL: Vec2 = Vec2::new(-HEEL_BACK, -ANKLE_HEIGHT);
+/// The toe joint relative to the ankle, (forward, up).
+const BALL: Vec2 = Vec2::new(BALL_FORWARD, BALL_HEIGHT - ANKLE_HEIGHT);
+
+impl FootPlan {
+    /// The plan of a foot for a gait, with its first heel print at `print_z`.
+    #[must_use]
+    pub fn new(params: &GaitParams, left: bool, print_z: f64, stride: f64) -> FootPlan {
+        let s = if left { 1.0 } else { -1.0 };
+        FootPlan {
+            lateral: s * f64::from(params.step_width) / 2.0,
+            first_print: print_z,
+            stride,
+            yaw: s as f32 * params.toe_out,
+            offset: if left { 0.0 } else { 0.5 },
+            foot_flat: params.foot_flat,
+            heel_off: params.heel_off,
+            toe_off: params.stance,
+            strike_pitch: params.strike_pitch,
+            toe_off_pitch: params.toe_off_pitch,
+            lift: params.swing_lift,
+        }
+    }
+
+    /// The foot at cycle phase `phase` (any real number; whole cycles move
+    /// the prints forward by `stride`).
+    #[must_use]
+    pub fn state(&self, phase: f64) -> FootState {
+        let c = phase - self.offset;
+        let k = c.floor();
+        let s = c - k;
+        let print = self.print(k);
+        if s <= self.toe_off {
+            let (ankle, _) = self.stance_ankle(s);
+            return FootState {
+                ankle: self.to_world(print, ankle),
+                pitch: self.pitch(s),
+                toe_bend: self.toe_bend(s),
+                yaw: self.yaw,
+            };
+        }
+        let span = 1.0 - self.toe_off;
+        let u = (s - self.toe_off) / span;
+        let (a0, v0) = self.stance_ankle(self.toe_off);
+        let (a1, v1) = self.stance_ankle(0.0);
+        let p0 = self.to_world(print, a0);
+        let p1 = self.to_world(self.print(k + 1.0), a1);
+        let m0 = self.direction(v0) * span;
+        let m1 = self.direction(v1) * span;
+        let mut ankle = hermite3(p0, m0, p1, m1, u);
+        ankle.y += f64::from(self.lift) * lift_profile(u);
+        FootState {
+            ankle,
+            pitch: self.pitch(s),
+            toe_bend: self.toe_bend(s),
+            yaw: self.yaw,
+        }
+    }
+
+    /// The heel print of cycle `k` (world, on the floor).
+    fn print(&self, k: f64) -> DVec3 {
+        DVec3::new(self.lateral, 0.0, self.first_print + k * self.stride)
+    }
+
+    /// A sagittal (forward, up) offset from a heel print to world space.
+    fn to_world(&self, print: DVec3, v: Vec2) -> DVec3 {
+        print + self.direction(v)
+    }
+
+    /// A sagittal (forward, up) vector to a world vector.
+    fn direction(&self, v: Vec2) -> DVec3 {
+        let (sin, cos) = f64::from(self.yaw).sin_cos();
+        let forward = DVec3::new(sin, 0.0, cos);
+        forward * f64::from(v.x) + DVec3::Y * f64::from(v.y)
+    }
+
+    /// The ankle relative to the heel print during stance, and its velocity
+    /// per unit phase. Heel rocker: `A = −R(θ)·heel`; flat: `A = −heel`;
+    /// forefoot rocker: `A = ball_print − R(θ)·ball`, where `R(θ)` turns the
+    /// sagittal plane by the pitch and `ball_print = ball − heel`.
+    fn stance_ankle(&self, s: f64) -> (Vec2, Vec2) {
+        let theta = self.pitch(s);
+        let rate = self.pitch_rate(s);
+        if s < self.foot_flat {
+            (-rotate(HEEL, theta), -rotate_rate(HEEL, theta) * rate)
+        } else if s < self.heel_off {
+            (-HEEL, Vec2::ZERO)
+        } else {
+            let ball_print = BALL - HEEL;
+            (
+                ball_print - rotate(BALL, theta),
+                -rotate_rate(BALL, theta) * rate,
+            )
+        }
+    }
+
+    /// Pitch over the cycle (C¹): heel rocker from the strike pitch down to
+    /// flat, flat, forefoot rocker up to the toe-off pitch, then swing back
+    /// to the strike pitch.
+    fn pitch(&self, s: f64) -> f32 {
+        let (a, b, y0, y1, m0, m1) = self.pitch_segment(s);
+        hermite1(
+            y0,
+            m0 * (b - a) as f32,
+            y1,
+            m1 * (b - a) as f32,
+            ((s - a) / (b - a)) as f32,
+        )
+    }
+
+    /// The pitch's rate per unit phase.
+    fn pitch_rate(&self, s: f64) -> f32 {
+        let (a, b, y0, y1, m0, m1) = self.pitch_segment(s);
+        let span = (b - a) as f32;
+        hermite1_rate(y0, m0 * span, y1, m1 * span, ((s - a) / (b - a)) as f32) / span
+    }
+
+    /// The pitch curve's segment holding `s`: start, end, values and slopes.
+    fn pitch_segment(&self, s: f64) -> (f64, f64, f32, f32, f32, f32) {
+        let strike_rate = -1.5 * self.strike_pitch / self.foot_flat.max(1e-3) as f32;
+        let push_rate = 1.5 * self.toe_off_pitch / (self.toe_off - self.heel_off).max(1e-3) as f32;
+        if s < self.foot_flat {
+            (
+                0.0,
+                self.foot_flat,
+                self.strike_pitch,
+                0.0,
+                strike_rate,
+                0.0,
+            )
+        } else if s < self.heel_off {
+            (self.foot_flat, self.heel_off, 0.0, 0.0, 0.0, 0.0)
+        } else if s <= self.toe_off {
+            (
+                self.heel_off,
+                self.toe_off,
+                0.0,
+                self.toe_off_pitch,
+                0.0,
+                push_rate,
+            )
+        } else {
+            (
+                self.toe_off,
+                1.0,
+                self.toe_off_pitch,
+                self.strike_pitch,
+                push_rate,
+                strike_rate,
+            )
+        }
+    }
+
+    /// Toe dorsiflexion: the toes stay flat on the floor while the heel is
+    /// up, then ease back to neutral over the first half of swing.
+    fn toe_bend(&self, s: f64) -> f32 {
+        if s < self.heel_off {
+            return 0.0;
+        }
+        if s <= self.toe_off {
+            return -self.pitch(s);
+        }
+        let half = 0.5 * (1.0 - self.toe_off);
+        let u = ((s - self.toe_off) / half).min(1.0) as f32;
+        let rate = -self.pitch_rate(self.toe_off) * half as f32;
+        hermite1(-self.toe_off_pitch, rate, 0.0, 0.0, u)
+    }
+}
+
+/// `v` turned by `theta` in the (forward, up) plane, toes-up positive:
+/// `R(θ)(x, y) = (x cos θ − y sin θ, x sin θ + y cos θ)`.
+fn rotate(v: Vec2, theta: f32) -> Vec2 {
+    let (s, c) = theta.sin_cos();
+    Vec2::new(v.x * c - v.y * s, v.x * s + v.y * c)
+}
+
+/// `dR(θ)/dθ · v = (−x sin θ − y cos θ, x cos θ − y sin θ)`.
+fn rotate_rate(v: Vec2, theta: f32) -> Vec2 {
+    let (s, c) = theta.sin_cos();
+    Vec2::new(-v.x * s - v.y * c, v.x * c - v.y * s)
+}
+
+/// Cubic Hermite interpolation on `u ∈ [0, 1]`:
+/// `p(u) = (2u³−3u²+1)p₀ + (u³−2u²+u)m₀ + (−2u³+3u²)p₁ + (u³−u²)m₁`.
+fn hermite1(p0: f32, m0: f32, p1: f32, m1: f32, u: f32) -> f32 {
+    let (u2, u3) = (u * u, u * u * u);
+    (2.0 * u3 - 3.0 * u2 + 1.0) * p0
+        + (u3 - 2.0 * u2 + u) * m0
+        + (-2.0 * u3 + 3.0 * u2) * p1
+        + (u3 - u2) * m1
+}
+
+/// `dp/du` of [`hermite1`].
+fn hermite1_rate(p0: f32, m0: f32, p1: f32, m1: f32, u: f32) -> f32 {
+    let u2 = u * u;
+    (6.0 * u2 - 6.0 * u) * p0
+        + (3.0 * u2 - 4.0 * u + 1.0) * m0
+        + (-6.0 * u2 + 6.0 * u) * p1
+        + (3.0 * u2 - 2.0 * u) * m1
+}
+
+/// [`hermite1`] for points.
+fn hermite3(p0: DVec3, m0: DVec3, p1: DVec3, m1: DVec3, u: f64) -> DVec3 {
+    let (u2, u3) = (u * u, u * u * u);
+    p0 * (2.0 * u3 - 3.0 * u2 + 1.0)
+        + m0 * (u3 - 2.0 * u2 + u)
+        + p1 * (-2.0 * u3 + 3.0 * u2)
+        + m1 * (u3 - u2)
+}
+
+/// The swing lift's shape: `u²(1−u)³` scaled to peak at 1 (at u = 0.4), so
+/// the ankle rises early in swing, as the knee flexes, and lands gently;
+/// value and slope vanish at both ends.
+fn lift_profile(u: f64) -> f64 {
+    u * u * (1.0 - u).powi(3) / (0.16 * 0.216)
+}

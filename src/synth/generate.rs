@@ -1,0 +1,317 @@
+//! The frame loop: body curves, foot plans and leg IK into a clip.
+
+use super::SynthError;
+use super::body::{arm_angles, head_rotation, pelvis_offset, pelvis_rotation, thorax_rotation};
+use super::foot::{FootPlan, FootState};
+use super::gait::{Gait, GaitParams};
+use super::humanoid::{HEEL_BACK, HIP_HEIGHT, Joint, SHANK, THIGH, humanoid};
+use crate::clip::Clip;
+use crate::fk::ModelPose;
+use crate::ik::TwoBone;
+use crate::pose::Pose;
+use crate::skeleton::Skeleton;
+use glam::{DVec3, Quat, Vec3};
+use std::sync::Arc;
+
+/// How a clip is laid out in time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Frames per gait cycle.
+    pub cycle_frames: usize,
+    /// Seconds per cycle (whole frames).
+    pub period: f64,
+    /// Metres per cycle: `speed · period`.
+    pub stride: f64,
+}
+
+impl Timing {
+    /// The cycle rounded to whole frames at `fps`, so that the clip loops on
+    /// a frame boundary; the stride follows so that the speed is exact.
+    #[must_use]
+    pub fn new(params: &GaitParams, fps: f64) -> Timing {
+        let cycle_frames = ((params.nominal_period() * fps).round() as usize).max(8);
+        let period = cycle_frames as f64 / fps;
+        Timing {
+            cycle_frames,
+            period,
+            stride: params.speed * period,
+        }
+    }
+}
+
+/// Where the feet land and how high the pelvis rides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Layout {
+    /// The left heel print's z relative to the pelvis at left heel strike.
+    print_ahead: f64,
+    /// The pelvis base height.
+    height: f64,
+}
+
+/// The phase each gait's clip starts at: a quiet moment of the cycle (left
+/// mid-stance), so that the loop seam falls where nothing changes abruptly.
+fn start_phase(params: &GaitParams) -> f64 {
+    match params.gait {
+        Gait::Walk => 0.3,
+        Gait::Run => 0.5 * params.stance,
+        Gait::Idle => 0.0,
+    }
+}
+
+/// Generates `cycles` loops of a gait at `fps` frames per second. The clip
+/// starts with the root above the origin, travels along +Z at the gait's
+/// speed and loops: the frame after the last is the first, moved forward by
+/// `cycles` strides.
+pub fn synthesize(params: &GaitParams, cycles: usize, fps: f64) -> Result<Clip, SynthError> {
+    if cycles == 0 || cycles > 1000 {
+        return Err(SynthError::Cycles(cycles));
+    }
+    if !(fps.is_finite() && (10.0..=1000.0).contains(&fps)) {
+        return Err(SynthError::Fps(fps));
+    }
+    let skeleton = Arc::new(humanoid());
+    let timing = Timing::new(params, fps);
+    let layout = solve_layout(params, &skeleton, timing.stride)?;
+    let feet = [true, false].map(|left| {
+        let print = layout.print_ahead + if left { 0.0 } else { 0.5 * timing.stride };
+        FootPlan::new(params, left, print, timing.stride)
+    });
+    let frames = cycles * timing.cycle_frames;
+    let start = start_phase(params);
+    let mut model = ModelPose::new(skeleton.len());
+    let mut poses = Vec::with_capacity(frames);
+    let mut origin = None;
+    for i in 0..frames {
+        let phase = start + i as f64 / timing.cycle_frames as f64;
+        let mut pose = body_pose(params, &skeleton, phase, timing.stride, layout.height);
+        for (leg, plan) in feet.iter().enumerate() {
+            solve_leg(
+                &skeleton,
+                &mut pose,
+                &mut model,
+                leg == 0,
+                &plan.state(phase),
+            )?;
+        }
+        let shift = *origin.get_or_insert(DVec3::new(pose.root.x, 0.0, pose.root.z));
+        pose.root -= shift;
+        poses.push(pose);
+    }
+    Ok(Clip::from_poses(skeleton, 1.0 / fps, &poses)?)
+}
+
+/// Every joint but the legs' at a phase, with the legs at a neutral start
+/// (knees slightly bent so that the knee's bending plane is defined).
+fn body_pose(
+    params: &GaitParams,
+    skeleton: &Skeleton,
+    phase: f64,
+    stride: f64,
+    height: f64,
+) -> Pose {
+    let mut pose = Pose::identity(skeleton.len());
+    pose.translations.copy_from_slice(&skeleton.offsets);
+    pose.translations[0] = Vec3::ZERO;
+    pose.root = DVec3::new(0.0, height, stride * phase) + pelvis_offset(params, phase);
+    let pelvis = pelvis_rotation(params, phase);
+    let thorax = thorax_rotation(params, phase);
+    let head = head_rotation(params, phase);
+    pose.rotations[Joint::Hips.index()] = pelvis;
+    let spine = Quat::IDENTITY.slerp(pelvis.inverse() * thorax, 1.0 / 3.0);
+    for j in [Joint::Spine, Joint::Spine1, Joint::Spine2] {
+        pose.rotations[j.index()] = spine;
+    }
+    let neck = Quat::IDENTITY.slerp(thorax.inverse() * head, 0.5);
+    pose.rotations[Joint::Neck.index()] = neck;
+    pose.rotations[Joint::Head.index()] = neck;
+    for left in [true, false] {
+        set_arm(&mut pose, params, phase, left);
+    }
+    for knee in [Joint::LeftLeg, Joint::RightLeg] {
+        pose.rotations[knee.index()] = Quat::from_rotation_x(5f32.to_radians());
+    }
+    pose
+}
+
+/// One arm: the clavicle lifts and protracts, the arm hangs from the T-pose
+/// with a little abduction and swings about the lateral axis, the elbow
+/// flexes forward, the wrist is relaxed.
+fn set_arm(pose: &mut Pose, params: &GaitParams, phase: f64, left: bool) {
+    let a = arm_angles(params, phase, left);
+    let s = if left { 1.0 } else { -1.0 };
+    let [clavicle, arm, forearm, hand] = if left {
+        [
+            Joint::LeftShoulder,
+            Joint::LeftArm,
+            Joint::LeftForeArm,
+            Joint::LeftHand,
+        ]
+    } else {
+        [
+            Joint::RightShoulder,
+            Joint::RightArm,
+            Joint::RightForeArm,
+            Joint::RightHand,
+        ]
+    };
+    let hang = 90f32.to_radians() - 8f32.to_radians();
+    pose.rotations[clavicle.index()] =
+        Quat::from_rotation_y(-s * a.protraction) * Quat::from_rotation_z(s * a.clavicle);
+    pose.rotations[arm.index()] =
+        Quat::from_rotation_x(-a.shoulder) * Quat::from_rotation_z(-s * hang);
+    pose.rotations[forearm.index()] =
+        Quat::from_rotation_y(-s * a.elbow) * Quat::from_rotation_x(s * 0.4);
+    pose.rotations[hand.index()] = Quat::from_rotation_y(-s * 8f32.to_radians());
+}
+
+/// Solves one leg onto a foot state: two-bone IK from the hip to the ankle,
+/// the knee bending towards the foot's forward direction, then the foot and
+/// toes set to their world pitch.
+fn solve_leg(
+    skeleton: &Skeleton,
+    pose: &mut Pose,
+    model: &mut ModelPose,
+    left: bool,
+    foot: &FootState,
+) -> Result<(), SynthError> {
+    let (hip, ankle_joint, toe) = if left {
+        (Joint::LeftUpLeg, Joint::LeftFoot, Joint::LeftToeBase)
+    } else {
+        (Joint::RightUpLeg, Joint::RightFoot, Joint::RightToeBase)
+    };
+    let limb = TwoBone::new(skeleton, ankle_joint.index())
+        .map_err(|e| SynthError::Internal(e.to_string()))?;
+    let heading = Quat::from_rotation_y(foot.yaw);
+    crate::fk::local_to_model(skeleton, pose, model);
+    let hip_world = model.world_position(hip.index());
+    let pole = (hip_world + foot.ankle) * 0.5 + (heading * Vec3::Z).as_dvec3();
+    let report = limb.solve(skeleton, foot.ankle, pole, pose, model);
+    if report.error > 1e-4 {
+        return Err(SynthError::Unreachable {
+            leg: if left { "left" } else { "right" },
+            error: report.error,
+        });
+    }
+    let foot_world = heading * Quat::from_rotation_x(-foot.pitch);
+    let shank = model.rotations[limb.middle];
+    pose.rotations[ankle_joint.index()] = (shank.inverse() * foot_world).normalize();
+    pose.rotations[toe.index()] = Quat::from_rotation_x(-foot.toe_bend);
+    Ok(())
+}
+
+/// Chooses where the heel lands relative to the pelvis and how high the
+/// pelvis rides: the print is placed so that the leg is as long at heel
+/// strike (reaching forward) as at toe-off (reaching back), and the pelvis as
+/// high as lets the longest leg be `max_reach` of thigh + shank.
+fn solve_layout(
+    params: &GaitParams,
+    skeleton: &Skeleton,
+    stride: f64,
+) -> Result<Layout, SynthError> {
+    let reach = f64::from(params.max_reach * (THIGH + SHANK));
+    let mut layout = Layout {
+        print_ahead: -f64::from(HEEL_BACK),
+        height: f64::from(HIP_HEIGHT),
+    };
+    if params.gait == Gait::Idle {
+        layout.height = max_height(params, skeleton, stride, layout.print_ahead, reach)?;
+        return Ok(layout);
+    }
+    for _ in 0..4 {
+        let (mut lo, mut hi) = (-stride, stride);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            let (front, back) = extremes(params, skeleton, stride, mid, layout.height);
+            if front > back { hi = mid } else { lo = mid }
+        }
+        layout.print_ahead = 0.5 * (lo + hi);
+        layout.height = max_height(params, skeleton, stride, layout.print_ahead, reach)?;
+    }
+    Ok(layout)
+}
+
+const LAYOUT_SAMPLES: usize = 240;
+
+/// The left leg's longest hip-to-ankle distance with the ankle ahead of the
+/// hip and with it behind, over a cycle.
+fn extremes(
+    params: &GaitParams,
+    skeleton: &Skeleton,
+    stride: f64,
+    print: f64,
+    height: f64,
+) -> (f64, f64) {
+    let plan = FootPlan::new(params, true, print, stride);
+    let (mut front, mut back) = (0.0f64, 0.0f64);
+    for k in 0..LAYOUT_SAMPLES {
+        let phase = k as f64 / LAYOUT_SAMPLES as f64;
+        let hip = hip_position(params, skeleton, phase, stride, height);
+        let ankle = plan.state(phase).ankle;
+        let d = ankle.distance(hip);
+        if ankle.z > hip.z {
+            front = front.max(d)
+        } else {
+            back = back.max(d)
+        }
+    }
+    (front, back)
+}
+
+/// The highest pelvis base height at which both legs reach their ankles
+/// with at most `reach` of leg length.
+fn max_height(
+    params: &GaitParams,
+    skeleton: &Skeleton,
+    stride: f64,
+    print: f64,
+    reach: f64,
+) -> Result<f64, SynthError> {
+    let mut best = f64::INFINITY;
+    for left in [true, false] {
+        let plan = FootPlan::new(
+            params,
+            left,
+            print + if left { 0.0 } else { 0.5 * stride },
+            stride,
+        );
+        let joint = if left {
+            Joint::LeftUpLeg
+        } else {
+            Joint::RightUpLeg
+        };
+        for k in 0..LAYOUT_SAMPLES {
+            let phase = k as f64 / LAYOUT_SAMPLES as f64;
+            let hip = joint_position(params, skeleton, phase, stride, 0.0, joint);
+            let ankle = plan.state(phase).ankle;
+            let horizontal = DVec3::new(ankle.x - hip.x, 0.0, ankle.z - hip.z).length();
+            if horizontal >= reach {
+                return Err(SynthError::Stride { stride });
+            }
+            best = best.min(ankle.y + (reach * reach - horizontal * horizontal).sqrt() - hip.y);
+        }
+    }
+    Ok(best)
+}
+
+fn hip_position(
+    params: &GaitParams,
+    skeleton: &Skeleton,
+    phase: f64,
+    stride: f64,
+    height: f64,
+) -> DVec3 {
+    joint_position(params, skeleton, phase, stride, height, Joint::LeftUpLeg)
+}
+
+/// A hip joint's world position from the pelvis curves alone.
+fn joint_position(
+    params: &GaitParams,
+    skeleton: &Skeleton,
+    phase: f64,
+    stride: f64,
+    height: f64,
+    joint: Joint,
+) -> DVec3 {
+    let root = DVec3::new(0.0, height, stride * phase) + pelvis_offset(params, phase);
+    root + (pelvis_rotation(params, phase) * skeleton.offsets[joint.index()]).as_dvec3()
+}
