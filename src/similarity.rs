@@ -23,6 +23,12 @@ use crate::matching::{LANES, MatchConfig, MatchError, MatchFeatures, RowLayout};
 use rayon::prelude::*;
 use std::ops::Range;
 
+/// Rows of A per rayon task.
+const BLOCK_ROWS: usize = 32;
+
+/// Columns of B per cache band (64 rows of 96 floats is 24 KiB).
+const BLOCK_COLS: usize = 128;
+
 /// One transition candidate: A's frame `i`, B's frame `j` and its cost.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Match {
@@ -82,9 +88,9 @@ impl SimilarityMatrix {
         let b_rows = b.rows(cols.start, cols.end);
         let kernel = Kernel::new(a.layout(), a.stride(), a_rows, b_rows);
         costs
-            .par_chunks_mut(2 * width)
+            .par_chunks_mut(BLOCK_ROWS * width)
             .enumerate()
-            .for_each(|(pair, out)| kernel.fill_rows(2 * pair, out, width));
+            .for_each(|(block, out)| kernel.fill_block_dispatch(BLOCK_ROWS * block, out, width));
         Ok(SimilarityMatrix { rows, cols, costs })
     }
 
@@ -218,38 +224,78 @@ impl<'a> Kernel<'a> {
         }
     }
 
+    #[inline(always)]
     fn a_row(&self, r: usize) -> &[f32] {
         &self.a[r * self.stride..(r + 1) * self.stride]
     }
 
+    #[inline(always)]
     fn b_row(&self, c: usize) -> &[f32] {
         &self.b[c * self.stride..(c + 1) * self.stride]
     }
 
-    /// Fills one or two output rows starting at A row `r0`.
-    fn fill_rows(&self, r0: usize, out: &mut [f32], width: usize) {
+    /// Fills a block of output rows, with AVX2 where the processor has it.
+    /// Both paths do the same IEEE multiplications and additions in the same
+    /// order (no fused multiply-add), so they give the same bits.
+    fn fill_block_dispatch(&self, r0: usize, out: &mut [f32], width: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2, checked just above.
+            unsafe { self.fill_block_avx2(r0, out, width) };
+            return;
+        }
+        self.fill_block(r0, out, width);
+    }
+
+    /// [`Kernel::fill_block`] compiled for AVX2 (eight f32 lanes per register).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn fill_block_avx2(&self, r0: usize, out: &mut [f32], width: usize) {
+        self.fill_block(r0, out, width);
+    }
+
+    /// Fills the output rows of a block starting at A row `r0`, a band of
+    /// [`BLOCK_COLS`] columns at a time so that those B rows stay in cache
+    /// while every row pair of the block passes over them.
+    #[inline(always)]
+    fn fill_block(&self, r0: usize, out: &mut [f32], width: usize) {
         let nrows = out.len() / width;
-        let mut c = 0;
-        while c < width {
-            let ncols = (width - c).min(4);
+        for c0 in (0..width).step_by(BLOCK_COLS) {
+            let c1 = (c0 + BLOCK_COLS).min(width);
+            for r in (0..nrows).step_by(2) {
+                let pair = (nrows - r).min(2);
+                let rows = &mut out[r * width..(r + pair) * width];
+                self.fill_band(r0 + r, rows, width, c0, c1);
+            }
+        }
+    }
+
+    /// Fills columns `c0..c1` of one or two output rows starting at A row `r`.
+    #[inline(always)]
+    fn fill_band(&self, r: usize, out: &mut [f32], width: usize, c0: usize, c1: usize) {
+        let nrows = out.len() / width;
+        let mut c = c0;
+        while c < c1 {
+            let ncols = (c1 - c).min(4);
             let mut cells = [[0.0f32; 4]; 2];
             if nrows == 2 && ncols == 4 {
-                cells = self.tile(r0, c);
+                cells = self.tile(r, c);
             } else {
                 for (dr, row) in cells.iter_mut().enumerate().take(nrows) {
                     for (dc, cell) in row.iter_mut().enumerate().take(ncols) {
-                        *cell = self.cell(r0 + dr, c + dc);
+                        *cell = self.cell(r + dr, c + dc);
                     }
                 }
             }
-            for dr in 0..nrows {
-                out[dr * width + c..dr * width + c + ncols].copy_from_slice(&cells[dr][..ncols]);
+            for (dr, row) in cells.iter().enumerate().take(nrows) {
+                out[dr * width + c..dr * width + c + ncols].copy_from_slice(&row[..ncols]);
             }
             c += ncols;
         }
     }
 
     /// One cell on its own (edges of the matrix).
+    #[inline(always)]
     fn cell(&self, r: usize, c: usize) -> f32 {
         let (a, b) = (self.a_row(r), self.b_row(c));
         match self.layout {
@@ -265,6 +311,7 @@ impl<'a> Kernel<'a> {
     }
 
     /// A 2 × 4 tile of cells.
+    #[inline(always)]
     fn tile(&self, r: usize, c: usize) -> [[f32; 4]; 2] {
         let a = [self.a_row(r), self.a_row(r + 1)];
         let b = [
@@ -299,11 +346,13 @@ impl<'a> Kernel<'a> {
     }
 
     /// `|a|² + |b|² − 2 a·b`, never below zero.
+    #[inline(always)]
     fn finish_euclidean(&self, r: usize, c: usize, ab: f32) -> f32 {
         (self.a_norms[r][0] + self.b_norms[c][0] - 2.0 * ab).max(0.0)
     }
 
     /// Kovar's aligned cost from the three dot products.
+    #[inline(always)]
     fn finish_cloud(&self, r: usize, c: usize, y: f32, cc: f32, s: f32) -> f32 {
         let (na, nb) = (self.a_norms[r], self.b_norms[c]);
         let heights = na[0] + nb[0] - 2.0 * y;
@@ -314,8 +363,14 @@ impl<'a> Kernel<'a> {
 
 /// Sums eight lanes in a fixed order.
 #[inline(always)]
-fn lane_sum(acc: [f32; LANES]) -> f32 {
+fn lane_sum(acc: &[f32; LANES]) -> f32 {
     ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]))
+}
+
+/// A slice seen as whole groups of [`LANES`] floats.
+#[inline(always)]
+fn lanes(x: &[f32]) -> &[[f32; LANES]] {
+    x.as_chunks::<LANES>().0
 }
 
 /// `a·b` over lengths that are multiples of [`LANES`]: eight running sums,
@@ -324,36 +379,43 @@ fn lane_sum(acc: [f32; LANES]) -> f32 {
 #[inline(always)]
 fn dot(a: &[f32], b: &[f32]) -> f32 {
     let mut acc = [0.0f32; LANES];
-    for (x, y) in a.chunks_exact(LANES).zip(b.chunks_exact(LANES)) {
+    for (x, y) in lanes(a).iter().zip(lanes(b)) {
         for l in 0..LANES {
             acc[l] += x[l] * y[l];
         }
     }
-    lane_sum(acc)
+    lane_sum(&acc)
 }
 
 /// Dot products of two A rows against four B rows, A's slice `ra` against
 /// B's slice `rb` (same length, a multiple of [`LANES`]).
 #[inline(always)]
 fn dot_tile(a: [&[f32]; 2], b: [&[f32]; 4], ra: Range<usize>, rb: Range<usize>) -> [[f32; 4]; 2] {
+    let a0 = lanes(&a[0][ra.clone()]);
+    let n = a0.len();
+    let a1 = &lanes(&a[1][ra])[..n];
+    let b0 = &lanes(&b[0][rb.clone()])[..n];
+    let b1 = &lanes(&b[1][rb.clone()])[..n];
+    let b2 = &lanes(&b[2][rb.clone()])[..n];
+    let b3 = &lanes(&b[3][rb])[..n];
     let mut acc = [[[0.0f32; LANES]; 4]; 2];
-    let len = ra.len();
-    let a = a.map(|r| &r[ra.clone()]);
-    let b = b.map(|r| &r[rb.clone()]);
-    let mut k = 0;
-    while k < len {
-        let xa = [&a[0][k..k + LANES], &a[1][k..k + LANES]];
-        for (c, bc) in b.iter().enumerate() {
-            let y = &bc[k..k + LANES];
-            for r in 0..2 {
-                for l in 0..LANES {
-                    acc[r][c][l] += xa[r][l] * y[l];
-                }
+    for k in 0..n {
+        let (x0, x1) = (&a0[k], &a1[k]);
+        let ys = [&b0[k], &b1[k], &b2[k], &b3[k]];
+        for (c, y) in ys.iter().enumerate() {
+            for l in 0..LANES {
+                acc[0][c][l] += x0[l] * y[l];
+                acc[1][c][l] += x1[l] * y[l];
             }
         }
-        k += LANES;
     }
-    acc.map(|row| row.map(lane_sum))
+    let mut out = [[0.0f32; 4]; 2];
+    for r in 0..2 {
+        for c in 0..4 {
+            out[r][c] = lane_sum(&acc[r][c]);
+        }
+    }
+    out
 }
 
 #[cfg(test)]
