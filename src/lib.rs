@@ -4,16 +4,24 @@
 //! similarity matrices (at load) → controller tick (per step) → [`Pose`] →
 //! renderer or writer. See `ARCHITECTURE.md` for the module map.
 
+pub mod alignment;
+pub mod blend;
+pub mod body_parts;
 pub mod bvh;
 pub mod clip;
 pub mod fk;
 pub mod ik;
+pub mod matching;
 pub mod pose;
 pub mod preview;
+pub mod quality;
 pub mod root_frame;
 pub mod rotation;
+pub mod similarity;
 pub mod skeleton;
 pub mod synth;
+#[cfg(test)]
+pub(crate) mod synthetic;
 pub mod testdata;
 
 pub use clip::Clip;
