@@ -15,7 +15,7 @@
 //! that panel's root, so planted feet read as still points.
 
 use crate::clip::Clip;
-use crate::fk::clip_positions;
+use crate::fk::{ModelPose, clip_frame_to_model, clip_positions};
 use glam::Vec3;
 use std::path::Path;
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
@@ -87,7 +87,7 @@ pub fn stick_strip(clip: &Clip, options: &StripOptions) -> Result<Vec<u8>, Previ
                 (origin.0, panel_w as f32 * 0.5),
                 &project,
             );
-            draw_figure(&mut pixmap, clip, frame_world, &project);
+            draw_figure(&mut pixmap, clip, frame, frame_world, &project);
         }
     }
     encode(&pixmap)
@@ -193,10 +193,28 @@ fn draw_trail(
 fn draw_figure(
     pixmap: &mut Pixmap,
     clip: &Clip,
+    frame: usize,
     world: &[Vec3],
     project: &dyn Fn(Vec3) -> (f32, f32),
 ) {
     let skeleton = clip.skeleton();
+    let mut model = ModelPose::new(skeleton.len());
+    clip_frame_to_model(clip, frame, &mut model);
+    let root = model.root.as_vec3();
+    for (site, tip) in skeleton
+        .end_sites
+        .iter()
+        .zip(model.end_site_positions(skeleton))
+    {
+        let color = bone_color(&skeleton.names[site.parent]);
+        line(
+            pixmap,
+            project(world[site.parent]),
+            project(root + tip),
+            color,
+            3.0,
+        );
+    }
     // Far-side limbs first would need depth; draw the trunk, then limbs.
     for j in 1..skeleton.len() {
         let Some(p) = skeleton.parents[j] else {

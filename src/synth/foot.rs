@@ -57,8 +57,10 @@ pub struct FootPlan {
     pub strike_pitch: f32,
     /// See `strike_pitch`.
     pub toe_off_pitch: f32,
-    /// Ankle lift in swing.
+    /// Extra ankle lift in swing, above the path between the rockers.
     pub lift: f32,
+    /// The quick early lift of the foot off the floor.
+    pub pickup: f32,
 }
 
 /// The heel's contact point in the foot's sagittal frame (forward, up),
@@ -84,6 +86,7 @@ impl FootPlan {
             strike_pitch: params.strike_pitch,
             toe_off_pitch: params.toe_off_pitch,
             lift: params.swing_lift,
+            pickup: params.pickup,
         }
     }
 
@@ -112,8 +115,9 @@ impl FootPlan {
         let p1 = self.to_world(self.print(k + 1.0), a1);
         let m0 = self.direction(v0) * span;
         let m1 = self.direction(v1) * span;
-        let mut ankle = hermite3(p0, m0, p1, m1, u);
-        ankle.y += f64::from(self.lift) * lift_profile(u);
+        let lift = DVec3::Y * (f64::from(self.lift) / LIFT_PEAK);
+        let mut ankle = quintic(p0, m0, lift, p1, m1, DVec3::ZERO, u);
+        ankle.y += f64::from(self.pickup) * pickup_profile(u);
         FootState {
             ankle,
             pitch: self.pitch(s),
@@ -264,18 +268,34 @@ fn hermite1_rate(p0: f32, m0: f32, p1: f32, m1: f32, u: f32) -> f32 {
         + (3.0 * u2 - 2.0 * u) * m1
 }
 
-/// [`hermite1`] for points.
-fn hermite3(p0: DVec3, m0: DVec3, p1: DVec3, m1: DVec3, u: f64) -> DVec3 {
-    let (u2, u3) = (u * u, u * u * u);
-    p0 * (2.0 * u3 - 3.0 * u2 + 1.0)
-        + m0 * (u3 - 2.0 * u2 + u)
-        + p1 * (-2.0 * u3 + 3.0 * u2)
-        + m1 * (u3 - u2)
+/// Quintic Hermite interpolation of points on `u ∈ [0, 1]` with end
+/// positions `p`, velocities `m` and accelerations `a` (per unit `u`):
+///
+/// ```text
+/// p(u) = (1 − 10u³ + 15u⁴ − 6u⁵) p₀ + (u − 6u³ + 8u⁴ − 3u⁵) m₀ + ½(u² − 3u³ + 3u⁴ − u⁵) a₀
+///      + (10u³ − 15u⁴ + 6u⁵) p₁ + (−4u³ + 7u⁴ − 3u⁵) m₁ + ½(u³ − 2u⁴ + u⁵) a₁
+/// ```
+///
+/// The swing starts with zero horizontal acceleration and an upward one, so
+/// the foot lifts off before it moves forward.
+fn quintic(p0: DVec3, m0: DVec3, a0: DVec3, p1: DVec3, m1: DVec3, a1: DVec3, u: f64) -> DVec3 {
+    let (u2, u3, u4, u5) = (u * u, u * u * u, u * u * u * u, u * u * u * u * u);
+    p0 * (1.0 - 10.0 * u3 + 15.0 * u4 - 6.0 * u5)
+        + m0 * (u - 6.0 * u3 + 8.0 * u4 - 3.0 * u5)
+        + a0 * (0.5 * (u2 - 3.0 * u3 + 3.0 * u4 - u5))
+        + p1 * (10.0 * u3 - 15.0 * u4 + 6.0 * u5)
+        + m1 * (-4.0 * u3 + 7.0 * u4 - 3.0 * u5)
+        + a1 * (0.5 * (u3 - 2.0 * u4 + u5))
 }
 
-/// The swing lift's shape: `u²(1−u)³` scaled to peak at 1 (at u = 0.4), so
-/// the ankle rises early in swing, as the knee flexes, and lands gently;
-/// value and slope vanish at both ends.
-fn lift_profile(u: f64) -> f64 {
-    u * u * (1.0 - u).powi(3) / (0.16 * 0.216)
+/// The pick-up's shape: `u²(1 − u)⁶` scaled to peak at 1 (at u = 0.25):
+/// the foot is snatched up right after toe-off, before it travels forward,
+/// and the bump is gone by mid-swing; value and slope vanish at both ends.
+fn pickup_profile(u: f64) -> f64 {
+    u * u * (1.0 - u).powi(6) / (0.0625 * 0.75f64.powi(6))
 }
+
+/// The largest value of the initial-acceleration basis `½(u² − 3u³ + 3u⁴ − u⁵)`
+/// = `½u²(1 − u)³`, reached at u = 0.4: an initial upward acceleration of
+/// `lift / LIFT_PEAK` raises the path by `lift` at that point.
+const LIFT_PEAK: f64 = 0.5 * 0.16 * 0.216;

@@ -91,8 +91,11 @@ pub struct GaitParams {
     pub step_width: f32,
     /// Each foot turned outwards from the direction of travel.
     pub toe_out: f32,
-    /// How high the ankle lifts in swing above the straight path.
+    /// How high the ankle lifts in swing above the path between the rockers.
     pub swing_lift: f32,
+    /// The height of the quick lift just after toe-off that takes the toes
+    /// off the floor before the foot travels forward.
+    pub pickup: f32,
     /// Peak-to-peak vertical excursion of the pelvis.
     pub bob: f32,
     /// Lateral excursion of the pelvis each way, towards the stance leg.
@@ -163,7 +166,8 @@ impl GaitParams {
             toe_off_pitch: -38f32.to_radians(),
             step_width: 0.10,
             toe_out: 6f32.to_radians(),
-            swing_lift: 0.06,
+            swing_lift: 0.0,
+            pickup: 0.045,
             bob: 0.04,
             sway: 0.02,
             pelvis_rotation: 4f32.to_radians(),
@@ -194,15 +198,16 @@ impl GaitParams {
             gait: Gait::Run,
             speed,
             cadence,
-            stance: 0.35,
+            stance: 0.34,
             foot_flat: 0.05,
             heel_off: 0.17,
             strike_pitch: 10f32.to_radians(),
             toe_off_pitch: -50f32.to_radians(),
             step_width: 0.06,
             toe_out: 5f32.to_radians(),
-            swing_lift: 0.24,
-            bob: 0.07,
+            swing_lift: 0.12,
+            pickup: 0.05,
+            bob: 0.06,
             sway: 0.01,
             pelvis_rotation: 6f32.to_radians(),
             pelvis_drop: 5f32.to_radians(),
@@ -213,7 +218,7 @@ impl GaitParams {
             arm_swing: 30f32.to_radians(),
             elbow_mean: 85f32.to_radians(),
             elbow_swing: 15f32.to_radians(),
-            max_reach: 0.985,
+            max_reach: 0.99,
         }
     }
 
@@ -236,6 +241,7 @@ impl GaitParams {
             step_width: 0.22,
             toe_out: 8f32.to_radians(),
             swing_lift: 0.0,
+            pickup: 0.0,
             bob: 0.006,
             sway: 0.03,
             pelvis_rotation: 2f32.to_radians(),
@@ -247,7 +253,7 @@ impl GaitParams {
             arm_swing: 2f32.to_radians(),
             elbow_mean: 12f32.to_radians(),
             elbow_swing: 2f32.to_radians(),
-            max_reach: 0.99,
+            max_reach: 0.998,
         }
     }
 

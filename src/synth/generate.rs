@@ -48,12 +48,13 @@ struct Layout {
     height: f64,
 }
 
-/// The phase each gait's clip starts at: a quiet moment of the cycle (left
-/// mid-stance), so that the loop seam falls where nothing changes abruptly.
+/// The phase each gait's clip starts at: a quiet moment of the cycle (walk:
+/// left mid-stance; run: just before left toe-off, between the swing leg's
+/// fast moments), so that the loop seam falls where nothing changes abruptly.
 fn start_phase(params: &GaitParams) -> f64 {
     match params.gait {
         Gait::Walk => 0.3,
-        Gait::Run => 0.5 * params.stance,
+        Gait::Run => params.stance - 0.05,
         Gait::Idle => 0.0,
     }
 }

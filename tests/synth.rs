@@ -1,0 +1,321 @@
+//! The generated clips: they load as BVH, keep their feet planted, loop
+//! without a seam, and walk and run at the cadence, stride and speed of the
+//! published gait data the generator cites.
+
+use clipgraph::bvh;
+use clipgraph::clip::Clip;
+use clipgraph::fk::clip_positions;
+use clipgraph::quality::{floor_height, foot_skating, seam_raw, source_percentiles};
+use clipgraph::synth::gait::{
+    RUN_CADENCE, RUN_SPEED, RUN_STRIDE, WALK_CADENCE, WALK_SPEED, WALK_STRIDE,
+};
+use clipgraph::synth::{Gait, GaitParams, Timing, synthesize};
+use glam::{DVec3, Vec3};
+use std::path::PathBuf;
+
+const FPS: f64 = 60.0;
+
+fn asset(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(name)
+}
+
+/// A gait's asset as the reader loads it, with its cycle length in frames.
+fn load(gait: Gait) -> (Clip, usize) {
+    let name = match gait {
+        Gait::Idle => "idle.bvh",
+        Gait::Walk => "walk.bvh",
+        Gait::Run => "run.bvh",
+    };
+    let clip = bvh::read_file(asset(name)).expect("asset loads through the BVH reader");
+    let params = GaitParams::new(gait, None).unwrap();
+    (clip, Timing::new(&params, FPS).cycle_frames)
+}
+
+/// The loop's root displacement: whole cycles of travel.
+fn loop_shift(clip: &Clip, cycle: usize) -> DVec3 {
+    let n = clip.frame_count();
+    if cycle >= n {
+        return DVec3::ZERO;
+    }
+    let d = clip.root_position(cycle) - clip.root_position(0);
+    DVec3::new(d.x, 0.0, d.z) * (n / cycle) as f64
+}
+
+/// The clip followed by `extra` frames of its own start, moved on by the
+/// loop's displacement: what a player looping it shows across the seam.
+fn looped(clip: &Clip, cycle: usize, extra: usize) -> Clip {
+    let shift = loop_shift(clip, cycle);
+    let n = clip.frame_count();
+    let poses: Vec<_> = (0..n + extra)
+        .map(|f| {
+            let mut p = clip.pose(f % n);
+            p.root += shift * (f / n) as f64;
+            p
+        })
+        .collect();
+    Clip::from_poses(clip.skeleton().clone(), clip.frame_time(), &poses).unwrap()
+}
+
+fn world(clip: &Clip) -> Vec<Vec3> {
+    let n = clip.joint_count();
+    let mut p = clip_positions(clip);
+    for (f, frame) in p.chunks_exact_mut(n).enumerate() {
+        for q in frame {
+            *q += clip.root_position(f).as_vec3();
+        }
+    }
+    p
+}
+
+fn joint(clip: &Clip, name: &str) -> usize {
+    clip.skeleton().find(name).unwrap()
+}
+
+fn skating(clip: &Clip) -> f64 {
+    foot_skating(clip, 0, clip.frame_count(), floor_height(&[clip]))
+}
+
+/// The loop seam's acceleration change over the clip's own 99th percentile.
+fn seam_ratio(clip: &Clip, cycle: usize) -> f64 {
+    let n = clip.frame_count();
+    let seam = seam_raw(&looped(clip, cycle, 4), n - 3, n + 2);
+    seam.acceleration_change / source_percentiles(&[clip]).acceleration_change
+}
+
+/// Frames where a toe joint lands: the first frame of each run of frames in
+/// which it is on the floor and still, over three laps of the loop.
+fn toe_plants(clip: &Clip, cycle: usize, toe: usize) -> Vec<(usize, Vec3)> {
+    let laps = looped(clip, cycle, 2 * clip.frame_count());
+    let p = world(&laps);
+    let n = laps.joint_count();
+    let floor = (0..laps.frame_count())
+        .map(|f| p[f * n + toe].y)
+        .fold(f32::MAX, f32::min);
+    let down = |f: usize| {
+        let (a, b) = (p[f * n + toe], p[(f + 1) * n + toe]);
+        a.y - floor < 0.002 && Vec3::new(b.x - a.x, 0.0, b.z - a.z).length() < 1e-4
+    };
+    let mut plants = Vec::new();
+    for f in 1..laps.frame_count() - 1 {
+        if down(f) && !down(f - 1) {
+            plants.push((f, p[f * n + toe]));
+        }
+    }
+    plants
+}
+
+/// Measured (cadence steps/min, stride m, speed m/s) of a locomotion clip.
+fn gait_figures(clip: &Clip, cycle: usize) -> (f64, f64, f64) {
+    let mut strides = Vec::new();
+    let mut times = Vec::new();
+    for toe in ["LeftToeBase", "RightToeBase"] {
+        let plants = toe_plants(clip, cycle, joint(clip, toe));
+        assert!(plants.len() >= 3, "{toe}: {} plants", plants.len());
+        for w in plants.windows(2) {
+            times.push((w[1].0 - w[0].0) as f64 * clip.frame_time());
+            strides.push(f64::from((w[1].1 - w[0].1).length()));
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let speed = loop_shift(clip, cycle).length() / clip.duration().max(1e-9)
+        * (clip.frame_count() - 1) as f64
+        / clip.frame_count() as f64;
+    (120.0 / mean(&times), mean(&strides), speed)
+}
+
+/// The largest knee flexion over a clip, degrees.
+fn max_knee_flexion(clip: &Clip) -> f32 {
+    let p = world(clip);
+    let n = clip.joint_count();
+    let (hip, knee, ankle) = (
+        joint(clip, "LeftUpLeg"),
+        joint(clip, "LeftLeg"),
+        joint(clip, "LeftFoot"),
+    );
+    (0..clip.frame_count())
+        .map(|f| {
+            let thigh = p[f * n + knee] - p[f * n + hip];
+            let shank = p[f * n + ankle] - p[f * n + knee];
+            thigh.angle_between(shank).to_degrees()
+        })
+        .fold(0.0, f32::max)
+}
+
+fn within(value: f64, target: f64, tolerance: f64) -> bool {
+    (value - target).abs() <= tolerance * target
+}
+
+#[test]
+fn assets_load_and_keep_their_feet_planted() {
+    for gait in [Gait::Idle, Gait::Walk, Gait::Run] {
+        let (clip, cycle) = load(gait);
+        assert_eq!(clip.joint_count(), 22);
+        let s = skating(&clip);
+        let seam = seam_ratio(&clip, cycle);
+        println!("{gait:?}: skating {s:.3} cm/s, seam acceleration change {seam:.3} x p99");
+        assert!(s < 2.0, "{gait:?} skates at {s} cm/s");
+        assert!(seam <= 1.0, "{gait:?} seam ratio {seam}");
+    }
+}
+
+#[test]
+fn walk_and_run_match_the_cited_gait_data() {
+    for (gait, cadence, stride, speed) in [
+        (Gait::Walk, WALK_CADENCE, WALK_STRIDE, WALK_SPEED),
+        (Gait::Run, RUN_CADENCE, RUN_STRIDE, RUN_SPEED),
+    ] {
+        let (clip, cycle) = load(gait);
+        let (c, l, v) = gait_figures(&clip, cycle);
+        println!(
+            "{gait:?}: cadence {c:.1} steps/min (target {cadence}), stride {l:.3} m \
+             (target {stride:.3}), speed {v:.3} m/s (target {speed})"
+        );
+        assert!(within(c, cadence, 0.1), "{gait:?} cadence {c}");
+        assert!(within(l, stride, 0.1), "{gait:?} stride {l}");
+        assert!(within(v, speed, 0.1), "{gait:?} speed {v}");
+    }
+}
+
+#[test]
+fn run_has_flight_and_bends_the_knee_more_than_walk() {
+    let (walk, _) = load(Gait::Walk);
+    let (run, _) = load(Gait::Run);
+    let airborne = |clip: &Clip| {
+        let p = world(clip);
+        let n = clip.joint_count();
+        let feet = ["LeftToeBase", "RightToeBase", "LeftFoot", "RightFoot"].map(|j| joint(clip, j));
+        let lows = feet.map(|j| {
+            (0..clip.frame_count())
+                .map(|f| p[f * n + j].y)
+                .fold(f32::MAX, f32::min)
+        });
+        (0..clip.frame_count())
+            .filter(|&f| {
+                feet.iter()
+                    .zip(lows)
+                    .all(|(&j, low)| p[f * n + j].y > low + 0.01)
+            })
+            .count()
+    };
+    let flight = airborne(&run) as f64 / run.frame_count() as f64;
+    println!(
+        "run airborne {:.0}% of frames; walk {} frames",
+        100.0 * flight,
+        airborne(&walk)
+    );
+    assert!(flight > 0.1, "run has no flight phase");
+    assert_eq!(airborne(&walk), 0, "walk leaves the ground");
+    let (kw, kr) = (max_knee_flexion(&walk), max_knee_flexion(&run));
+    println!("max knee flexion: walk {kw:.0} deg, run {kr:.0} deg");
+    assert!((50.0..80.0).contains(&kw), "walk knee {kw}");
+    assert!(kr > 80.0 && kr > kw + 15.0, "run knee {kr}");
+}
+
+#[test]
+fn committed_assets_equal_a_fresh_run() {
+    let dir = tempfile::tempdir().unwrap();
+    for gait in ["idle", "walk", "run"] {
+        let out = dir.path().join(format!("{gait}.bvh"));
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_clipgraph"))
+            .args(["synth", "--gait", gait, "-o"])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let fresh = std::fs::read(&out).unwrap();
+        let committed = std::fs::read(asset(&format!("{gait}.bvh"))).unwrap();
+        assert!(
+            fresh == committed,
+            "assets/{gait}.bvh differs from a fresh run: run assets/regenerate.sh"
+        );
+    }
+}
+
+#[test]
+fn generator_rejects_bad_settings() {
+    assert!(GaitParams::new(Gait::Walk, Some(9.0)).is_err());
+    assert!(GaitParams::new(Gait::Run, Some(f64::NAN)).is_err());
+    let walk = GaitParams::new(Gait::Walk, None).unwrap();
+    assert!(synthesize(&walk, 0, FPS).is_err());
+    assert!(synthesize(&walk, 1, 0.0).is_err());
+}
+
+#[test]
+fn other_speeds_keep_feet_planted_and_loop() {
+    for (gait, speed) in [
+        (Gait::Walk, 0.8),
+        (Gait::Walk, 1.9),
+        (Gait::Run, 2.6),
+        (Gait::Run, 4.8),
+    ] {
+        let params = GaitParams::new(gait, Some(speed)).unwrap();
+        let clip = synthesize(&params, 2, 30.0).unwrap();
+        let cycle = Timing::new(&params, 30.0).cycle_frames;
+        let s = skating(&clip);
+        let (_, _, v) = gait_figures(&clip, cycle);
+        println!("{gait:?} at {speed} m/s: skating {s:.3} cm/s, speed {v:.3}");
+        assert!(s < 2.0, "{gait:?} at {speed}: {s} cm/s");
+        assert!(within(v, speed, 0.01));
+    }
+}
+
+#[test]
+fn walk_to_run_similarity_has_low_cost_bands() {
+    use clipgraph::matching::{FeatureWeights, MatchConfig};
+    use clipgraph::similarity::SimilarityMatrix;
+    let (walk, walk_cycle) = load(Gait::Walk);
+    let (run, _) = load(Gait::Run);
+    let pose_only = MatchConfig {
+        weights: FeatureWeights {
+            position: 1.0,
+            velocity: 0.0,
+            root_velocity: 0.0,
+            turning: 0.0,
+            rotation: 0.0,
+        },
+        ..MatchConfig::default()
+    };
+    for (name, config, band) in [
+        ("default", MatchConfig::default(), 0.5),
+        ("pose only", pose_only, 0.4),
+    ] {
+        let m = SimilarityMatrix::between(
+            &walk,
+            0..walk.frame_count(),
+            &run,
+            0..run.frame_count(),
+            &config,
+        )
+        .unwrap();
+        let mut sorted = m.costs().to_vec();
+        sorted.sort_by(f32::total_cmp);
+        let median = sorted[sorted.len() / 2];
+        let best = m.argmin();
+        let minima = m.local_minima(band * median);
+        println!(
+            "walk->run ({name}): best cost {:.3} at walk {} -> run {}, median {median:.3}, max {:.3}, \
+             {} local minima below {band} x median; cheapest: {:?}",
+            best.cost,
+            best.i,
+            best.j,
+            sorted[sorted.len() - 1],
+            minima.len(),
+            minima
+                .iter()
+                .take(4)
+                .map(|x| (x.i, x.j, (x.cost * 1000.0).round() / 1000.0))
+                .collect::<Vec<_>>()
+        );
+        assert!(best.cost < band * median, "{name}: no clear low-cost band");
+        // The bands recur: every walk cycle has a good transition into the run.
+        for c in 0..walk.frame_count() / walk_cycle {
+            let rows = c * walk_cycle..(c + 1) * walk_cycle;
+            assert!(
+                minima.iter().any(|x| rows.contains(&x.i)),
+                "{name}: walk cycle {c} has none"
+            );
+        }
+    }
+}
