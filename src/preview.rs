@@ -228,13 +228,8 @@ fn draw_figure(
             3.0,
         );
     }
-    for j in 0..skeleton.len() {
-        dot(
-            pixmap,
-            project(world[j]),
-            2.5,
-            bone_color(&skeleton.names[j]),
-        );
+    for (p, name) in world.iter().zip(&skeleton.names) {
+        dot(pixmap, project(*p), 2.5, bone_color(name));
     }
 }
 

@@ -7,13 +7,13 @@ use clipgraph::clip::Clip;
 use clipgraph::fk::clip_positions;
 use clipgraph::quality::{floor_height, foot_skating, seam_raw, source_percentiles};
 use clipgraph::synth::gait::{
-    RUN_CADENCE, RUN_SPEED, RUN_STRIDE, WALK_CADENCE, WALK_SPEED, WALK_STRIDE,
+    DEFAULT_FPS, RUN_CADENCE, RUN_SPEED, RUN_STRIDE, WALK_CADENCE, WALK_SPEED, WALK_STRIDE,
 };
 use clipgraph::synth::{Gait, GaitParams, Timing, synthesize};
 use glam::{DVec3, Vec3};
 use std::path::PathBuf;
 
-const FPS: f64 = 60.0;
+const FPS: f64 = DEFAULT_FPS;
 
 fn asset(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -213,22 +213,19 @@ fn run_has_flight_and_bends_the_knee_more_than_walk() {
     assert!(kr > 80.0 && kr > kw + 15.0, "run knee {kr}");
 }
 
+/// What `clipgraph synth --gait G -o OUT` writes (the CLI passes the same
+/// defaults), so that the check does not depend on a built binary.
 #[test]
 fn committed_assets_equal_a_fresh_run() {
-    let dir = tempfile::tempdir().unwrap();
-    for gait in ["idle", "walk", "run"] {
-        let out = dir.path().join(format!("{gait}.bvh"));
-        let status = std::process::Command::new(env!("CARGO_BIN_EXE_clipgraph"))
-            .args(["synth", "--gait", gait, "-o"])
-            .arg(&out)
-            .status()
-            .unwrap();
-        assert!(status.success());
-        let fresh = std::fs::read(&out).unwrap();
-        let committed = std::fs::read(asset(&format!("{gait}.bvh"))).unwrap();
+    for gait in [Gait::Idle, Gait::Walk, Gait::Run] {
+        let params = GaitParams::new(gait, None).unwrap();
+        let clip = synthesize(&params, gait.default_cycles(), DEFAULT_FPS).unwrap();
+        let fresh = bvh::write(&clip, &bvh::WriteOptions::default());
+        let name = format!("{gait:?}.bvh").to_ascii_lowercase();
+        let committed = std::fs::read_to_string(asset(&name)).unwrap();
         assert!(
             fresh == committed,
-            "assets/{gait}.bvh differs from a fresh run: run assets/regenerate.sh"
+            "assets/{name} differs from a fresh run: run `sh assets/regenerate.sh`"
         );
     }
 }

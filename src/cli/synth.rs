@@ -3,6 +3,7 @@
 use super::CliError;
 use clipgraph::bvh::{WriteOptions, write_file};
 use clipgraph::preview::{StripOptions, write_stick_strip};
+use clipgraph::synth::gait::DEFAULT_FPS;
 use clipgraph::synth::{Gait, GaitParams, SynthError, Timing, synthesize};
 use std::path::PathBuf;
 
@@ -19,7 +20,7 @@ pub struct Args {
     #[arg(long)]
     cycles: Option<usize>,
     /// Frames per second.
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = DEFAULT_FPS)]
     fps: f64,
     /// The BVH file to write.
     #[arg(short, long)]
@@ -36,10 +37,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     let params =
         GaitParams::new(args.gait, args.speed).map_err(|e| CliError::Usage(e.to_string()))?;
-    let cycles = args.cycles.unwrap_or(match args.gait {
-        Gait::Idle => 1,
-        Gait::Walk | Gait::Run => 2,
-    });
+    let cycles = args.cycles.unwrap_or(args.gait.default_cycles());
     let clip = synthesize(&params, cycles, args.fps).map_err(synth_error)?;
     write_file(&clip, &args.output, &WriteOptions::default())
         .map_err(|e| CliError::Input(e.to_string()))?;

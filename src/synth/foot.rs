@@ -101,7 +101,7 @@ impl FootPlan {
         if s <= self.toe_off {
             let (ankle, _) = self.stance_ankle(s);
             return FootState {
-                ankle: self.to_world(print, ankle),
+                ankle: self.place(print, ankle),
                 pitch: self.pitch(s),
                 toe_bend: self.toe_bend(s),
                 yaw: self.yaw,
@@ -111,8 +111,8 @@ impl FootPlan {
         let u = (s - self.toe_off) / span;
         let (a0, v0) = self.stance_ankle(self.toe_off);
         let (a1, v1) = self.stance_ankle(0.0);
-        let p0 = self.to_world(print, a0);
-        let p1 = self.to_world(self.print(k + 1.0), a1);
+        let p0 = self.place(print, a0);
+        let p1 = self.place(self.print(k + 1.0), a1);
         let m0 = self.direction(v0) * span;
         let m1 = self.direction(v1) * span;
         let lift = DVec3::Y * (f64::from(self.lift) / LIFT_PEAK);
@@ -132,7 +132,7 @@ impl FootPlan {
     }
 
     /// A sagittal (forward, up) offset from a heel print to world space.
-    fn to_world(&self, print: DVec3, v: Vec2) -> DVec3 {
+    fn place(&self, print: DVec3, v: Vec2) -> DVec3 {
         print + self.direction(v)
     }
 
@@ -299,3 +299,77 @@ fn pickup_profile(u: f64) -> f64 {
 /// = `½u²(1 − u)³`, reached at u = 0.4: an initial upward acceleration of
 /// `lift / LIFT_PEAK` raises the path by `lift` at that point.
 const LIFT_PEAK: f64 = 0.5 * 0.16 * 0.216;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::gait::{Gait, GaitParams};
+
+    fn plans() -> Vec<FootPlan> {
+        [Gait::Walk, Gait::Run]
+            .into_iter()
+            .flat_map(|g| {
+                let p = GaitParams::new(g, None).unwrap();
+                [true, false].map(|left| FootPlan::new(&p, left, 0.3, 1.5))
+            })
+            .collect()
+    }
+
+    /// The world position of a point of the foot (sagittal offset from the
+    /// ankle) at a phase.
+    fn point(plan: &FootPlan, phase: f64, offset: Vec2) -> DVec3 {
+        let state = plan.state(phase);
+        state.ankle + plan.direction(rotate(offset, state.pitch))
+    }
+
+    #[test]
+    fn each_rocker_keeps_its_pivot_still() {
+        for plan in plans() {
+            let at = |s: f64| plan.offset + s;
+            let heel = point(&plan, at(0.0), HEEL);
+            for k in 0..=20 {
+                let s = plan.foot_flat * f64::from(k) / 20.0;
+                assert!(
+                    point(&plan, at(s), HEEL).distance(heel) < 1e-6,
+                    "heel moved at {s}"
+                );
+            }
+            let ball = point(&plan, at(plan.foot_flat), BALL);
+            for k in 0..=40 {
+                let s = plan.foot_flat + (plan.toe_off - plan.foot_flat) * f64::from(k) / 40.0;
+                assert!(
+                    point(&plan, at(s), BALL).distance(ball) < 1e-6,
+                    "ball moved at {s}"
+                );
+            }
+            assert!((heel.y).abs() < 1e-6, "heel print off the floor");
+        }
+    }
+
+    #[test]
+    fn ankle_path_is_smooth_across_contact_events() {
+        for plan in plans() {
+            for event in [0.0, plan.foot_flat, plan.heel_off, plan.toe_off, 1.0] {
+                let s = plan.offset + event;
+                let h = 1e-5;
+                let before = (plan.state(s - h).ankle - plan.state(s - 2.0 * h).ankle) / h;
+                let after = (plan.state(s + 2.0 * h).ankle - plan.state(s + h).ankle) / h;
+                let jump = plan.state(s + h).ankle.distance(plan.state(s - h).ankle);
+                assert!(jump < 1e-4, "position jumps at {event}");
+                assert!(
+                    before.distance(after) < 1e-2 * (1.0 + before.length()),
+                    "velocity jumps at {event}: {before} {after}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn prints_advance_one_stride_per_cycle() {
+        for plan in plans() {
+            let a = plan.state(plan.offset + 0.2).ankle;
+            let b = plan.state(plan.offset + 1.2).ankle;
+            assert!((b - a - DVec3::Z * plan.stride).length() < 1e-9);
+        }
+    }
+}

@@ -35,6 +35,16 @@ impl Gait {
         }
     }
 
+    /// The cycles a clip holds unless asked otherwise: two strides of walk
+    /// or run (so that each foot's stride appears whole twice), one idle loop.
+    #[must_use]
+    pub fn default_cycles(self) -> usize {
+        match self {
+            Gait::Idle => 1,
+            Gait::Walk | Gait::Run => 2,
+        }
+    }
+
     /// The speeds this generator supports, in m/s.
     #[must_use]
     pub fn speed_range(self) -> (f64, f64) {
@@ -263,6 +273,9 @@ impl GaitParams {
         2.0 * 60.0 / self.cadence
     }
 }
+
+/// The frame rate clips are generated at unless asked otherwise.
+pub const DEFAULT_FPS: f64 = 60.0;
 
 /// The idle loop's length, in seconds.
 pub const IDLE_PERIOD: f64 = 8.0;

@@ -188,3 +188,52 @@ pub fn humanoid() -> Skeleton {
             .collect(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fk::rest_pose;
+
+    #[test]
+    fn has_common_rig_names_in_file_order() {
+        let s = humanoid();
+        assert_eq!(s.len(), 22);
+        for (j, name) in ["Hips", "Spine", "Spine1", "Spine2", "Neck", "Head"]
+            .iter()
+            .enumerate()
+        {
+            assert_eq!(&s.names[j], name);
+        }
+        assert_eq!(s.find("LeftToeBase"), Some(Joint::LeftToeBase.index()));
+        assert_eq!(s.find("RightForeArm"), Some(Joint::RightForeArm.index()));
+        for j in 1..s.len() {
+            assert!(s.parents[j].unwrap() < j);
+        }
+        assert_eq!(s.hips(), 0);
+    }
+
+    #[test]
+    fn rest_pose_has_adult_proportions() {
+        let s = humanoid();
+        let rest = rest_pose(&s);
+        let at = |j: Joint| rest.world_position(j.index()).as_vec3();
+        let length = |a: Joint, b: Joint| at(a).distance(at(b));
+        assert!((length(Joint::LeftUpLeg, Joint::LeftLeg) - 0.245 * HEIGHT).abs() < 1e-5);
+        assert!((length(Joint::RightLeg, Joint::RightFoot) - 0.246 * HEIGHT).abs() < 1e-5);
+        assert!((length(Joint::LeftArm, Joint::LeftForeArm) - 0.186 * HEIGHT).abs() < 1e-5);
+        assert!((at(Joint::LeftFoot).y - ANKLE_HEIGHT).abs() < 1e-5);
+        assert!((at(Joint::LeftArm).y - 0.818 * HEIGHT).abs() < 1e-5);
+        assert!((at(Joint::LeftArm).x - at(Joint::RightArm).x - 0.259 * HEIGHT).abs() < 1e-5);
+        let top = rest
+            .end_site_positions(&s)
+            .map(|p| p.y)
+            .fold(f32::MIN, f32::max);
+        assert!(
+            (top + rest.root.y as f32 - HEIGHT).abs() < 1e-3,
+            "height {top}"
+        );
+        // Facing +Z: the toes point forward, the left side is +X.
+        assert!(at(Joint::LeftToeBase).z > at(Joint::LeftFoot).z);
+        assert!(at(Joint::LeftUpLeg).x > 0.0 && at(Joint::RightUpLeg).x < 0.0);
+    }
+}
