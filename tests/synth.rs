@@ -316,3 +316,43 @@ fn walk_to_run_similarity_has_low_cost_bands() {
         }
     }
 }
+
+/// The same skating measure on the real motion capture of the same gaits,
+/// for comparison: each generated clip skates far less than its real one.
+#[test]
+#[ignore = "needs ../shared/mocap"]
+fn real_mocap_skates_more_than_the_assets() {
+    for (gait, file) in [
+        (Gait::Idle, "games105/idle.bvh"),
+        (Gait::Walk, "games105/motion_walking.bvh"),
+        (Gait::Run, "games105/motion_running.bvh"),
+    ] {
+        let real = skating(&bvh::read_file(clipgraph::testdata::mocap_file(file)).unwrap());
+        let ours = skating(&load(gait).0);
+        println!("{gait:?}: skating {ours:.3} cm/s; {file}: {real:.3} cm/s");
+        assert!(ours < 0.5 * real, "{gait:?}: {ours} against {real}");
+    }
+}
+
+/// The knees the leg IK produced bend one way only, about their hinge axis.
+#[test]
+fn knees_are_hinges_that_bend_forward() {
+    for gait in [Gait::Idle, Gait::Walk, Gait::Run] {
+        let (clip, _) = load(gait);
+        for knee in ["LeftLeg", "RightLeg"].map(|n| joint(&clip, n)) {
+            for f in 0..clip.frame_count() {
+                let q = clip.rotations(f)[knee];
+                let angle = clipgraph::ik::twist_angle(q, Vec3::X);
+                let hinge = glam::Quat::from_rotation_x(angle);
+                assert!(
+                    q.angle_between(hinge) < 2e-3,
+                    "{gait:?} frame {f}: knee leaves its hinge"
+                );
+                assert!(
+                    (0.0..2.5).contains(&angle),
+                    "{gait:?} frame {f}: knee at {angle} rad"
+                );
+            }
+        }
+    }
+}
