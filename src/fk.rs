@@ -143,3 +143,61 @@ pub fn rest_pose(skeleton: &Skeleton) -> ModelPose {
     local_to_model(skeleton, &pose, &mut out);
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::skeleton::{ChannelLayout, EndSite};
+    use std::sync::Arc;
+
+    fn chain() -> Skeleton {
+        Skeleton {
+            names: vec!["Hips".into(), "Spine".into(), "Head".into()],
+            parents: vec![None, Some(0), Some(1)],
+            offsets: vec![Vec3::ZERO, Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.0, 0.4, 0.1)],
+            end_sites: vec![EndSite {
+                parent: 2,
+                offset: Vec3::new(0.0, 0.2, 0.0),
+            }],
+            channels: vec![ChannelLayout::default(); 3],
+        }
+    }
+
+    #[test]
+    fn twenty_km_from_the_origin_keeps_joint_positions_exact() {
+        let skeleton = Arc::new(chain());
+        let rotation = Quat::from_rotation_z(0.3) * Quat::from_rotation_x(-0.2);
+        let roots = vec![DVec3::new(0.0, 0.9, 0.0), DVec3::new(20_000.0, 0.9, -13_000.0)];
+        let clip = Clip::new(skeleton, 1.0 / 60.0, roots, vec![rotation; 6], None).unwrap();
+        let mut near = ModelPose::new(3);
+        let mut far = ModelPose::new(3);
+        clip_frame_to_model(&clip, 0, &mut near);
+        clip_frame_to_model(&clip, 1, &mut far);
+        assert_eq!(near.positions, far.positions, "root-relative positions are identical");
+        let head_far = far.world_position(2) - clip.root_position(1);
+        assert!((head_far - near.positions[2].as_dvec3()).length() < 1e-9);
+    }
+
+    #[test]
+    fn rest_pose_stacks_offsets_and_places_end_sites() {
+        let skeleton = chain();
+        let rest = rest_pose(&skeleton);
+        assert!(rest.positions[2].abs_diff_eq(Vec3::new(0.0, 0.9, 0.1), 1e-6));
+        let tip: Vec<Vec3> = rest.end_site_positions(&skeleton).collect();
+        assert!(tip[0].abs_diff_eq(Vec3::new(0.0, 1.1, 0.1), 1e-6));
+    }
+
+    #[test]
+    fn child_positions_follow_parent_rotations() {
+        let skeleton = chain();
+        let mut pose = Pose::identity(3);
+        pose.translations.copy_from_slice(&skeleton.offsets);
+        pose.translations[0] = Vec3::ZERO;
+        pose.rotations[1] = Quat::from_rotation_z(std::f32::consts::FRAC_PI_2);
+        let mut out = ModelPose::new(3);
+        local_to_model(&skeleton, &pose, &mut out);
+        // The spine turned 90° about Z, so the head's (0, 0.4, 0.1) offset points along −X.
+        assert!(out.positions[2].abs_diff_eq(Vec3::new(-0.4, 0.5, 0.1), 1e-6));
+        assert!(out.rotations[2].abs_diff_eq(pose.rotations[1], 1e-6));
+    }
+}
