@@ -15,6 +15,7 @@ pub mod matching;
 pub mod pose;
 pub mod preview;
 pub mod quality;
+pub mod remap;
 pub mod root_frame;
 pub mod rotation;
 pub mod similarity;
@@ -23,6 +24,7 @@ pub mod synth;
 #[cfg(test)]
 pub(crate) mod synthetic;
 pub mod testdata;
+pub mod units;
 
 pub use clip::Clip;
 pub use pose::Pose;
