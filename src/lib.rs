@@ -7,17 +7,21 @@
 pub mod alignment;
 pub mod blend;
 pub mod body_parts;
+pub mod bvh;
 pub mod clip;
 pub mod fk;
 pub mod matching;
 pub mod pose;
 pub mod quality;
+pub mod remap;
 pub mod root_frame;
 pub mod rotation;
 pub mod similarity;
 pub mod skeleton;
 #[cfg(test)]
 pub(crate) mod synthetic;
+pub mod testdata;
+pub mod units;
 
 pub use clip::Clip;
 pub use pose::Pose;
