@@ -7,6 +7,7 @@
 pub mod bvh;
 pub mod clip;
 pub mod editing;
+pub mod features;
 pub mod fk;
 pub mod interp;
 pub mod pose;
