@@ -11,11 +11,13 @@ pub mod features;
 pub mod fk;
 pub mod interp;
 pub mod pose;
+pub mod remap;
 pub mod root_frame;
 pub mod rotation;
 pub mod sampling;
 pub mod skeleton;
 pub mod testdata;
+pub mod units;
 
 pub use clip::Clip;
 pub use pose::Pose;
