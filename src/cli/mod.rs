@@ -4,9 +4,13 @@
 //! clip that cannot be processed), 2 for a usage error (clap reports most).
 
 mod convert;
+mod features;
 mod fk;
 mod inspect;
+mod keyframe;
 mod remap;
+mod resample;
+mod retime;
 
 use clap::{Parser, Subcommand};
 use clipgraph::Clip;
@@ -32,6 +36,14 @@ enum Command {
     Convert(convert::Args),
     /// Reorder a clip's joints to another skeleton's order, by name.
     Remap(remap::Args),
+    /// Change a clip's frame rate, keeping its duration.
+    Resample(resample::Args),
+    /// Play a clip's poses faster or slower.
+    Retime(retime::Args),
+    /// Rebuild a clip from every K-th frame, optionally reporting the error.
+    Keyframe(keyframe::Args),
+    /// Print a clip's motion features (velocities, root motion, contacts).
+    Features(features::Args),
 }
 
 /// An error a subcommand reports to the user.
@@ -62,6 +74,10 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Fk(args) => fk::run(args),
         Command::Convert(args) => convert::run(args),
         Command::Remap(args) => remap::run(args),
+        Command::Resample(args) => resample::run(args),
+        Command::Retime(args) => retime::run(args),
+        Command::Keyframe(args) => keyframe::run(args),
+        Command::Features(args) => features::run(args),
     }
 }
 

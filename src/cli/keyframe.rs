@@ -1,0 +1,97 @@
+//! `clipgraph keyframe`: rebuild a clip from every K-th frame.
+
+use super::CliError;
+use super::resample::{InterpArg, write_clip};
+use clipgraph::Clip;
+use clipgraph::editing::{
+    KeyframeSpec, PositionError, keyframe, keyframe_error, keyframe_step_error,
+};
+use clipgraph::sampling::Interp;
+use std::path::PathBuf;
+
+/// Keep every K-th frame as a key (frames 0, K, 2K, …; frames after the last
+/// key are dropped) and generate N poses between each pair of keys. The
+/// output has (keys − 1)·(N + 1) + 1 frames at the source frame time: N = K − 1
+/// keeps the length, more stretches it, fewer shortens it.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The input BVH file.
+    input: PathBuf,
+    /// The output BVH file.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// K: the spacing of the keys, in frames.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    step: u32,
+    /// N: poses generated between each pair of keys.
+    #[arg(long)]
+    between: u32,
+    /// How the in-betweens are made.
+    #[arg(long, value_enum, default_value_t = InterpArg::Slerp)]
+    interp: InterpArg,
+    /// Print the error against the original at the same times, and a table
+    /// over K = 5, 10, 20, 30.
+    #[arg(long)]
+    report: bool,
+}
+
+/// The key spacings of the report's table.
+const TABLE_STEPS: [usize; 4] = [5, 10, 20, 30];
+
+/// Runs `keyframe`.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let clip = super::read_clip(&args.input)?;
+    let spec = KeyframeSpec {
+        step: args.step as usize,
+        between: args.between as usize,
+        interp: args.interp.into(),
+    };
+    let out = keyframe(&clip, &spec).map_err(|e| CliError::Input(e.to_string()))?;
+    write_clip(&out, &args.output)?;
+    if args.report {
+        print_report(&clip, &out, &spec)?;
+    }
+    Ok(())
+}
+
+/// `mean/max` with five decimals.
+fn cell(e: &PositionError) -> String {
+    format!("{:.5}/{:.5}", e.mean, e.max)
+}
+
+/// Prints the error of this run and the table over key spacings.
+fn print_report(clip: &Clip, out: &Clip, spec: &KeyframeSpec) -> Result<(), CliError> {
+    let error = keyframe_error(clip, out, spec);
+    println!(
+        "keyframe K={} N={} {:?}: {} keys, {} frames out of {} in",
+        spec.step,
+        spec.between,
+        spec.interp,
+        spec.key_count(clip.frame_count()),
+        out.frame_count(),
+        clip.frame_count()
+    );
+    println!(
+        "joint position error vs the original at the same times (clip units): mean {:.5}, max {:.5}",
+        error.mean, error.max
+    );
+    println!();
+    println!("error over key spacing, N = K-1 (mean/max, clip units):");
+    println!(
+        "{:>4}  {:>19}  {:>19}  {:>19}",
+        "K", "linear", "slerp", "cubic"
+    );
+    for step in TABLE_STEPS {
+        let row = [Interp::Linear, Interp::Slerp, Interp::Cubic]
+            .map(|interp| keyframe_step_error(clip, step, interp).map(|e| cell(&e)));
+        let [a, b, c] = row;
+        let err = |e: clipgraph::editing::EditError| CliError::Input(e.to_string());
+        println!(
+            "{step:>4}  {:>19}  {:>19}  {:>19}",
+            a.map_err(err)?,
+            b.map_err(err)?,
+            c.map_err(err)?
+        );
+    }
+    Ok(())
+}
