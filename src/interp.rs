@@ -31,10 +31,6 @@ use glam::{DVec3, Quat, Vec3};
 /// that nearly identical rotations never divide by almost zero.
 const SMALL_ANGLE: f32 = 1e-8;
 
-/// Above this `|q0 · q1|` [`slerp`] switches to [`nlerp`]: the arc is under
-/// 3.6° of rotation, `sin θ` is tiny, and the two agree to about 1e-7.
-const SLERP_NLERP_DOT: f32 = 0.9995;
-
 /// Linear interpolation of vectors: `a + (b − a)·t`.
 ///
 /// Exact at the endpoints: `t = 0` gives `a` and `t = 1` gives `b`.
@@ -86,28 +82,92 @@ pub fn nlerp(q0: Quat, q1: Quat, t: f32) -> Quat {
 /// with `cos θ = |q0 · q1|` and `q1' = ±q1` on `q0`'s hemisphere.
 ///
 /// Turns at constant angular speed and stays on the unit sphere. `t = 0`
-/// returns `q0` and `t = 1` returns `q1'` exactly. When the two are nearly
-/// equal (`cos θ > 0.9995`) it falls back to [`nlerp`], which agrees there
-/// and avoids dividing by `sin θ ≈ 0`.
+/// returns `q0` and `t = 1` returns `q1'` exactly. See [`SlerpWeights`] for
+/// how the weights are evaluated without dividing by `sin θ ≈ 0` when the
+/// two are nearly equal.
 #[inline]
 #[must_use]
 pub fn slerp(q0: Quat, q1: Quat, t: f32) -> Quat {
-    let q1 = same_hemisphere(q0, q1);
-    if t == 0.0 {
-        return q0;
+    SlerpWeights::new(t).apply(q0, q1)
+}
+
+/// The number of series terms [`SlerpWeights`] sums after the first.
+const SLERP_TERMS: usize = 6;
+
+/// Below this `cos θ` (arcs over 91° of rotation) [`SlerpWeights`] uses the
+/// trigonometric form; above it the series is accurate to 3e-7.
+const SLERP_SERIES_MIN_COS: f32 = 0.7;
+
+/// The part of [`slerp`] that depends only on `t`, computed once and shared
+/// by every joint of a pose sampled at the same `t`.
+///
+/// The weight `sin(tθ)/sin θ` is a power series in `d = cos θ − 1` whose
+/// coefficients are polynomials in `t`:
+///
+/// `sin(tθ)/sin θ = t·(1 + k₁d·(1 + k₂d·(1 + … (1 + k₆d)))),
+///  kᵢ = (t² − i²) / (i(2i + 1))`
+///
+/// For `cos θ ≥ 0.7` (the two rotations less than 91° apart, which covers
+/// neighbouring frames of any real clip) six terms give the weights to
+/// within 3e-7, with no `acos`, `sin` or division per joint, and nearly
+/// equal quaternions (`d → 0`) are exact: the weights become `1 − t` and
+/// `t`. Wider arcs use the trigonometric form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlerpWeights {
+    t: f32,
+    k0: [f32; SLERP_TERMS],
+    k1: [f32; SLERP_TERMS],
+}
+
+impl SlerpWeights {
+    /// The series coefficients for `q0`'s weight (at `1 − t`) and `q1`'s
+    /// (at `t`).
+    #[must_use]
+    pub fn new(t: f32) -> SlerpWeights {
+        let coefficients = |t: f32| {
+            std::array::from_fn(|i| {
+                let i = (i + 1) as f32;
+                (t * t - i * i) / (i * (2.0 * i + 1.0))
+            })
+        };
+        SlerpWeights {
+            t,
+            k0: coefficients(1.0 - t),
+            k1: coefficients(t),
+        }
     }
-    if t == 1.0 {
-        return q1;
+
+    /// `slerp(q0, q1, t)` for this `t`.
+    #[inline]
+    #[must_use]
+    pub fn apply(&self, q0: Quat, q1: Quat) -> Quat {
+        let q1 = same_hemisphere(q0, q1);
+        let t = self.t;
+        if t == 0.0 {
+            return q0;
+        }
+        if t == 1.0 {
+            return q1;
+        }
+        let cos_theta = q0.dot(q1);
+        let (w0, w1) = if cos_theta >= SLERP_SERIES_MIN_COS {
+            let d = cos_theta - 1.0;
+            let (mut a0, mut a1) = (1.0, 1.0);
+            for i in (0..SLERP_TERMS).rev() {
+                a0 = 1.0 + self.k0[i] * d * a0;
+                a1 = 1.0 + self.k1[i] * d * a1;
+            }
+            ((1.0 - t) * a0, t * a1)
+        } else {
+            let theta = cos_theta.acos();
+            let inv_sin = 1.0 / theta.sin();
+            (
+                ((1.0 - t) * theta).sin() * inv_sin,
+                (t * theta).sin() * inv_sin,
+            )
+        };
+        Quat::from_vec4(glam::Vec4::from(q0) * w0 + glam::Vec4::from(q1) * w1)
     }
-    let cos_theta = q0.dot(q1);
-    if cos_theta > SLERP_NLERP_DOT {
-        return nlerp(q0, q1, t);
-    }
-    let theta = cos_theta.min(1.0).acos();
-    let inv_sin = 1.0 / theta.sin();
-    let w0 = ((1.0 - t) * theta).sin() * inv_sin;
-    let w1 = (t * theta).sin() * inv_sin;
-    Quat::from_vec4(glam::Vec4::from(q0) * w0 + glam::Vec4::from(q1) * w1)
 }
 
 /// `q` or `−q`, whichever has `w ≥ 0`: the representative whose rotation
@@ -233,7 +293,30 @@ mod tests {
         assert!((quat_log(-q).length() - (std::f32::consts::PI - 0.2)).abs() < 1e-5);
     }
 
+    /// The textbook form, in f64, to check the series against.
+    fn reference_slerp(a: Quat, b: Quat, t: f32) -> Quat {
+        let b = same_hemisphere(a, b);
+        let (a, b) = (a.as_dquat(), b.as_dquat());
+        let theta = a.dot(b).min(1.0).acos();
+        if theta < 1e-12 {
+            return a.as_quat();
+        }
+        let t = f64::from(t);
+        let w0 = ((1.0 - t) * theta).sin() / theta.sin();
+        let w1 = (t * theta).sin() / theta.sin();
+        glam::DQuat::from_vec4(glam::DVec4::from(a) * w0 + glam::DVec4::from(b) * w1).as_quat()
+    }
+
     proptest! {
+        #[test]
+        fn slerp_matches_the_textbook_form(a in unit_quat(), b in unit_quat(), t in 0.0f32..1.0, near in 0.0f32..1.0) {
+            // Mix wide arcs with the narrow ones neighbouring frames have.
+            let b = if near > 0.5 { a * Quat::from_axis_angle(b.xyz().normalize_or(Vec3::X), near - 0.5) } else { b };
+            let got = slerp(a, b, t);
+            let want = reference_slerp(a, b, t);
+            prop_assert!(got.abs_diff_eq(want, 1e-6), "{got} vs {want}");
+        }
+
         #[test]
         fn slerp_hits_endpoints_exactly(a in unit_quat(), b in unit_quat()) {
             prop_assert_eq!(slerp(a, b, 0.0), a);

@@ -7,7 +7,8 @@
 //!   frames:   0       1       2   ...   i   t   i+1        n-1
 //!             |-------|-------|---------|---*---|-----------|
 //!                                        <α>
-//!   linear:  lerp(root_i, root_i+1, α), slerp(q_i, q_i+1, α) per joint
+//!   slerp:   lerp(root_i, root_i+1, α), slerp(q_i, q_i+1, α) per joint
+//!            (the slerp weights depend on α alone: computed once)
 //!   cubic:   Catmull-Rom over frames i-1, i, i+1, i+2 (translations) and
 //!            the same Hermite cubic on rotation vectors (rotations)
 //! ```
@@ -36,7 +37,7 @@
 
 use crate::clip::Clip;
 use crate::interp::{
-    from_scaled_angle_axis, lerp, lerp_f64, nlerp, same_hemisphere, scaled_angle_axis, slerp,
+    SlerpWeights, from_scaled_angle_axis, lerp, lerp_f64, nlerp, same_hemisphere, scaled_angle_axis,
 };
 use crate::pose::Pose;
 use glam::{DVec3, Quat, Vec3};
@@ -214,13 +215,16 @@ fn sample_linear(
 ) {
     out.root = lerp_f64(root_at(clip, a), root_at(clip, b), f64::from(alpha));
     let (ra, rb) = (clip.rotations(a.index), clip.rotations(b.index));
-    let blend = if interp == Interp::Slerp {
-        slerp
+    let pairs = out.rotations.iter_mut().zip(ra).zip(rb);
+    if interp == Interp::Slerp {
+        let weights = SlerpWeights::new(alpha);
+        for ((o, &qa), &qb) in pairs {
+            *o = weights.apply(qa, qb);
+        }
     } else {
-        nlerp
-    };
-    for ((o, &qa), &qb) in out.rotations.iter_mut().zip(ra).zip(rb) {
-        *o = blend(qa, qb, alpha);
+        for ((o, &qa), &qb) in pairs {
+            *o = nlerp(qa, qb, alpha);
+        }
     }
     match (clip.translations(a.index), clip.translations(b.index)) {
         (Some(ta), Some(tb)) => {
