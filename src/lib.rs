@@ -9,13 +9,17 @@ pub mod blend;
 pub mod body_parts;
 pub mod bvh;
 pub mod clip;
+pub mod editing;
+pub mod features;
 pub mod fk;
+pub mod interp;
 pub mod matching;
 pub mod pose;
 pub mod quality;
 pub mod remap;
 pub mod root_frame;
 pub mod rotation;
+pub mod sampling;
 pub mod similarity;
 pub mod skeleton;
 #[cfg(test)]
