@@ -32,7 +32,12 @@ fn clip(joints: usize, frames: usize, phase: f32) -> Clip {
         roots.push(DVec3::new(0.0, 0.9, 1.2 * f64::from(t)));
         for j in 0..joints {
             let w = 6.0 * t + phase + j as f32;
-            rotations.push(Quat::from_euler(glam::EulerRot::XYZ, 0.4 * w.sin(), 0.2 * w.cos(), 0.1 * (2.0 * w).sin()));
+            rotations.push(Quat::from_euler(
+                glam::EulerRot::XYZ,
+                0.4 * w.sin(),
+                0.2 * w.cos(),
+                0.1 * (2.0 * w).sin(),
+            ));
         }
     }
     Clip::new(skeleton, 1.0 / 60.0, roots, rotations, None).unwrap()
@@ -63,17 +68,36 @@ fn matrix(c: &mut Criterion) {
         let b = clip(joints, frames, 1.3);
         for (name, config) in [
             ("positions", all_positions()),
-            ("features", MatchConfig { joints: JointSelection::All, ..MatchConfig::default() }),
-            ("point-cloud10", MatchConfig { joints: JointSelection::All, ..MatchConfig::point_cloud(10) }),
+            (
+                "features",
+                MatchConfig {
+                    joints: JointSelection::All,
+                    ..MatchConfig::default()
+                },
+            ),
+            (
+                "point-cloud10",
+                MatchConfig {
+                    joints: JointSelection::All,
+                    ..MatchConfig::point_cloud(10)
+                },
+            ),
         ] {
             let feats = MatchFeatures::build(&[&a, &b], &config).unwrap();
             for t in [1, threads] {
-                let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build().unwrap();
-                let id = BenchmarkId::new(format!("{joints}j/{name}/dims{}", feats[0].stride()), format!("{t}t"));
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .unwrap();
+                let id = BenchmarkId::new(
+                    format!("{joints}j/{name}/dims{}", feats[0].stride()),
+                    format!("{t}t"),
+                );
                 group.bench_function(id, |bench| {
                     bench.iter(|| {
                         pool.install(|| {
-                            SimilarityMatrix::compute(&feats[0], 0..frames, &feats[1], 0..frames).unwrap()
+                            SimilarityMatrix::compute(&feats[0], 0..frames, &feats[1], 0..frames)
+                                .unwrap()
                         })
                     })
                 });

@@ -23,8 +23,10 @@ pub mod sampling;
 pub mod similarity;
 pub mod skeleton;
 #[cfg(test)]
+#[cfg(test)]
 pub(crate) mod synthetic;
 pub mod testdata;
+pub mod transition;
 pub mod units;
 
 pub use clip::Clip;

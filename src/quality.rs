@@ -10,13 +10,14 @@
 //! ```
 //!
 //! Each is reported as the largest value over joints and the frames around a
-//! transition, divided by the 99th percentile of the same quantity over every
-//! joint and frame of the source clips (at the same frame rate). A figure of
-//! 1 means the seam is as rough as the roughest 1% of ordinary motion.
+//! transition, divided by the 99th percentile over the source clips' frames
+//! of the same quantity (the largest value over joints at a frame), at the
+//! same frame rate. A figure of 1 means the seam is as rough as the roughest
+//! 1% of the clips' own frames.
 //!
 //! Foot skating is the horizontal speed of each contact joint weighted by how
 //! close it is to the floor, `w = clamp(2 − 2^(h/H), 0, 1)` with `H = 2.5 cm`,
-//! averaged over frames and feet, in cm/s.
+//! as a weighted mean over frames and feet, in cm/s.
 
 use crate::body_parts::contact_joints;
 use crate::clip::Clip;
@@ -110,8 +111,9 @@ pub fn seam_raw(clip: &Clip, first: usize, last: usize) -> SeamFigures {
     }
 }
 
-/// The 99th percentile of each difference over every joint and frame of the
-/// given clips, pooled.
+/// The 99th percentile, over every frame of the given clips (pooled), of
+/// each difference's largest value over the joints: the same quantity the
+/// seam figures take their maximum of.
 #[must_use]
 pub fn source_percentiles(clips: &[&Clip]) -> SeamFigures {
     let mut values: [Vec<f64>; 3] = Default::default();
@@ -120,10 +122,16 @@ pub fn source_percentiles(clips: &[&Clip]) -> SeamFigures {
         let n = clip.joint_count();
         let frames = clip.frame_count();
         for f in 0..frames {
+            let mut largest = [None::<f64>; 3];
             for j in 0..n {
-                for (v, d) in values.iter_mut().zip(differences(&p, n, j, f, frames)) {
-                    v.extend(d);
+                for (l, d) in largest.iter_mut().zip(differences(&p, n, j, f, frames)) {
+                    if let Some(d) = d {
+                        *l = Some(l.map_or(d, |x| x.max(d)));
+                    }
                 }
+            }
+            for (v, l) in values.iter_mut().zip(largest) {
+                v.extend(l);
             }
         }
     }
@@ -182,10 +190,11 @@ pub fn floor_height(clips: &[&Clip]) -> f64 {
     floor
 }
 
-/// Foot skating over frames `first..=last` of a clip, in cm/s: the mean over
-/// frame steps and contact joints of `w(h) · |Δp_xz| / dt`, with `h` the
-/// foot's mean height over the step above `floor` (from [`floor_height`]).
-/// Zero for a clip without contact joints or a range without steps.
+/// Foot skating over frames `first..=last` of a clip, in cm/s: the
+/// contact-weighted mean horizontal foot speed `Σ w(h)·|Δp_xz|/dt / Σ w(h)`
+/// over frame steps and contact joints, with `h` the foot's mean height over
+/// the step above `floor` (from [`floor_height`]). How fast a foot on the
+/// floor slides. Zero where no foot comes near the floor.
 #[must_use]
 pub fn foot_skating(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
     let feet = contact_joints(clip.skeleton());
@@ -193,20 +202,21 @@ pub fn foot_skating(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
     let p = world_positions(clip);
     let last = last.min(clip.frame_count().saturating_sub(1));
     let mut total = 0.0;
-    let mut count = 0usize;
+    let mut weight = 0.0;
     for f in first..last {
         for &j in &feet {
             let (a, b) = (p[f * n + j], p[(f + 1) * n + j]);
             let h = 0.5 * (a.y + b.y) - floor;
             let speed = DVec3::new(b.x - a.x, 0.0, b.z - a.z).length() / clip.frame_time();
-            total += contact_weight(h) * speed;
-            count += 1;
+            let w = contact_weight(h);
+            total += w * speed;
+            weight += w;
         }
     }
-    if count == 0 {
-        0.0
+    if weight > 0.0 {
+        100.0 * total / weight
     } else {
-        100.0 * total / count as f64
+        0.0
     }
 }
 

@@ -15,6 +15,7 @@
 
 use super::BlendError;
 use super::rotation_math::smootherstep;
+use crate::interp::slerp;
 use crate::pose::Pose;
 
 /// A crossfade of a fixed duration.
@@ -83,7 +84,7 @@ pub fn blend_poses(a: &Pose, b: &Pose, w: f32, out: &mut Pose) {
     }
     out.root = a.root.lerp(b.root, f64::from(w));
     for ((o, qa), qb) in out.rotations.iter_mut().zip(&a.rotations).zip(&b.rotations) {
-        *o = qa.slerp(*qb, w);
+        *o = slerp(*qa, *qb, w);
     }
     for ((o, ta), tb) in out
         .translations

@@ -30,10 +30,11 @@
 //! for large offsets too. The root's position and orientation offsets live in
 //! the destination character's own frame (its yaw), so they turn with it.
 
-use super::rotation_math::{
-    from_rotation_vector, rotation_vector, rotation_vector_rate, smootherstep,
-};
+use super::rotation_math::{rotation_vector_rate, smootherstep};
 use super::{BlendError, MotionState};
+use crate::interp::{
+    from_scaled_angle_axis as from_rotation_vector, scaled_angle_axis as rotation_vector,
+};
 use crate::pose::Pose;
 use crate::root_frame::RootFrame;
 use glam::{Quat, Vec3};

@@ -15,6 +15,7 @@
 
 use super::rotation_math::smootherstep;
 use super::{BlendError, MotionState, copy_pose};
+use crate::interp::slerp;
 use crate::pose::Pose;
 use glam::{DVec3, Vec3};
 
@@ -111,7 +112,7 @@ impl Interpolation {
             .zip(&self.src.rotations)
             .zip(&self.dst.rotations)
         {
-            *o = qa.slerp(*qb, s);
+            *o = slerp(*qa, *qb, s);
         }
         for ((o, ta), tb) in out
             .translations

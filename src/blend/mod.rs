@@ -30,9 +30,9 @@ pub use inertialize::{InertialForm, InertializeConfig, Inertializer};
 pub use interpolate::Interpolation;
 
 use crate::clip::Clip;
+use crate::interp::scaled_angle_axis as rotation_vector;
 use crate::pose::Pose;
 use glam::Vec3;
-use rotation_math::rotation_vector;
 use serde::{Deserialize, Serialize};
 
 /// Why a blend could not be built.

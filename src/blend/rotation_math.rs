@@ -1,38 +1,10 @@
-//! Small rotation maps used by the blends: the log/exp maps of unit
-//! quaternions with the hemisphere fixed, and the inverse left Jacobian of
-//! SO(3) that turns an angular velocity into the rate of a rotation vector.
+//! Small maps used by the blends: the inverse left Jacobian of SO(3) that
+//! turns an angular velocity into the rate of a rotation vector, and the
+//! smooth weight curve. The log/exp maps themselves are
+//! [`crate::interp::scaled_angle_axis`] and
+//! [`crate::interp::from_scaled_angle_axis`] (hemisphere fixed).
 
-use glam::{Quat, Vec3};
-
-/// The rotation vector `θ·n` of a unit quaternion (the log map, doubled),
-/// taking the shorter way round: `q` and `−q` give the same answer, and
-/// `|θ| ≤ π`. glam's `to_scaled_axis` does not flip the hemisphere, so a
-/// quaternion with `w < 0` would give an angle above π there.
-#[must_use]
-pub fn rotation_vector(q: Quat) -> Vec3 {
-    let q = if q.w < 0.0 { -q } else { q };
-    let v = Vec3::new(q.x, q.y, q.z);
-    let s = v.length();
-    if s < 1e-7 {
-        // θ ≈ 2s and sin(θ/2) ≈ s, so θ·n ≈ 2v.
-        return 2.0 * v;
-    }
-    let angle = 2.0 * s.atan2(q.w);
-    v * (angle / s)
-}
-
-/// The unit quaternion of a rotation vector `x = θ·n` (the exp map):
-/// `(n sin(θ/2), cos(θ/2))`.
-#[must_use]
-pub fn from_rotation_vector(x: Vec3) -> Quat {
-    let angle = x.length();
-    if angle < 1e-7 {
-        return Quat::from_xyzw(0.5 * x.x, 0.5 * x.y, 0.5 * x.z, 1.0).normalize();
-    }
-    let (s, c) = (0.5 * angle).sin_cos();
-    let v = x * (s / angle);
-    Quat::from_xyzw(v.x, v.y, v.z, c)
-}
+use glam::Vec3;
 
 /// The rate of the rotation vector `x` of a rotation `R(t) = exp(x(t))` that
 /// turns with world angular velocity `ω` (`Ṙ = [ω]× R`):
@@ -55,13 +27,6 @@ pub fn rotation_vector_rate(x: Vec3, omega: Vec3) -> Vec3 {
     omega - 0.5 * xw + c * x.cross(xw)
 }
 
-/// The angular velocity that turns `from` into `to` over `dt` seconds:
-/// `ω = log(to · from⁻¹) / dt` (in the parent frame).
-#[must_use]
-pub fn angular_velocity(from: Quat, to: Quat, dt: f32) -> Vec3 {
-    rotation_vector(to * from.inverse()) / dt
-}
-
 /// Quintic smoothstep `6t⁵ − 15t⁴ + 10t³` on `[0, 1]`, clamped outside. Its
 /// first and second derivatives vanish at both ends, so a weight that follows
 /// it adds no acceleration jump.
@@ -74,6 +39,10 @@ pub fn smootherstep(t: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::interp::{
+        from_scaled_angle_axis as from_rotation_vector, scaled_angle_axis as rotation_vector,
+    };
+    use glam::Quat;
 
     #[test]
     fn log_exp_round_trip_and_hemisphere() {
