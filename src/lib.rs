@@ -9,8 +9,11 @@ pub mod blend;
 pub mod body_parts;
 pub mod bvh;
 pub mod clip;
+pub mod editing;
+pub mod features;
 pub mod fk;
 pub mod ik;
+pub mod interp;
 pub mod matching;
 pub mod pose;
 pub mod preview;
@@ -18,12 +21,14 @@ pub mod quality;
 pub mod remap;
 pub mod root_frame;
 pub mod rotation;
+pub mod sampling;
 pub mod similarity;
 pub mod skeleton;
 pub mod synth;
 #[cfg(test)]
 pub(crate) mod synthetic;
 pub mod testdata;
+pub mod transition;
 pub mod units;
 
 pub use clip::Clip;
