@@ -115,7 +115,8 @@ impl FootPlan {
         let p1 = self.place(self.print(k + 1.0), a1);
         let m0 = self.direction(v0) * span;
         let m1 = self.direction(v1) * span;
-        let lift = DVec3::Y * (f64::from(self.lift) / LIFT_PEAK);
+        let spin = self.toe_spin(span);
+        let lift = DVec3::new(-spin.x, f64::from(self.lift) / LIFT_PEAK, -spin.z);
         let mut ankle = quintic(p0, m0, lift, p1, m1, DVec3::ZERO, u);
         ankle.y += f64::from(self.pickup) * pickup_profile(u);
         FootState {
@@ -124,6 +125,18 @@ impl FootPlan {
             toe_bend: self.toe_bend(s),
             yaw: self.yaw,
         }
+    }
+
+    /// The toe joint's acceleration about the ankle (per unit swing phase,
+    /// squared) just after toe-off, from the foot still turning: the ankle
+    /// starts with the opposite horizontal acceleration so that the toe
+    /// joint, which leaves the floor at rest, starts with only an upward one
+    /// and does not slide forward while it is still low.
+    /// `a = d²/du² R(θ(s₀ + u·span))·ball` by a one-sided second difference.
+    fn toe_spin(&self, span: f64) -> DVec3 {
+        let h = 1e-3;
+        let ball = |u: f64| self.direction(rotate(BALL, self.pitch(self.toe_off + u * span)));
+        (ball(2.0 * h) - 2.0 * ball(h) + ball(0.0)) / (h * h)
     }
 
     /// The heel print of cycle `k` (world, on the floor).
@@ -288,11 +301,11 @@ fn quintic(p0: DVec3, m0: DVec3, a0: DVec3, p1: DVec3, m1: DVec3, a1: DVec3, u: 
         + a1 * (0.5 * (u3 - 2.0 * u4 + u5))
 }
 
-/// The pick-up's shape: `u²(1 − u)⁶` scaled to peak at 1 (at u = 0.25):
+/// The pick-up's shape: `u²(1 − u)⁸` scaled to peak at 1 (at u = 0.2):
 /// the foot is snatched up right after toe-off, before it travels forward,
 /// and the bump is gone by mid-swing; value and slope vanish at both ends.
 fn pickup_profile(u: f64) -> f64 {
-    u * u * (1.0 - u).powi(6) / (0.0625 * 0.75f64.powi(6))
+    u * u * (1.0 - u).powi(8) / (0.04 * 0.8f64.powi(8))
 }
 
 /// The largest value of the initial-acceleration basis `½(u² − 3u³ + 3u⁴ − u⁵)`
