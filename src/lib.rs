@@ -10,11 +10,14 @@ pub mod body_parts;
 pub mod bvh;
 pub mod clip;
 pub mod editing;
+pub mod features;
 pub mod fk;
+pub mod ik;
 pub mod interp;
 pub mod machine;
 pub mod matching;
 pub mod pose;
+pub mod preview;
 pub mod quality;
 pub mod remap;
 pub mod root_frame;
@@ -22,9 +25,11 @@ pub mod rotation;
 pub mod sampling;
 pub mod similarity;
 pub mod skeleton;
+pub mod synth;
 #[cfg(test)]
 pub(crate) mod synthetic;
 pub mod testdata;
+pub mod transition;
 pub mod units;
 
 pub use clip::Clip;
