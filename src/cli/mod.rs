@@ -10,13 +10,10 @@ mod fk;
 mod inspect;
 mod keyframe;
 mod remap;
-<<<<<<< HEAD
 mod replay;
-=======
 mod resample;
 mod retime;
 mod synth;
->>>>>>> synth
 
 use clap::{Parser, Subcommand};
 use clipgraph::Clip;
@@ -42,12 +39,10 @@ enum Command {
     Convert(convert::Args),
     /// Reorder a clip's joints to another skeleton's order, by name.
     Remap(remap::Args),
-<<<<<<< HEAD
     /// Validate a states file and print its states, transitions and costs.
     Check(check::Args),
     /// Run a controller headless over an input trace; print the pose hash.
     Replay(replay::Args),
-=======
     /// Change a clip's frame rate, keeping its duration.
     Resample(resample::Args),
     /// Play a clip's poses faster or slower.
@@ -58,7 +53,6 @@ enum Command {
     Features(features::Args),
     /// Generate a procedural idle, walk or run clip as BVH.
     Synth(synth::Args),
->>>>>>> synth
 }
 
 /// An error a subcommand reports to the user.
@@ -89,16 +83,13 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Fk(args) => fk::run(args),
         Command::Convert(args) => convert::run(args),
         Command::Remap(args) => remap::run(args),
-<<<<<<< HEAD
         Command::Check(args) => check::run(args),
         Command::Replay(args) => replay::run(args),
-=======
         Command::Resample(args) => resample::run(args),
         Command::Retime(args) => retime::run(args),
         Command::Keyframe(args) => keyframe::run(args),
         Command::Features(args) => features::run(args),
         Command::Synth(args) => synth::run(args),
->>>>>>> synth
     }
 }
 
