@@ -30,6 +30,16 @@ pub enum EditError {
         /// The value given.
         value: f64,
     },
+    /// A frame range that is empty or outside the clip.
+    #[error("frames {start}..{end} are not a non-empty part of the clip's 0..{frames}")]
+    Range {
+        /// First frame asked for.
+        start: usize,
+        /// One past the last frame asked for.
+        end: usize,
+        /// Frames in the clip.
+        frames: usize,
+    },
     /// The rebuilt clip is inconsistent (a bug, reported rather than panicking).
     #[error(transparent)]
     Clip(#[from] ClipError),
@@ -83,6 +93,28 @@ impl ClipBuilder {
             self.translations,
         )?)
     }
+}
+
+/// Frames `range` of a clip as a clip of their own (for example one cycle
+/// of a walk, to loop it).
+///
+/// # Errors
+/// If the range is empty or reaches past the clip's end.
+pub fn trim(clip: &Clip, range: std::ops::Range<usize>) -> Result<Clip, EditError> {
+    if range.is_empty() || range.end > clip.frame_count() {
+        return Err(EditError::Range {
+            start: range.start,
+            end: range.end,
+            frames: clip.frame_count(),
+        });
+    }
+    let mut builder = ClipBuilder::new(clip, range.len());
+    let mut pose = Pose::identity(clip.joint_count());
+    for f in range {
+        clip.write_pose(f, &mut pose);
+        builder.push(&pose);
+    }
+    builder.finish(clip, clip.frame_time())
 }
 
 /// How far apart, in source frames, the frames of a resampled clip are, and
@@ -366,6 +398,17 @@ mod tests {
         assert!((slow.fps() - 15.0).abs() < 1e-9);
         assert!((slow.frame_count() as f64 * slow.frame_time() - 4.0).abs() < 1e-9);
         assert_eq!(slow.pose(7), clip.pose(14));
+    }
+
+    #[test]
+    fn trim_keeps_the_frames_asked_for() {
+        let clip = wavy_clip(3, 20, 60.0, 9.0, 1.0);
+        let part = trim(&clip, 5..12).unwrap();
+        assert_eq!(part.frame_count(), 7);
+        assert_eq!(part.pose(0), clip.pose(5));
+        assert_eq!(part.pose(6), clip.pose(11));
+        assert!(trim(&clip, 5..5).is_err());
+        assert!(trim(&clip, 15..21).is_err());
     }
 
     #[test]

@@ -1,10 +1,12 @@
 //! Clip editing and features on real motion capture (games105, CMU).
 
-use clipgraph::editing::{KeyframeSpec, keyframe, keyframe_error, keyframe_step_error};
+use clipgraph::editing::{KeyframeSpec, keyframe, keyframe_error, keyframe_step_error, trim};
 use clipgraph::features::{ClipFeatures, FeatureConfig, Side, compute};
+use clipgraph::fk::{ModelPose, local_to_model};
+use clipgraph::sampling::sample;
 use clipgraph::sampling::{Interp, Wrap};
 use clipgraph::testdata::mocap_file;
-use clipgraph::{Clip, bvh};
+use clipgraph::{Clip, Pose, bvh};
 
 fn walk() -> Clip {
     bvh::read_file(mocap_file("games105/motion_walking.bvh")).expect("walk parses")
@@ -117,20 +119,72 @@ fn walk_keyframe_report_and_table() {
     }
 }
 
+/// The largest joint displacement between two poses, in world space.
+fn largest_move(clip: &Clip, a: &Pose, b: &Pose) -> f64 {
+    let (mut ma, mut mb) = (ModelPose::new(a.len()), ModelPose::new(b.len()));
+    local_to_model(clip.skeleton(), a, &mut ma);
+    local_to_model(clip.skeleton(), b, &mut mb);
+    (0..a.len())
+        .map(|j| (ma.world_position(j) - mb.world_position(j)).length())
+        .fold(0.0, f64::max)
+}
+
+/// The games105 walk repeats a 72-frame cycle: frames 0, 72 and 144 are
+/// the same pose, and the clip stops 37 frames into its third cycle.
+const WALK_CYCLE: usize = 72;
+
 #[test]
 #[ignore = "needs ../shared/mocap"]
-fn walk_loops_without_a_seam_jump() {
+fn walk_cycle_loops_across_its_seam() {
     let clip = walk();
-    let config = FeatureConfig {
-        wrap: Wrap::Loop,
-        ..FeatureConfig::default()
-    };
-    let features = compute(&clip, &config).unwrap();
-    let n = clip.frame_count();
-    eprintln!(
-        "speed at seam {} {} mid {}",
-        features.root_speeds[0],
-        features.root_speeds[n - 1],
-        features.root_speeds[n / 2]
+    let positions = clipgraph::fk::clip_positions(&clip);
+    let n = clip.joint_count();
+    let pose_gap = (0..n)
+        .map(|j| (positions[j] - positions[WALK_CYCLE * n + j]).length())
+        .fold(0.0f32, f32::max);
+    assert!(
+        pose_gap < 1e-4,
+        "frame {WALK_CYCLE} is not frame 0: {pose_gap}"
     );
+    let cycle = trim(&clip, 0..WALK_CYCLE + 1).unwrap();
+    let (mut a, mut b) = (Pose::identity(n), Pose::identity(n));
+    let dt = cycle.frame_time();
+    let mut step = |t: f64| {
+        sample(&cycle, t - 0.5 * dt, Interp::Slerp, Wrap::Loop, &mut a);
+        sample(&cycle, t + 0.5 * dt, Interp::Slerp, Wrap::Loop, &mut b);
+        largest_move(&cycle, &a, &b)
+    };
+    let at_seam = step(cycle.duration());
+    let typical = (1..WALK_CYCLE)
+        .map(|f| step(f as f64 * dt))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "largest joint move over one frame: {at_seam:.4} at the seam, {typical:.4} elsewhere"
+    );
+    assert!(
+        at_seam <= 1.01 * typical,
+        "seam jump {at_seam} vs {typical}"
+    );
+    // Three cycles on, the root has travelled three cycles forward.
+    let mut p = Pose::identity(n);
+    sample(
+        &cycle,
+        3.0 * cycle.duration() + 0.2,
+        Interp::Cubic,
+        Wrap::Loop,
+        &mut p,
+    );
+    let travel = cycle.root_position(WALK_CYCLE).z - cycle.root_position(0).z;
+    assert!(p.root.z > cycle.root_position(0).z + 3.0 * travel);
+    // And the seam's velocity agrees with the one a cycle earlier.
+    let features = compute(
+        &cycle,
+        &FeatureConfig {
+            wrap: Wrap::Loop,
+            ..FeatureConfig::default()
+        },
+    )
+    .unwrap();
+    let (first, last) = (features.root_speeds[0], features.root_speeds[WALK_CYCLE]);
+    assert!((first - last).abs() < 1e-3, "{first} vs {last}");
 }
