@@ -91,8 +91,26 @@ pub fn slerp(q0: Quat, q1: Quat, t: f32) -> Quat {
     SlerpWeights::new(t).apply(q0, q1)
 }
 
-/// The number of series terms [`SlerpWeights`] sums after the first.
-const SLERP_TERMS: usize = 6;
+/// The degree of the series [`SlerpWeights`] sums for arcs of up to 91°.
+const SLERP_DEGREE: usize = 6;
+
+/// The degree used for arcs of up to 28° (`cos θ − 1 ≥ −0.03`), where the
+/// next term is under 2e-8: every pair of neighbouring frames in practice.
+const SLERP_SHORT_DEGREE: usize = 3;
+
+/// `1 / (i(2i + 1))` for `i = 1..=6`, so that building the weights divides
+/// nothing.
+const SERIES_DIVISORS: [f32; SLERP_DEGREE] = [
+    1.0 / 3.0,
+    1.0 / 10.0,
+    1.0 / 21.0,
+    1.0 / 36.0,
+    1.0 / 55.0,
+    1.0 / 78.0,
+];
+
+/// The `cos θ − 1` above which the short series is used.
+const SLERP_SHORT_MIN_D: f32 = -0.03;
 
 /// Below this `cos θ` (arcs over 91° of rotation) [`SlerpWeights`] uses the
 /// trigonometric form; above it the series is accurate to 3e-7.
@@ -104,19 +122,20 @@ const SLERP_SERIES_MIN_COS: f32 = 0.7;
 /// The weight `sin(tθ)/sin θ` is a power series in `d = cos θ − 1` whose
 /// coefficients are polynomials in `t`:
 ///
-/// `sin(tθ)/sin θ = t·(1 + k₁d·(1 + k₂d·(1 + … (1 + k₆d)))),
-///  kᵢ = (t² − i²) / (i(2i + 1))`
+/// `sin(tθ)/sin θ = Σᵢ cᵢ(t)·dⁱ,  c₀ = t,  cᵢ = cᵢ₋₁·(t² − i²) / (i(2i + 1))`
 ///
-/// For `cos θ ≥ 0.7` (the two rotations less than 91° apart, which covers
-/// neighbouring frames of any real clip) six terms give the weights to
-/// within 3e-7, with no `acos`, `sin` or division per joint, and nearly
-/// equal quaternions (`d → 0`) are exact: the weights become `1 − t` and
-/// `t`. Wider arcs use the trigonometric form.
+/// For `cos θ ≥ 0.7` (the two rotations less than 91° apart) six terms give
+/// the weights to within 3e-7, and for arcs under 28° three terms give them
+/// to 2e-8, with no `acos`, `sin` or division per joint. Nearly equal
+/// quaternions (`d → 0`) are exact: the weights become `1 − t` and `t`.
+/// Wider arcs use the trigonometric form.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlerpWeights {
     t: f32,
-    k0: [f32; SLERP_TERMS],
-    k1: [f32; SLERP_TERMS],
+    /// Series coefficients of `q0`'s weight, `sin((1−t)θ)/sin θ`.
+    c0: [f32; SLERP_DEGREE + 1],
+    /// Series coefficients of `q1`'s weight, `sin(tθ)/sin θ`.
+    c1: [f32; SLERP_DEGREE + 1],
 }
 
 impl SlerpWeights {
@@ -125,49 +144,75 @@ impl SlerpWeights {
     #[must_use]
     pub fn new(t: f32) -> SlerpWeights {
         let coefficients = |t: f32| {
-            std::array::from_fn(|i| {
-                let i = (i + 1) as f32;
-                (t * t - i * i) / (i * (2.0 * i + 1.0))
-            })
+            let mut c = [t; SLERP_DEGREE + 1];
+            for i in 1..=SLERP_DEGREE {
+                let n = i as f32;
+                c[i] = c[i - 1] * (t * t - n * n) * SERIES_DIVISORS[i - 1];
+            }
+            c
         };
         SlerpWeights {
             t,
-            k0: coefficients(1.0 - t),
-            k1: coefficients(t),
+            c0: coefficients(1.0 - t),
+            c1: coefficients(t),
         }
     }
 
     /// `slerp(q0, q1, t)` for this `t`.
+    ///
+    /// The hemisphere pick is folded into `q1`'s weight (its sign follows
+    /// `q0 · q1`). At `t = 0` and `t = 1` every coefficient past the first
+    /// vanishes (they all carry `t² − 1` or `(1 − t)² − 1`), so the weights
+    /// are exactly `(1, 0)` and `(0, 1)` and the endpoints come out exactly.
     #[inline]
     #[must_use]
     pub fn apply(&self, q0: Quat, q1: Quat) -> Quat {
-        let q1 = same_hemisphere(q0, q1);
-        let t = self.t;
-        if t == 0.0 {
-            return q0;
-        }
-        if t == 1.0 {
-            return q1;
-        }
-        let cos_theta = q0.dot(q1);
-        let (w0, w1) = if cos_theta >= SLERP_SERIES_MIN_COS {
-            let d = cos_theta - 1.0;
-            let (mut a0, mut a1) = (1.0, 1.0);
-            for i in (0..SLERP_TERMS).rev() {
-                a0 = 1.0 + self.k0[i] * d * a0;
-                a1 = 1.0 + self.k1[i] * d * a1;
-            }
-            ((1.0 - t) * a0, t * a1)
-        } else {
-            let theta = cos_theta.acos();
-            let inv_sin = 1.0 / theta.sin();
+        let dot = q0.dot(q1);
+        let cos_theta = dot.abs();
+        let d = cos_theta - 1.0;
+        let (w0, w1) = if d >= SLERP_SHORT_MIN_D {
             (
-                ((1.0 - t) * theta).sin() * inv_sin,
-                (t * theta).sin() * inv_sin,
+                horner::<SLERP_SHORT_DEGREE>(&self.c0, d),
+                horner::<SLERP_SHORT_DEGREE>(&self.c1, d),
             )
+        } else if cos_theta >= SLERP_SERIES_MIN_COS {
+            (
+                horner::<SLERP_DEGREE>(&self.c0, d),
+                horner::<SLERP_DEGREE>(&self.c1, d),
+            )
+        } else {
+            trig_weights(cos_theta, self.t)
         };
+        let w1 = if dot < 0.0 { -w1 } else { w1 };
         Quat::from_vec4(glam::Vec4::from(q0) * w0 + glam::Vec4::from(q1) * w1)
     }
+}
+
+/// `Σᵢ₌₀..=DEGREE cᵢ·dⁱ` by Horner's rule.
+#[inline]
+fn horner<const DEGREE: usize>(c: &[f32; SLERP_DEGREE + 1], d: f32) -> f32 {
+    let mut w = c[DEGREE];
+    for i in (0..DEGREE).rev() {
+        w = w * d + c[i];
+    }
+    w
+}
+
+/// The textbook slerp weights `sin((1−t)θ)/sin θ` and `sin(tθ)/sin θ`, for
+/// arcs too wide for the series (`cos θ < 0.7`, so `sin θ > 0.7`).
+fn trig_weights(cos_theta: f32, t: f32) -> (f32, f32) {
+    if t == 0.0 {
+        return (1.0, 0.0);
+    }
+    if t == 1.0 {
+        return (0.0, 1.0);
+    }
+    let theta = cos_theta.acos();
+    let inv_sin = 1.0 / theta.sin();
+    (
+        ((1.0 - t) * theta).sin() * inv_sin,
+        (t * theta).sin() * inv_sin,
+    )
 }
 
 /// `q` or `−q`, whichever has `w ≥ 0`: the representative whose rotation
@@ -296,8 +341,9 @@ mod tests {
     /// The textbook form, in f64, to check the series against.
     fn reference_slerp(a: Quat, b: Quat, t: f32) -> Quat {
         let b = same_hemisphere(a, b);
-        let (a, b) = (a.as_dquat(), b.as_dquat());
-        let theta = a.dot(b).min(1.0).acos();
+        let (a, b) = (a.as_dquat().normalize(), b.as_dquat().normalize());
+        // Robust for nearly equal inputs, unlike acos of the dot product.
+        let theta = 2.0 * (a - b).length().atan2((a + b).length());
         if theta < 1e-12 {
             return a.as_quat();
         }

@@ -103,6 +103,13 @@ pub fn frame_ref(clip: &Clip, frame: isize, wrap: Wrap, cycle: DVec3) -> FrameRe
     let n = clip.frame_count();
     assert!(n > 0, "clip has no frames");
     let last = n as isize - 1;
+    if (0..last).contains(&frame) || (frame == last && wrap == Wrap::Clamp) {
+        // The common case, without the integer divisions of wrapping.
+        return FrameRef {
+            index: frame as usize,
+            root_offset: DVec3::ZERO,
+        };
+    }
     match wrap {
         Wrap::Loop if last > 0 => FrameRef {
             index: frame.rem_euclid(last) as usize,
