@@ -54,8 +54,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
     } else {
         write_summary(&features, clip.skeleton(), &mut out)
     };
-    match written.and_then(|()| out.flush()) {
-        // A reader such as `head` that stops early is not an error.
+    stdout_result(written.and_then(|()| out.flush()))
+}
+
+/// Reports a failure to write standard output, except a closed pipe: a
+/// reader such as `head` that stops early is not an error.
+pub fn stdout_result(result: std::io::Result<()>) -> Result<(), CliError> {
+    match result {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
             Err(CliError::Input(format!("writing output: {e}")))
         }

@@ -4,9 +4,11 @@ use super::CliError;
 use super::resample::{InterpArg, write_clip};
 use clipgraph::Clip;
 use clipgraph::editing::{
-    KeyframeSpec, PositionError, keyframe, keyframe_error, keyframe_step_error,
+    EditError, KeyframeSpec, PositionError, keyframe, keyframe_error, keyframe_step_error,
 };
 use clipgraph::sampling::Interp;
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 /// Keep every K-th frame as a key (frames 0, K, 2K, …; frames after the last
@@ -61,8 +63,16 @@ fn cell(e: &PositionError) -> String {
 
 /// Prints the error of this run and the table over key spacings.
 fn print_report(clip: &Clip, out: &Clip, spec: &KeyframeSpec) -> Result<(), CliError> {
+    let text = report(clip, out, spec).map_err(|e| CliError::Input(e.to_string()))?;
+    super::features::stdout_result(std::io::stdout().lock().write_all(text.as_bytes()))
+}
+
+/// The report's text.
+fn report(clip: &Clip, out: &Clip, spec: &KeyframeSpec) -> Result<String, EditError> {
     let error = keyframe_error(clip, out, spec);
-    println!(
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
         "keyframe K={} N={} {:?}: {} keys, {} frames out of {} in",
         spec.step,
         spec.between,
@@ -71,27 +81,30 @@ fn print_report(clip: &Clip, out: &Clip, spec: &KeyframeSpec) -> Result<(), CliE
         out.frame_count(),
         clip.frame_count()
     );
-    println!(
-        "joint position error vs the original at the same times (clip units): mean {:.5}, max {:.5}",
+    let _ = writeln!(
+        text,
+        "joint position error vs the original at the same times (clip units): mean {:.5}, max {:.5}\n",
         error.mean, error.max
     );
-    println!();
-    println!("error over key spacing, N = K-1 (mean/max, clip units):");
-    println!(
+    let _ = writeln!(
+        text,
+        "error over key spacing, N = K-1 (mean/max, clip units):"
+    );
+    let _ = writeln!(
+        text,
         "{:>4}  {:>19}  {:>19}  {:>19}",
         "K", "linear", "slerp", "cubic"
     );
     for step in TABLE_STEPS {
-        let row = [Interp::Linear, Interp::Slerp, Interp::Cubic]
-            .map(|interp| keyframe_step_error(clip, step, interp).map(|e| cell(&e)));
-        let [a, b, c] = row;
-        let err = |e: clipgraph::editing::EditError| CliError::Input(e.to_string());
-        println!(
-            "{step:>4}  {:>19}  {:>19}  {:>19}",
-            a.map_err(err)?,
-            b.map_err(err)?,
-            c.map_err(err)?
-        );
+        let _ = write!(text, "{step:>4}");
+        for interp in [Interp::Linear, Interp::Slerp, Interp::Cubic] {
+            let _ = write!(
+                text,
+                "  {:>19}",
+                cell(&keyframe_step_error(clip, step, interp)?)
+            );
+        }
+        let _ = writeln!(text);
     }
-    Ok(())
+    Ok(text)
 }
