@@ -224,17 +224,37 @@ pub fn quat_abs(q: Quat) -> Quat {
     if q.w < 0.0 { -q } else { q }
 }
 
+/// Half-angles up to 0.3 rad (rotations up to 34°) take the polynomial
+/// forms of the log and exp maps; beyond, the trigonometric ones.
+const SERIES_MAX_HALF_ANGLE_SQ: f32 = 0.09;
+
 /// The log map of a unit quaternion: for `q = (cos φ, n·sin φ)` it returns
-/// `n·φ`, a 3-vector of length `φ`, half the rotation angle.
+/// `n·φ`, a 3-vector of length `φ`, half the rotation angle:
+/// `log(q) = v · atan2(|v|, w) / |v|` with `v = (x, y, z)`.
 ///
 /// Takes `q` as given (no hemisphere fix): `quat_log(−q)` is a different
 /// vector of the same rotation. Use [`quat_abs`] first, or
 /// [`scaled_angle_axis`], for the shortest one.
+///
+/// Small rotations (`|v| < 0.3·w`, the differences between neighbouring
+/// frames) use `atan(r)/r = 1 − r²/3 + r⁴/5 − …` with `r² = |v|²/w²`, which
+/// needs no square root or `atan2` and is exact to f32 precision there.
 #[inline]
 #[must_use]
 pub fn quat_log(q: Quat) -> Vec3 {
     let v = Vec3::new(q.x, q.y, q.z);
-    let len = v.length();
+    let s2 = v.length_squared();
+    if q.w > 0.0 && s2 < SERIES_MAX_HALF_ANGLE_SQ * q.w * q.w {
+        let inv_w = 1.0 / q.w;
+        let r2 = s2 * inv_w * inv_w;
+        // atan(r)/r to r¹², the next term under 4e-9 at r = 0.3.
+        let mut f = 1.0 / 13.0;
+        for k in [11.0, 9.0, 7.0, 5.0, 3.0, 1.0f32] {
+            f = 1.0 / k - r2 * f;
+        }
+        return v * (f * inv_w);
+    }
+    let len = s2.sqrt();
     if len < SMALL_ANGLE {
         return v;
     }
@@ -242,14 +262,24 @@ pub fn quat_log(q: Quat) -> Vec3 {
 }
 
 /// The exp map, inverse of [`quat_log`]: `exp(n·φ) = (cos φ, n·sin φ)`.
-/// Always returns a unit quaternion.
+/// Always returns a unit quaternion (to f32 precision).
+///
+/// Small vectors (`φ < 0.3`) use the Taylor series of `cos φ` and
+/// `sin φ / φ`, with no square root or trigonometric call.
 #[inline]
 #[must_use]
 pub fn quat_exp(v: Vec3) -> Quat {
-    let half = v.length();
-    if half < SMALL_ANGLE {
-        return Quat::from_xyzw(v.x, v.y, v.z, 1.0).normalize();
+    let h2 = v.length_squared();
+    if h2 < SERIES_MAX_HALF_ANGLE_SQ {
+        // sin(φ)/φ to φ⁸ and cos φ to φ¹⁰: next terms under 1e-10.
+        let sinc = 1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0)));
+        let cos = 1.0
+            - h2 / 2.0
+                * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0 * (1.0 - h2 / 90.0))));
+        let axis = v * sinc;
+        return Quat::from_xyzw(axis.x, axis.y, axis.z, cos);
     }
+    let half = h2.sqrt();
     let (s, c) = half.sin_cos();
     let axis = v * (s / half);
     Quat::from_xyzw(axis.x, axis.y, axis.z, c)
@@ -391,6 +421,20 @@ mod tests {
             // The path never exceeds 180° of rotation from the start.
             prop_assert!(angle_between(a, p) <= angle_between(a, b) + 1e-4);
             prop_assert!(p.dot(a) >= -1e-6);
+        }
+
+        #[test]
+        fn log_exp_series_match_the_trigonometric_forms(axis in unit_quat(), half in 0.0f32..0.6) {
+            let axis = axis.xyz().normalize_or(Vec3::X);
+            let v = axis * half;
+            let (s, c) = f64::from(half).sin_cos();
+            let want = glam::DQuat::from_xyzw(
+                f64::from(axis.x) * s, f64::from(axis.y) * s, f64::from(axis.z) * s, c,
+            );
+            let got = quat_exp(v);
+            prop_assert!(got.as_dquat().abs_diff_eq(want, 2e-7), "exp {got} vs {want}");
+            let back = quat_log(want.as_quat());
+            prop_assert!(back.abs_diff_eq(v, 2e-7), "log {back} vs {v}");
         }
 
         #[test]
