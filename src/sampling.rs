@@ -59,7 +59,7 @@ pub enum Interp {
     /// Linear on every channel: lerp translations, and lerp the quaternion
     /// components then normalise ([`nlerp`]). The cheapest.
     Linear,
-    /// Lerp translations, [`slerp`] rotations: constant angular speed
+    /// Lerp translations, [`slerp`](crate::interp::slerp) rotations: constant angular speed
     /// between frames, with a velocity kink at every frame.
     #[default]
     Slerp,
