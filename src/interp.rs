@@ -25,7 +25,7 @@
 //! [`quat_abs`] picks the hemisphere `w ≥ 0` first wherever a *shortest*
 //! rotation is wanted; [`scaled_angle_axis`] does that for you.
 
-use glam::{DVec3, Quat, Vec3};
+use glam::{DVec3, Quat, Vec3, Vec4};
 
 /// Below this `|xyz|` the log and exp maps use their first-order forms, so
 /// that nearly identical rotations never divide by almost zero.
@@ -132,10 +132,12 @@ const SLERP_SERIES_MIN_COS: f32 = 0.7;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlerpWeights {
     t: f32,
-    /// Series coefficients of `q0`'s weight, `sin((1−t)θ)/sin θ`.
-    c0: [f32; SLERP_DEGREE + 1],
-    /// Series coefficients of `q1`'s weight, `sin(tθ)/sin θ`.
-    c1: [f32; SLERP_DEGREE + 1],
+    /// Series coefficients of `q0`'s weight, `sin((1−t)θ)/sin θ`, each
+    /// splatted over four lanes so that the weight comes out ready to scale
+    /// a quaternion.
+    c0: [Vec4; SLERP_DEGREE + 1],
+    /// The same for `q1`'s weight, `sin(tθ)/sin θ`.
+    c1: [Vec4; SLERP_DEGREE + 1],
 }
 
 impl SlerpWeights {
@@ -149,7 +151,7 @@ impl SlerpWeights {
                 let n = i as f32;
                 c[i] = c[i - 1] * (t * t - n * n) * SERIES_DIVISORS[i - 1];
             }
-            c
+            c.map(Vec4::splat)
         };
         SlerpWeights {
             t,
@@ -181,16 +183,18 @@ impl SlerpWeights {
                 horner::<SLERP_DEGREE>(&self.c1, d),
             )
         } else {
-            trig_weights(cos_theta, self.t)
+            let (w0, w1) = trig_weights(cos_theta, self.t);
+            (Vec4::splat(w0), Vec4::splat(w1))
         };
         let w1 = if dot < 0.0 { -w1 } else { w1 };
-        Quat::from_vec4(glam::Vec4::from(q0) * w0 + glam::Vec4::from(q1) * w1)
+        Quat::from_vec4(Vec4::from(q0) * w0 + Vec4::from(q1) * w1)
     }
 }
 
-/// `Σᵢ₌₀..=DEGREE cᵢ·dⁱ` by Horner's rule.
+/// `Σᵢ₌₀..=DEGREE cᵢ·dⁱ` by Horner's rule, in every lane.
 #[inline]
-fn horner<const DEGREE: usize>(c: &[f32; SLERP_DEGREE + 1], d: f32) -> f32 {
+fn horner<const DEGREE: usize>(c: &[Vec4; SLERP_DEGREE + 1], d: f32) -> Vec4 {
+    let d = Vec4::splat(d);
     let mut w = c[DEGREE];
     for i in (0..DEGREE).rev() {
         w = w * d + c[i];
