@@ -2,6 +2,7 @@
 
 use super::CliError;
 use clipgraph::machine::load::load;
+use clipgraph::machine::search::min_self_jump;
 use clipgraph::machine::{BlendSpec, Definition};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -69,9 +70,15 @@ fn describe(def: &Definition) -> String {
             let Some(m) = def.matrix(state.clip, to.clip) else {
                 continue;
             };
+            let min_jump = if state.clip == to.clip {
+                min_self_jump(def.tick_rate, def.clips[to.clip].frames())
+            } else {
+                0
+            };
             let best = m
                 .rows()
                 .flat_map(|i| (t.entry.0..t.entry.1).map(move |j| (i, j)))
+                .filter(|&(i, j)| i.abs_diff(j) >= min_jump)
                 .filter_map(|(i, j)| m.cost(i, j).map(|c| (c, i, j)))
                 .min_by(|a, b| a.0.total_cmp(&b.0));
             if let Some((c, i, j)) = best {

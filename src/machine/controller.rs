@@ -45,7 +45,7 @@ use super::diagnostics::LoadErrors;
 use super::events::{Event, EventKind};
 use super::input::{InputFrame, apply_dead_zone};
 use super::layer::{Layer, write_neighbour_pose};
-use super::search::{Choice, SearchWindow};
+use super::search::{Choice, SearchWindow, min_self_jump};
 use crate::blend::{Crossfade, InertializeConfig, Inertializer, MotionState};
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
@@ -392,7 +392,7 @@ impl Controller {
             seconds_per_frame: def.dt() / f64::from(speed),
             wait_penalty: t.wait_penalty,
             min_jump: if target_clip == top.clip {
-                self_jump_frames(def, source.frames())
+                min_self_jump(def.tick_rate, source.frames())
             } else {
                 0
             },
@@ -688,14 +688,6 @@ pub fn steer(placement: &mut RootFrame, turning: &mut f32, stick: Vec2, max_rate
 #[must_use]
 pub fn stick_yaw(stick: Vec2) -> f32 {
     stick.x.atan2(stick.y)
-}
-
-/// The shortest jump a clip may make into itself: 0.2 s or a quarter of
-/// the clip, whichever is less.
-fn self_jump_frames(def: &Definition, frames: usize) -> usize {
-    ((0.2 * def.tick_rate).round() as usize)
-        .min(frames / 4)
-        .max(1)
 }
 
 /// The first whole frame at or after a frame position, allowing for

@@ -44,6 +44,13 @@ pub struct SearchWindow {
     pub min_jump: usize,
 }
 
+/// The shortest jump a clip of `frames` frames may make into itself: 0.2 s
+/// or a quarter of the clip, whichever is less (at least one frame).
+#[must_use]
+pub fn min_self_jump(tick_rate: f64, frames: usize) -> usize {
+    ((0.2 * tick_rate).round() as usize).min(frames / 4).max(1)
+}
+
 /// The search's answer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Choice {
