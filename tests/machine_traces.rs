@@ -275,7 +275,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
-        assert_eq!(out.hash.hex(), "f7173ed360863aad");
+        assert_eq!(out.hash.hex(), "755fbf8c78e6c56a");
     }
 
     #[test]
@@ -284,7 +284,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1519)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
-        assert_eq!(out.hash.hex(), "94142732e622d0b8");
+        assert_eq!(out.hash.hex(), "658c1c3c63d1c594");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -304,7 +304,7 @@ mod locomotion {
         assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
-        assert_eq!(out.hash.hex(), "723578b3627f4611");
+        assert_eq!(out.hash.hex(), "0bc3b33885588198");
     }
 
     #[test]
@@ -317,7 +317,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "2e5be3869f28e67e";
+    const HOUR_LOCOMOTION: &str = "f1a561e2fd6b3fc0";
 }
 
 mod games105 {
@@ -344,7 +344,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "315492b7276aae61");
+        assert_eq!(out.hash.hex(), "efc10e3116e94df3");
     }
 
     #[test]
@@ -355,7 +355,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
         assert_seams_near_floor(&out);
-        assert_eq!(out.hash.hex(), "407d935b96b10032");
+        assert_eq!(out.hash.hex(), "f42da6320dafa0e8");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -376,7 +376,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "10c21c1919b99b37");
+        assert_eq!(out.hash.hex(), "bd56fffb05b754e3");
     }
 
     #[test]
@@ -391,7 +391,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "81535c882ef0b196");
+        assert_eq!(out.hash.hex(), "39e404fc63564c7b");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }

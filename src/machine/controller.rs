@@ -46,7 +46,7 @@ use super::events::{Event, EventKind};
 use super::input::{InputFrame, apply_dead_zone};
 use super::layer::{Layer, write_neighbour_pose};
 use super::search::{Choice, SearchWindow, min_self_jump};
-use crate::blend::{Crossfade, InertializeConfig, Inertializer, MotionState};
+use crate::blend::{Crossfade, InertializeConfig, Inertializer, MotionState, copy_pose};
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::similarity::SimilarityMatrix;
@@ -436,7 +436,7 @@ impl Controller {
                     self.active_inertializer = None;
                 }
             }
-            None => self.pose.clone_from(&stack),
+            None => copy_pose(&stack, &mut self.pose),
         }
         self.scratch[0] = stack;
     }
@@ -487,7 +487,7 @@ impl Controller {
             write_neighbour_pose(data, 1, 1, root_motion, &next.placement, after);
             self.target_motion
                 .set_from_samples(before, current, after, dt);
-            self.target_motion.pose.clone_from(before);
+            copy_pose(before, &mut self.target_motion.pose);
         } else {
             layer.write_pose(data, current);
             write_neighbour_pose(data, frame, -1, root_motion, &layer.placement, before);

@@ -1,10 +1,20 @@
 //! A fingerprint of a pose stream, to check that two replays are the same
 //! bit for bit.
 //!
-//! FNV-1a over the little-endian bytes of every number of every pose, in
-//! order: the root position (f64 × 3), then each joint's rotation (f32 × 4)
-//! and translation (f32 × 3). Any change in any bit of any pose changes the
-//! hash (with overwhelming likelihood); nothing else goes in.
+//! Every number of every pose goes in, in order — the root position
+//! (f64 × 3), then each joint's rotation (f32 × 4) and translation
+//! (f32 × 3) — as its raw bits, through four interleaved FNV-1a-style lanes
+//! over 64-bit words:
+//!
+//! ```text
+//!   lane[k] = (lane[k] ⊕ word) · prime  (mod 2⁶⁴),  k = word index mod 4
+//!   hash    = FNV-1a over the bytes of lane[0..4] and the pose count
+//! ```
+//!
+//! Words are the f64 bits, or two f32 bit patterns side by side. Four lanes
+//! keep four multiplies in flight, so hashing costs little next to the tick.
+//! Any change in any bit of any pose changes the hash (with overwhelming
+//! likelihood); nothing else goes in.
 
 use crate::pose::Pose;
 
@@ -22,17 +32,24 @@ pub fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
     h
 }
 
+/// Two 32-bit patterns as one word, the first in the low half.
+fn pair(lo: u32, hi: u32) -> u64 {
+    u64::from(lo) | (u64::from(hi) << 32)
+}
+
 /// A running hash of poses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PoseHash {
-    hash: u64,
+    lanes: [u64; 4],
+    next: usize,
     poses: u64,
 }
 
 impl Default for PoseHash {
     fn default() -> Self {
         PoseHash {
-            hash: OFFSET_BASIS,
+            lanes: [OFFSET_BASIS; 4],
+            next: 0,
             poses: 0,
         }
     }
@@ -48,14 +65,24 @@ impl PoseHash {
     /// Adds one pose.
     pub fn add(&mut self, pose: &Pose) {
         for v in pose.root.to_array() {
-            self.hash = fnv1a(self.hash, &v.to_bits().to_le_bytes());
+            self.word(v.to_bits());
         }
         for (q, t) in pose.rotations.iter().zip(&pose.translations) {
-            for v in q.to_array().into_iter().chain(t.to_array()) {
-                self.hash = fnv1a(self.hash, &v.to_bits().to_le_bytes());
-            }
+            let [x, y, z, w] = q.to_array().map(f32::to_bits);
+            let [a, b, c] = t.to_array().map(f32::to_bits);
+            self.word(pair(x, y));
+            self.word(pair(z, w));
+            self.word(pair(a, b));
+            self.word(u64::from(c));
         }
         self.poses += 1;
+    }
+
+    /// Mixes one word into the next lane.
+    fn word(&mut self, word: u64) {
+        let lane = &mut self.lanes[self.next];
+        *lane = (*lane ^ word).wrapping_mul(PRIME);
+        self.next = (self.next + 1) % 4;
     }
 
     /// How many poses went in.
@@ -67,7 +94,11 @@ impl PoseHash {
     /// The hash so far.
     #[must_use]
     pub fn value(&self) -> u64 {
-        self.hash
+        let mut h = OFFSET_BASIS;
+        for lane in self.lanes {
+            h = fnv1a(h, &lane.to_le_bytes());
+        }
+        fnv1a(h, &self.poses.to_le_bytes())
     }
 
     /// The hash as 16 hex digits, as `replay` prints it.
@@ -99,5 +130,13 @@ mod tests {
         b.add(&pose);
         assert_ne!(a.value(), b.value());
         assert_eq!(a.hex().len(), 16);
+        // Order matters: the same poses the other way round differ.
+        let (mut ab, mut ba) = (PoseHash::new(), PoseHash::new());
+        let first = Pose::identity(3);
+        ab.add(&first);
+        ab.add(&pose);
+        ba.add(&pose);
+        ba.add(&first);
+        assert_ne!(ab.value(), ba.value());
     }
 }

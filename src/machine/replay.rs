@@ -122,7 +122,7 @@ pub fn replay(
             poses.push(pose.clone());
         }
         if options.seams {
-            ring[(tick as usize) % RING].clone_from(pose);
+            crate::blend::copy_pose(pose, &mut ring[(tick as usize) % RING]);
         }
         for event in controller.events() {
             let entry = entry(controller, event);

@@ -1,0 +1,119 @@
+//! State machine benchmarks: one controller tick during a blend (31 joints,
+//! Edinburgh; 20 joints, games105), replaying a one-hour trace with the BVH
+//! output off, and loading a states file with its matrices.
+//!
+//! `cargo bench --bench machine -- --warm-up-time 1 --measurement-time 3`
+//!
+//! Characters per core at 60 Hz follow from the tick: `(1/60 s) / tick`.
+
+use clipgraph::machine::replay::{ReplayOptions, replay};
+use clipgraph::machine::{Buttons, Controller, InputFrame, Trace};
+use criterion::{Criterion, criterion_group, criterion_main};
+use glam::Vec2;
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A walk ↔ run controller on the Edinburgh clips (31 joints, 120 fps
+/// resampled to 60), whose transitions start at once and blend for 8 s, so
+/// that nearly every tick runs inside a blend.
+const EDINBURGH: &str = r#"Controller(
+    clips: {
+        "walk": (file: "${CLIPGRAPH_MOCAP_DIR}/edinburgh/locomotion_walk_001_000.bvh", scale: 0.056444),
+        "run": (file: "${CLIPGRAPH_MOCAP_DIR}/edinburgh/locomotion_run_000_000.bvh", scale: 0.056444),
+    },
+    parameters: { "run": Button("run") },
+    states: { "walk": (clip: "walk"), "run": (clip: "run") },
+    transitions: [
+        (from: "walk", to: "run", when: Held("run"), blend: Inertialize(halflife: 1.0),
+         search: (look_ahead: 0.0, entry: (0.0, 2.0))),
+        (from: "run", to: "walk", when: Not(Held("run")), blend: Inertialize(halflife: 1.0),
+         search: (look_ahead: 0.0, entry: (0.0, 2.0))),
+    ],
+    initial: "walk",
+    bindings: (buttons: { "run": [Key("ShiftLeft")] }),
+)
+"#;
+
+/// Ticks `iters` times, flipping the run button whenever no blend is on
+/// screen; returns the time spent in `tick`.
+fn tick_during_blends(c: &mut Controller, iters: u64) -> Duration {
+    let mut run = false;
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        if c.transition_in_flight().is_none() {
+            run = !run;
+        }
+        let input = InputFrame::new(Vec2::new(0.0, 1.0), Buttons::NONE.with(0, run));
+        let start = Instant::now();
+        c.tick(black_box(&input));
+        total += start.elapsed();
+        c.clear_events();
+    }
+    total
+}
+
+fn bench_tick(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("edinburgh.ron");
+    std::fs::write(&path, EDINBURGH).unwrap();
+    let mut group = c.benchmark_group("tick_during_blend");
+    let mut edinburgh = Controller::load(&path).unwrap();
+    assert_eq!(edinburgh.skeleton().len(), 31);
+    group.bench_function("31_joints_edinburgh", |b| {
+        b.iter_custom(|iters| tick_during_blends(&mut edinburgh, iters));
+    });
+    let mut games105 = Controller::load(root().join("states/games105.ron")).unwrap();
+    group.bench_function("20_joints_games105_walk_run", |b| {
+        let walk = InputFrame::new(Vec2::new(0.0, 1.0), Buttons::NONE);
+        for _ in 0..120 {
+            games105.tick(&walk);
+        }
+        b.iter_custom(|iters| tick_during_blends(&mut games105, iters));
+    });
+    group.finish();
+}
+
+fn bench_replay(c: &mut Criterion) {
+    let mut group = c.benchmark_group("replay_one_hour");
+    group.sample_size(10);
+    for states in ["games105.ron", "locomotion.ron"] {
+        let controller = Controller::load(root().join("states").join(states)).unwrap();
+        let def = Arc::clone(controller.definition());
+        let trace = Trace::load(Path::new(&root().join("tests/traces/one_hour.ron"))).unwrap();
+        let frames: Vec<InputFrame> = trace
+            .player(&def.button_names(), def.tick_rate)
+            .unwrap()
+            .collect();
+        assert_eq!(frames.len(), 216_000);
+        group.bench_function(states, |b| {
+            b.iter(|| {
+                let mut c = Controller::new(Arc::clone(&def));
+                replay(&mut c, frames.iter().copied(), ReplayOptions::default())
+                    .hash
+                    .value()
+            });
+        });
+    }
+    group.finish();
+}
+
+fn bench_load(c: &mut Criterion) {
+    let mut group = c.benchmark_group("load_with_matrices");
+    group.sample_size(10);
+    for states in ["games105.ron", "locomotion.ron"] {
+        let path = root().join("states").join(states);
+        group.bench_function(states, |b| {
+            b.iter(|| Controller::load(black_box(&path)).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_tick, bench_replay, bench_load);
+criterion_main!(benches);

@@ -1,0 +1,83 @@
+//! `Controller::tick` does not allocate: a counting global allocator sees no
+//! allocation over thousands of ticks with crossfades, inertialization, cuts,
+//! interruptions, loops through the matrix and steering.
+
+mod common;
+
+use clipgraph::machine::{Controller, InputFrame, Trace};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+struct Counting;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, size: usize) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Ticks through `frames`, counting allocations inside `tick` only.
+fn allocations_in_ticks(c: &mut Controller, frames: &[InputFrame]) -> (usize, usize) {
+    let mut transitions = 0;
+    for input in frames {
+        COUNTING.store(true, Ordering::SeqCst);
+        c.tick(input);
+        COUNTING.store(false, Ordering::SeqCst);
+        transitions += c.events().len();
+        c.clear_events();
+    }
+    (ALLOCATIONS.load(Ordering::SeqCst), transitions)
+}
+
+#[test]
+fn ticks_never_allocate() {
+    // One test function, so that no other test allocates while counting.
+    let (_dir, path) = common::controller_dir(common::STATES);
+    let mut c = Controller::load(&path).unwrap();
+    let def = c.definition().clone();
+    let frames: Vec<InputFrame> = Trace::parse(common::TOGGLE_TRACE, "t")
+        .unwrap()
+        .player(&def.button_names(), def.tick_rate)
+        .unwrap()
+        .collect();
+    let (count, events) = allocations_in_ticks(&mut c, &frames);
+    assert!(events > 10, "only {events} events");
+    assert_eq!(count, 0, "tick allocated {count} times");
+
+    let states = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("states/locomotion.ron");
+    let mut c = Controller::load(states).unwrap();
+    let def = c.definition().clone();
+    let trace = Trace::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/traces/toggling.ron"),
+    )
+    .unwrap();
+    let frames: Vec<InputFrame> = trace
+        .player(&def.button_names(), def.tick_rate)
+        .unwrap()
+        .collect();
+    let (count, events) = allocations_in_ticks(&mut c, &frames);
+    assert!(events > 50, "only {events} events");
+    assert_eq!(count, 0, "tick allocated {count} times");
+}
