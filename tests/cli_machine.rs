@@ -1,0 +1,94 @@
+//! `clipgraph check` and `clipgraph replay` on the project's own controller.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn clipgraph(args: &[&std::ffi::OsStr]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_clipgraph")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn os(p: &Path) -> &std::ffi::OsStr {
+    p.as_os_str()
+}
+
+#[test]
+fn check_prints_states_transitions_and_best_costs() {
+    let states = root().join("states/locomotion.ron");
+    let (code, out, err) = clipgraph(&["check".as_ref(), os(&states)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("ok, 22 joints, 60 Hz, initial state \"idle\""), "{out}");
+    for line in ["idle         clip idle", "walk         clip walk", "run          clip run"] {
+        assert!(out.contains(line), "{out}");
+    }
+    assert!(out.contains("walk -> run priority 1 blend inertialize"), "{out}");
+    assert!(out.contains("* -> idle priority 2"), "{out}");
+    let costs = out.matches(" best cost ").count();
+    // One line per (source state, transition): 2 for "*" → idle, 5 others.
+    assert_eq!(costs, 7, "{out}");
+}
+
+#[test]
+fn replay_writes_motion_timeline_and_hash() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bvh, json) = (dir.path().join("out.bvh"), dir.path().join("timeline.json"));
+    let states = root().join("states/locomotion.ron");
+    let trace = root().join("tests/traces/walk_run.ron");
+    let (code, out, err) = clipgraph(&[
+        "replay".as_ref(),
+        os(&states),
+        os(&trace),
+        "-o".as_ref(),
+        os(&bvh),
+        "--timeline".as_ref(),
+        os(&json),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let hash_line = out.lines().last().unwrap();
+    assert!(hash_line.starts_with("hash: ") && hash_line.len() == 6 + 16, "{out}");
+    // --hash prints the same line alone.
+    let (_, only, _) = clipgraph(&["replay".as_ref(), os(&states), os(&trace), "--hash".as_ref()]);
+    assert_eq!(only.trim(), hash_line);
+
+    // The motion: one frame per tick, and the world root walks its path.
+    let clip = clipgraph::bvh::read_file(&bvh).unwrap();
+    assert_eq!(clip.frame_count(), 900);
+    let travel = clip.root_position(899) - clip.root_position(0);
+    assert!(travel.z > 10.0, "walked {travel:?}");
+
+    // The timeline: the keys the issue names, seams on finished transitions.
+    let timeline: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let entries = timeline.as_array().unwrap();
+    assert!(entries.len() >= 12);
+    for e in entries {
+        for key in ["tick", "event", "from", "to", "source_frame", "target_frame", "cost", "blend"] {
+            assert!(e.get(key).is_some(), "{key} missing in {e}");
+        }
+        if e["event"] == "finished" {
+            let seam = &e["seam"];
+            assert!(seam["acceleration_change"].as_f64().unwrap() > 0.0, "{e}");
+            assert!(e["floor"]["acceleration_change"].is_number(), "{e}");
+        }
+    }
+    let events: Vec<&str> = entries.iter().map(|e| e["event"].as_str().unwrap()).collect();
+    assert_eq!(&events[..3], ["requested", "started", "finished"]);
+}
+
+#[test]
+fn replay_rejects_unknown_buttons_in_traces() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.ron");
+    std::fs::write(&trace, "Trace(tick_rate: 60, ticks: 10, events: [(tick: 0, stick: (0.0, 1.0), buttons: [\"jump\"])])").unwrap();
+    let states = root().join("states/locomotion.ron");
+    let (code, _, err) = clipgraph(&["replay".as_ref(), os(&states), os(&trace)]);
+    assert_eq!(code, 1);
+    assert!(err.contains("unknown button \"jump\"; the states file binds: run"), "{err}");
+}
