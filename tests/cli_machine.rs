@@ -8,7 +8,10 @@ fn root() -> PathBuf {
 }
 
 fn clipgraph(args: &[&std::ffi::OsStr]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_clipgraph")).args(args).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_clipgraph"))
+        .args(args)
+        .output()
+        .unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -25,11 +28,21 @@ fn check_prints_states_transitions_and_best_costs() {
     let states = root().join("states/locomotion.ron");
     let (code, out, err) = clipgraph(&["check".as_ref(), os(&states)]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("ok, 22 joints, 60 Hz, initial state \"idle\""), "{out}");
-    for line in ["idle         clip idle", "walk         clip walk", "run          clip run"] {
+    assert!(
+        out.contains("ok, 22 joints, 60 Hz, initial state \"idle\""),
+        "{out}"
+    );
+    for line in [
+        "idle         clip idle",
+        "walk         clip walk",
+        "run          clip run",
+    ] {
         assert!(out.contains(line), "{out}");
     }
-    assert!(out.contains("walk -> run priority 1 blend inertialize"), "{out}");
+    assert!(
+        out.contains("walk -> run priority 1 blend inertialize"),
+        "{out}"
+    );
     assert!(out.contains("* -> idle priority 2"), "{out}");
     let costs = out.matches(" best cost ").count();
     // One line per (source state, transition): 2 for "*" → idle, 5 others.
@@ -53,9 +66,17 @@ fn replay_writes_motion_timeline_and_hash() {
     ]);
     assert_eq!(code, 0, "{err}");
     let hash_line = out.lines().last().unwrap();
-    assert!(hash_line.starts_with("hash: ") && hash_line.len() == 6 + 16, "{out}");
+    assert!(
+        hash_line.starts_with("hash: ") && hash_line.len() == 6 + 16,
+        "{out}"
+    );
     // --hash prints the same line alone.
-    let (_, only, _) = clipgraph(&["replay".as_ref(), os(&states), os(&trace), "--hash".as_ref()]);
+    let (_, only, _) = clipgraph(&[
+        "replay".as_ref(),
+        os(&states),
+        os(&trace),
+        "--hash".as_ref(),
+    ]);
     assert_eq!(only.trim(), hash_line);
 
     // The motion: one frame per tick, and the world root walks its path.
@@ -65,11 +86,21 @@ fn replay_writes_motion_timeline_and_hash() {
     assert!(travel.z > 10.0, "walked {travel:?}");
 
     // The timeline: the keys the issue names, seams on finished transitions.
-    let timeline: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let timeline: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let entries = timeline.as_array().unwrap();
     assert!(entries.len() >= 12);
     for e in entries {
-        for key in ["tick", "event", "from", "to", "source_frame", "target_frame", "cost", "blend"] {
+        for key in [
+            "tick",
+            "event",
+            "from",
+            "to",
+            "source_frame",
+            "target_frame",
+            "cost",
+            "blend",
+        ] {
             assert!(e.get(key).is_some(), "{key} missing in {e}");
         }
         if e["event"] == "finished" {
@@ -78,7 +109,10 @@ fn replay_writes_motion_timeline_and_hash() {
             assert!(e["floor"]["acceleration_change"].is_number(), "{e}");
         }
     }
-    let events: Vec<&str> = entries.iter().map(|e| e["event"].as_str().unwrap()).collect();
+    let events: Vec<&str> = entries
+        .iter()
+        .map(|e| e["event"].as_str().unwrap())
+        .collect();
     assert_eq!(&events[..3], ["requested", "started", "finished"]);
 }
 
@@ -90,5 +124,8 @@ fn replay_rejects_unknown_buttons_in_traces() {
     let states = root().join("states/locomotion.ron");
     let (code, _, err) = clipgraph(&["replay".as_ref(), os(&states), os(&trace)]);
     assert_eq!(code, 1);
-    assert!(err.contains("unknown button \"jump\"; the states file binds: run"), "{err}");
+    assert!(
+        err.contains("unknown button \"jump\"; the states file binds: run"),
+        "{err}"
+    );
 }

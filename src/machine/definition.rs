@@ -192,11 +192,4 @@ impl Definition {
     pub fn button_names(&self) -> Vec<String> {
         self.bindings.button_names()
     }
-
-    /// The transitions that can leave `state`, in evaluation order.
-    pub fn transitions_from(&self, state: usize) -> impl Iterator<Item = &Transition> {
-        self.transitions
-            .iter()
-            .filter(move |t| t.from.map_or(t.to != state, |f| f == state))
-    }
 }

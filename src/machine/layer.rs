@@ -78,12 +78,6 @@ impl Layer {
         }
     }
 
-    /// The clip's own root frame at this layer's time, `F(p)`.
-    #[must_use]
-    pub fn clip_root_frame(&self, data: &ClipData) -> RootFrame {
-        root_frame_at(data, self.time)
-    }
-
     /// Writes the layer's pose in world terms into `out`. Allocation-free.
     pub fn write_pose(&self, data: &ClipData, out: &mut Pose) {
         write_frame_pose(data, self.time, &self.placement, out);

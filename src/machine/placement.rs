@@ -13,7 +13,7 @@
 //! frame-to-frame deltas `D = F(f)⁻¹ ∘ F(f+1)`.
 
 use crate::root_frame::{RootFrame, wrap_angle};
-use glam::{DQuat, DVec3, Quat};
+use glam::DVec3;
 
 /// Rotates `v` by `yaw` about +Y (turning +Z towards +X):
 /// `R(ψ)(x, y, z) = (x cos ψ + z sin ψ, y, −x sin ψ + z cos ψ)`.
@@ -67,27 +67,10 @@ pub fn lerp_frames(a: &RootFrame, b: &RootFrame, t: f64) -> RootFrame {
     }
 }
 
-/// Moves a clip's root (position `p`, orientation `q`) from under the clip
-/// root frame `from` to under `to`, keeping its height: the map
-/// `to ∘ from⁻¹`.
-#[must_use]
-pub fn reroot(from: &RootFrame, to: &RootFrame, p: DVec3, q: Quat) -> (DVec3, Quat) {
-    let rel = relative(
-        from,
-        &RootFrame {
-            origin: p,
-            yaw: 0.0,
-        },
-    );
-    let position = to.origin + rotate_yaw(f64::from(to.yaw), rel.origin);
-    let turn = wrap_angle(to.yaw - from.yaw);
-    let rotation = (DQuat::from_rotation_y(f64::from(turn)).as_quat() * q).normalize();
-    (DVec3::new(position.x, p.y, position.z), rotation)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Quat;
 
     fn frame(x: f64, z: f64, yaw: f32) -> RootFrame {
         RootFrame {
@@ -110,17 +93,21 @@ mod tests {
         let c = relative(&a, &compose(&a, &b));
         assert!(c.origin.abs_diff_eq(b.origin, 1e-12));
         assert!((c.yaw - b.yaw).abs() < 1e-6);
+        let id = compose(&a, &inverse(&a));
+        assert!(id.origin.length() < 1e-12 && id.yaw.abs() < 1e-6);
     }
 
     #[test]
-    fn reroot_lands_the_clip_frame_on_the_target_frame() {
-        let from = frame(1.0, 2.0, 0.5);
-        let to = frame(-4.0, 7.0, -2.0);
-        let p = DVec3::new(1.0, 0.9, 2.0);
-        let q = Quat::from_rotation_y(0.5);
-        let (p2, q2) = reroot(&from, &to, p, q);
-        assert!(p2.abs_diff_eq(DVec3::new(-4.0, 0.9, 7.0), 1e-6));
-        let f = RootFrame::from_hips(p2, q2, glam::Vec3::Z);
-        assert!((wrap_angle(f.yaw - to.yaw)).abs() < 1e-5);
+    fn fractions_of_a_step_add_up_to_the_step() {
+        let d = frame(0.02, 0.01, 0.01);
+        let halves = compose(&scale_delta(&d, 0.5), &scale_delta(&d, 0.5));
+        // Equal to first order: the second half is turned by the first's yaw.
+        let curve = d.origin.length() * f64::from(d.yaw);
+        assert!(halves.origin.abs_diff_eq(d.origin, curve));
+        assert!((halves.yaw - d.yaw).abs() < 1e-7);
+        let mid = lerp_frames(&frame(0.0, 0.0, 3.0), &frame(1.0, 0.0, -3.0), 0.5);
+        // The short way round from 3 to −3 rad passes through π.
+        assert!((mid.yaw.abs() - std::f32::consts::PI).abs() < 1e-5);
+        assert!((mid.origin.x - 0.5).abs() < 1e-12);
     }
 }
