@@ -202,6 +202,23 @@ fn syntax_and_unknown_fields_come_with_ron_positions() {
 }
 
 #[test]
+fn misspelt_matching_weights_are_errors() {
+    let text = STATES.replace(
+        "initial: \"idle\",",
+        "initial: \"idle\",\n    matching: (weights: (positoin: 2.0)),",
+    );
+    let found = problems(&text);
+    assert_eq!(found.len(), 1, "{found:#?}");
+    assert!(found[0].2.contains("positoin"), "{found:?}");
+    assert_eq!(found[0].0, position(&text, "positoin", 0).0);
+    let good = STATES.replace("initial: \"idle\",", "initial: \"idle\",\n    matching: (metric: PointCloud(window: 5), weights: (position: 2.0)),");
+    let (_dir, path) = controller_dir(&good);
+    let c = Controller::load(&path).unwrap();
+    assert_eq!(c.definition().matching.weights.position, 2.0);
+    assert_eq!(c.definition().matching.weights.velocity, 1.0);
+}
+
+#[test]
 fn an_absent_mocap_folder_is_named_in_the_error() {
     let dir = tempfile::tempdir().unwrap();
     let states = dir.path().join("m.ron");

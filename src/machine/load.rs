@@ -95,7 +95,7 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
     let mut transitions: Vec<Transition> = transitions.into_iter().flatten().collect();
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
-    let matching = file.matching.clone();
+    let matching = file.matching.config();
     let (matrices, matrix_index) = super::matrices::build(&clips, &states, &transitions, &matching)
         .map_err(|message| {
             let mut r = Reporter::new(path, source);

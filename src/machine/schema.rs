@@ -9,7 +9,7 @@
 //! Durations and times are seconds, angles degrees, rates per second.
 
 use super::source::Spanned;
-use crate::matching::MatchConfig;
+use crate::matching::{FeatureWeights, JointSelection, MatchConfig, Metric};
 use crate::rotation::Axis;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
@@ -68,7 +68,7 @@ pub struct ControllerFile {
     /// How frames are compared when searching for a transition: the metric,
     /// the joints and the feature weights (see [`crate::matching`]).
     #[serde(default)]
-    pub matching: MatchConfig,
+    pub matching: MatchingDef,
     /// Keyboard and gamepad bindings for the stick and the buttons.
     pub bindings: BindingsDef,
     /// How the character turns and moves.
@@ -257,6 +257,54 @@ impl Default for SearchDef {
             look_ahead: default_look_ahead(),
             entry: None,
             wait_penalty: Spanned::bare(0.0),
+        }
+    }
+}
+
+/// The matching configuration as written: [`MatchConfig`]'s fields, with
+/// unknown fields an error (a misspelt weight must not be ignored).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatchingDef {
+    /// The metric; default `Features`.
+    #[serde(default)]
+    pub metric: Option<Metric>,
+    /// The joints tracked; default `Default` (feet, hands, hips, head).
+    #[serde(default)]
+    pub joints: Option<JointSelection>,
+    /// Feature group weights; each left out keeps its default.
+    #[serde(default)]
+    pub weights: WeightsDef,
+}
+
+/// Feature group weights as written (see [`FeatureWeights`]).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct WeightsDef {
+    pub position: Option<f32>,
+    pub velocity: Option<f32>,
+    pub root_velocity: Option<f32>,
+    pub turning: Option<f32>,
+    pub rotation: Option<f32>,
+}
+
+impl MatchingDef {
+    /// The configuration, defaults filled in.
+    #[must_use]
+    pub fn config(&self) -> MatchConfig {
+        let d = MatchConfig::default();
+        let w = &self.weights;
+        MatchConfig {
+            metric: self.metric.unwrap_or(d.metric),
+            joints: self.joints.clone().unwrap_or(d.joints),
+            weights: FeatureWeights {
+                position: w.position.unwrap_or(d.weights.position),
+                velocity: w.velocity.unwrap_or(d.weights.velocity),
+                root_velocity: w.root_velocity.unwrap_or(d.weights.root_velocity),
+                turning: w.turning.unwrap_or(d.weights.turning),
+                rotation: w.rotation.unwrap_or(d.weights.rotation),
+            },
         }
     }
 }
