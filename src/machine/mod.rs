@@ -3,17 +3,20 @@
 //! the similarity matrices say match best.
 //!
 //! ```text
-//!                  stick > 0.1                 run held
-//!        ┌──────┐ ───────────▶ ┌──────┐ ───────────▶ ┌─────┐
-//!        │ idle │              │ walk │              │ run │
-//!        └──────┘ ◀─────────── └──────┘ ◀─────────── └─────┘
-//!            ▲     stick < 0.1   │   ▲   run released   │
-//!            │                   ▼   │ clip ended       │
-//!            │        ┌─────────────────────┐           │
-//!            │        │ walk_and_turn_left  │ (stick far│
-//!            │        └─────────────────────┘  to left) │
-//!            └──────────────── "*" (any) ───────────────┘
-//!                         stick < 0.1
+//!   states/games105.ron:
+//!
+//!            ClipRemaining ⟲               ⟲ ClipRemaining
+//!               ┌──────┐  speed > 0.1  ┌──────┐  run held   ┌─────┐
+//!   initial ──▶ │ idle │ ────────────▶ │ walk │ ──────────▶ │ run │
+//!               └──────┘               └──────┘ ◀────────── └─────┘
+//!                  ▲                angle > 120° │ ▲   run released
+//!                  │                 (or < −120°)▼ │ ClipRemaining
+//!                  │                    ┌──────────────────┐
+//!                  │                    │ turn_left/right  │
+//!                  │                    └──────────────────┘
+//!                  └──────── "*" (any state): speed < 0.1 ──┘
+//!
+//!   ⟲ a transition from a state to itself: a loop through the matrix
 //! ```
 //!
 //! Glossary:
