@@ -251,4 +251,16 @@ fn hot_reload_keeps_the_character_where_it_is() {
         last = c.pose().root;
     }
     assert!((c.definition().turn_rate - 360f32.to_radians()).abs() < 1e-6);
+
+    // Another skeleton: the character stays where it is, in a new body.
+    let other = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("states/locomotion.ron");
+    let at = c.root_frame();
+    c.reload(&other).unwrap();
+    assert_eq!(c.skeleton().len(), 22);
+    assert_eq!(c.state_name(), "walk");
+    assert!((c.root_frame().origin - at.origin).length() < 1e-9);
+    for _ in 0..60 {
+        c.tick(&walk);
+        assert!(c.pose().root.is_finite());
+    }
 }

@@ -187,10 +187,17 @@ pub fn at_tick_rate(clip: Clip, tick_rate: f64, def: &ClipDef) -> Result<Clip, C
     if (clip.fps() - tick_rate).abs() < 1e-3 * tick_rate {
         return Ok(clip);
     }
-    resample(&clip, tick_rate, Interp::Slerp).map_err(|e| ClipProblem {
+    let at_rate = resample(&clip, tick_rate, Interp::Slerp).map_err(|e| ClipProblem {
         offset: def.file.offset,
         message: format!("cannot resample to {tick_rate} fps: {e}"),
-    })
+    })?;
+    if at_rate.frame_count() < 2 {
+        return Err(ClipProblem {
+            offset: def.file.offset,
+            message: format!("clip is shorter than one tick at {tick_rate} per second"),
+        });
+    }
+    Ok(at_rate)
 }
 
 /// Half the width of the window over which a clip's facing is averaged,

@@ -288,16 +288,20 @@ impl Controller {
     /// Swaps in a new definition between ticks, keeping the character where
     /// it is: it stays in the state of the same name (at the same clip time,
     /// clamped) or goes to the new initial state, placed under the root frame
-    /// on screen, and the change is hidden by a short inertialization.
+    /// on screen, and the change is hidden by a short inertialization. A
+    /// definition on another skeleton cannot be blended into, so it cuts.
     pub fn swap_definition(&mut self, def: Arc<Definition>) {
         let old = Arc::clone(&self.def);
-        let next = self.speculate_next(&old);
-        self.source_motion.set_from_samples(
-            &self.previous,
-            &self.pose,
-            &self.scratch[next],
-            old.dt() as f32,
-        );
+        let same_skeleton = old.skeleton.names == def.skeleton.names;
+        if same_skeleton {
+            let next = self.speculate_next(&old);
+            self.source_motion.set_from_samples(
+                &self.previous,
+                &self.pose,
+                &self.scratch[next],
+                old.dt() as f32,
+            );
+        }
         let state = def
             .state_index(&old.states[self.state].name)
             .unwrap_or(def.initial);
@@ -307,25 +311,38 @@ impl Controller {
             .time
             .min((def.clips[clip].frames() - 1) as f64)
             .floor();
-        let placement = self.top().placement;
-        self.inertializers = make_inertializers(&def);
-        self.parameters = vec![0.0; def.parameters.len()];
-        self.def = def;
-        self.pending = None;
-        self.in_flight = None;
+        let layer = Layer::new(state, clip, time, self.top().placement);
+        let keep = Controller {
+            tick: self.tick,
+            turning: self.turning,
+            ..Controller::new(Arc::clone(&def))
+        };
+        let (source_motion, pose, previous) = (
+            std::mem::replace(&mut self.source_motion, MotionState::new(0)),
+            std::mem::replace(&mut self.pose, Pose::identity(0)),
+            std::mem::replace(&mut self.previous, Pose::identity(0)),
+        );
+        let events = std::mem::take(&mut self.events);
+        *self = keep;
+        self.events = events;
         self.state = state;
-        self.state_time = 0.0;
-        let layer = Layer::new(state, clip, time, placement);
         self.layers[0] = layer;
-        self.layer_count = 1;
         self.fill_target_motion(&layer);
-        self.reload_inertializer
-            .start(&self.source_motion, &self.target_motion);
-        self.active_inertializer = Some(usize::MAX);
-        let mut out = std::mem::replace(&mut self.pose, Pose::identity(0));
-        self.reload_inertializer
-            .write(&self.target_motion.pose, &mut out);
-        self.pose = out;
+        if same_skeleton {
+            self.source_motion = source_motion;
+            self.previous = previous;
+            self.pose = pose;
+            self.reload_inertializer
+                .start(&self.source_motion, &self.target_motion);
+            self.active_inertializer = Some(usize::MAX);
+            let mut out = std::mem::replace(&mut self.pose, Pose::identity(0));
+            self.reload_inertializer
+                .write(&self.target_motion.pose, &mut out);
+            self.pose = out;
+        } else {
+            layer.write_pose(&def.clips[clip], &mut self.pose);
+            copy_pose(&self.pose, &mut self.previous);
+        }
     }
 
     fn top(&self) -> &Layer {
