@@ -356,3 +356,71 @@ fn knees_are_hinges_that_bend_forward() {
         }
     }
 }
+
+/// The fraction of frames with both feet on the floor, and with neither.
+/// A foot is on the floor when its heel point touches it (0.1 mm) or its
+/// toe joint is within 1 mm of its lowest.
+fn support_fractions(clip: &Clip) -> (f64, f64) {
+    use clipgraph::fk::{ModelPose, clip_frame_to_model};
+    use clipgraph::synth::humanoid::{ANKLE_HEIGHT, HEEL_BACK};
+    let skeleton = clip.skeleton();
+    let mut model = ModelPose::new(skeleton.len());
+    let heel = Vec3::new(0.0, -ANKLE_HEIGHT, -HEEL_BACK);
+    let feet = [("LeftFoot", "LeftToeBase"), ("RightFoot", "RightToeBase")]
+        .map(|(a, t)| (joint(clip, a), joint(clip, t)));
+    let mut lows = [f32::MAX; 2];
+    let mut samples = Vec::new();
+    for f in 0..clip.frame_count() {
+        clip_frame_to_model(clip, f, &mut model);
+        let root = model.root.as_vec3();
+        let per_foot = feet.map(|(ankle, toe)| {
+            let heel_y = root.y + (model.positions[ankle] + model.rotations[ankle] * heel).y;
+            (heel_y, root.y + model.positions[toe].y)
+        });
+        for (low, (_, toe)) in lows.iter_mut().zip(per_foot) {
+            *low = low.min(toe);
+        }
+        samples.push(per_foot);
+    }
+    let down = |foot: usize, (heel, toe): (f32, f32)| heel < 1e-4 || toe < lows[foot] + 1e-3;
+    let (mut both, mut neither) = (0, 0);
+    for s in &samples {
+        match (down(0, s[0]), down(1, s[1])) {
+            (true, true) => both += 1,
+            (false, false) => neither += 1,
+            _ => {}
+        }
+    }
+    let n = samples.len() as f64;
+    (f64::from(both) / n, f64::from(neither) / n)
+}
+
+/// Walking has two double-support periods of ~10% of the cycle each
+/// (Perry & Burnfield 2010) and no flight; running has no double support
+/// and two float phases (Novacheck 1998).
+#[test]
+fn walk_has_double_support_and_run_has_float() {
+    let (walk, _) = load(Gait::Walk);
+    let (run, _) = load(Gait::Run);
+    let (walk_both, walk_neither) = support_fractions(&walk);
+    let (run_both, run_neither) = support_fractions(&run);
+    println!(
+        "walk: double support {:.1}% (target 20%), flight {:.1}%; run: double support {:.1}%, float {:.1}% (generator: {:.0}%)",
+        100.0 * walk_both,
+        100.0 * walk_neither,
+        100.0 * run_both,
+        100.0 * run_neither,
+        100.0 * (1.0 - 2.0 * GaitParams::new(Gait::Run, None).unwrap().stance)
+    );
+    // Within 10%, plus the one frame per support period that counting whole
+    // frames can add.
+    let (_, cycle) = load(Gait::Walk);
+    let slack = 0.1 * 0.20 + 2.0 / cycle as f64;
+    assert!(
+        (walk_both - 0.20).abs() <= slack,
+        "walk double support {walk_both}"
+    );
+    assert_eq!(walk_neither, 0.0);
+    assert_eq!(run_both, 0.0);
+    assert!(run_neither > 0.2, "run float {run_neither}");
+}
