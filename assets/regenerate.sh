@@ -6,6 +6,10 @@
 # the committed BVH files equal what this produces.
 set -e
 cd "$(dirname "$0")/.."
+synth() { cargo run --quiet --release -- synth "$@"; }
 for gait in idle walk run; do
-    cargo run --quiet --release -- synth --gait "$gait" -o "assets/$gait.bvh" --preview "docs/$gait.png"
+    synth --gait "$gait" -o "assets/$gait.bvh" --preview "docs/$gait.png"
 done
+# Walking round a circle of 1.9 m radius, in 8 cycles: loops in place.
+synth --gait walk --turn 360 --cycles 8 -o assets/walk_turn_left.bvh --preview docs/walk_turn_left.png
+synth --gait walk --turn -360 --cycles 8 -o assets/walk_turn_right.bvh

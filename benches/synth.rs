@@ -4,7 +4,7 @@
 use clipgraph::Pose;
 use clipgraph::fk::ModelPose;
 use clipgraph::ik::{CcdSolver, IkChain, TwoBone};
-use clipgraph::synth::{Gait, GaitParams, Joint, humanoid, synthesize};
+use clipgraph::synth::{ClipOptions, Gait, GaitParams, Joint, humanoid, synthesize};
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{DVec3, Quat, Vec3};
 use std::hint::black_box;
@@ -49,7 +49,8 @@ fn ik(c: &mut Criterion) {
 fn generate(c: &mut Criterion) {
     let walk = GaitParams::new(Gait::Walk, None).unwrap();
     c.bench_function("synthesize_walk_2_cycles_60fps", |b| {
-        b.iter(|| synthesize(black_box(&walk), 2, 60.0).unwrap());
+        let options = ClipOptions::straight(Gait::Walk);
+        b.iter(|| synthesize(black_box(&walk), &options).unwrap());
     });
 }
 

@@ -10,13 +10,14 @@
 //! ```
 //!
 //! Left limbs are blue, right limbs red, the trunk and head dark grey. Each
-//! panel is centred on the root's floor position, and a faint trail shows
+//! panel is centred on the root's floor position and turned to the direction
+//! of travel around that frame (a curved walk stays side-on), and a faint trail shows
 //! where the ankles and toes of every frame of the clip were, relative to
 //! that panel's root, so planted feet read as still points.
 
 use crate::clip::Clip;
 use crate::fk::{ModelPose, clip_frame_to_model, clip_positions};
-use glam::Vec3;
+use glam::{Quat, Vec3};
 use std::path::Path;
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
@@ -70,13 +71,14 @@ pub fn stick_strip(clip: &Clip, options: &StripOptions) -> Result<Vec<u8>, Previ
         let frame = k * span / options.panels;
         let frame_world = &world[frame * joints..(frame + 1) * joints];
         let root = clip.root_position(frame).as_vec3();
+        let turn = Quat::from_rotation_y(-travel_yaw(clip, frame, span / 2));
         for (row, view) in [View::Side, View::Front].into_iter().enumerate() {
             let origin = (
                 (k as f32 + 0.5) * panel_w as f32,
                 (row as u32 * panel_h) as f32 + panel_h as f32 - 0.08 * options.scale,
             );
             let project = |p: Vec3| {
-                let (h, v) = view.project(p - Vec3::new(root.x, 0.0, root.z));
+                let (h, v) = view.project(turn * (p - Vec3::new(root.x, 0.0, root.z)));
                 (origin.0 + h * options.scale, origin.1 - v * options.scale)
             };
             draw_floor(&mut pixmap, origin, panel_w as f32);
@@ -121,6 +123,20 @@ impl View {
             View::Side => (p.z, p.y),
             View::Front => (p.x, p.y),
         }
+    }
+}
+
+/// The direction of travel around a frame, as a yaw from +Z: where the root
+/// goes from `half` frames before to `half` frames after. A clip that does
+/// not travel (idle) faces +Z.
+fn travel_yaw(clip: &Clip, frame: usize, half: usize) -> f32 {
+    let last = clip.frame_count() - 1;
+    let d = clip.root_position((frame + half).min(last))
+        - clip.root_position(frame.saturating_sub(half));
+    if d.x.hypot(d.z) < 0.05 {
+        0.0
+    } else {
+        d.x.atan2(d.z) as f32
     }
 }
 

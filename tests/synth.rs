@@ -9,7 +9,7 @@ use clipgraph::quality::{floor_height, foot_skating, seam_raw, source_percentile
 use clipgraph::synth::gait::{
     DEFAULT_FPS, RUN_CADENCE, RUN_SPEED, RUN_STRIDE, WALK_CADENCE, WALK_SPEED, WALK_STRIDE,
 };
-use clipgraph::synth::{Gait, GaitParams, Timing, synthesize};
+use clipgraph::synth::{ClipOptions, Gait, GaitParams, Timing, synthesize};
 use glam::{DVec3, Vec3};
 use std::path::PathBuf;
 
@@ -213,19 +213,68 @@ fn run_has_flight_and_bends_the_knee_more_than_walk() {
     assert!(kr > 80.0 && kr > kw + 15.0, "run knee {kr}");
 }
 
-/// What `clipgraph synth --gait G -o OUT` writes (the CLI passes the same
-/// defaults), so that the check does not depend on a built binary.
+/// The assets and how `assets/regenerate.sh` makes them.
+fn asset_recipes() -> Vec<(&'static str, Gait, ClipOptions)> {
+    let turn = |turn: f64| ClipOptions {
+        cycles: 8,
+        fps: DEFAULT_FPS,
+        turn: turn.to_radians(),
+    };
+    vec![
+        ("idle.bvh", Gait::Idle, ClipOptions::straight(Gait::Idle)),
+        ("walk.bvh", Gait::Walk, ClipOptions::straight(Gait::Walk)),
+        ("run.bvh", Gait::Run, ClipOptions::straight(Gait::Run)),
+        ("walk_turn_left.bvh", Gait::Walk, turn(360.0)),
+        ("walk_turn_right.bvh", Gait::Walk, turn(-360.0)),
+    ]
+}
+
+/// What `assets/regenerate.sh` writes (the CLI passes the same options), so
+/// that the check does not depend on a built binary.
 #[test]
 fn committed_assets_equal_a_fresh_run() {
-    for gait in [Gait::Idle, Gait::Walk, Gait::Run] {
+    for (name, gait, options) in asset_recipes() {
         let params = GaitParams::new(gait, None).unwrap();
-        let clip = synthesize(&params, gait.default_cycles(), DEFAULT_FPS).unwrap();
+        let clip = synthesize(&params, &options).unwrap();
         let fresh = bvh::write(&clip, &bvh::WriteOptions::default());
-        let name = format!("{gait:?}.bvh").to_ascii_lowercase();
-        let committed = std::fs::read_to_string(asset(&name)).unwrap();
+        let committed = std::fs::read_to_string(asset(name)).unwrap();
         assert!(
             fresh == committed,
             "assets/{name} differs from a fresh run: run `sh assets/regenerate.sh`"
+        );
+    }
+}
+
+/// The full-circle walks: planted feet, a seamless loop in place, and one
+/// whole turn of heading.
+#[test]
+fn turning_walks_circle_once_and_keep_their_feet_planted() {
+    use clipgraph::root_frame::{RootFrame, wrap_angle};
+    for (name, sign) in [
+        ("walk_turn_left.bvh", 1.0f32),
+        ("walk_turn_right.bvh", -1.0),
+    ] {
+        let clip = bvh::read_file(asset(name)).unwrap();
+        let n = clip.frame_count();
+        let s = skating(&clip);
+        let seam = seam_ratio(&clip, n);
+        let mut turned = 0.0f32;
+        let yaw = |f: usize| {
+            RootFrame::from_hips(clip.root_position(f), clip.rotations(f)[0], Vec3::Z).yaw
+        };
+        for f in 1..n {
+            turned += wrap_angle(yaw(f) - yaw(f - 1));
+        }
+        turned += wrap_angle(yaw(0) - yaw(n - 1));
+        println!(
+            "{name}: skating {s:.3} cm/s, seam {seam:.3} x p99, heading change {:.1} deg",
+            turned.to_degrees()
+        );
+        assert!(s < 2.0, "{name} skates at {s}");
+        assert!(seam <= 1.0, "{name} seam {seam}");
+        assert!(
+            (turned - sign * std::f32::consts::TAU).abs() < 1e-3,
+            "{name} turned {turned}"
         );
     }
 }
@@ -235,8 +284,18 @@ fn generator_rejects_bad_settings() {
     assert!(GaitParams::new(Gait::Walk, Some(9.0)).is_err());
     assert!(GaitParams::new(Gait::Run, Some(f64::NAN)).is_err());
     let walk = GaitParams::new(Gait::Walk, None).unwrap();
-    assert!(synthesize(&walk, 0, FPS).is_err());
-    assert!(synthesize(&walk, 1, 0.0).is_err());
+    let options = |cycles, fps, turn| ClipOptions { cycles, fps, turn };
+    assert!(synthesize(&walk, &options(0, FPS, 0.0)).is_err());
+    assert!(synthesize(&walk, &options(1, 0.0, 0.0)).is_err());
+    assert!(
+        synthesize(&walk, &options(1, FPS, 6.0)).is_err(),
+        "too tight a turn"
+    );
+    let idle = GaitParams::new(Gait::Idle, None).unwrap();
+    assert!(
+        synthesize(&idle, &options(1, FPS, 1.0)).is_err(),
+        "idle cannot turn"
+    );
 }
 
 #[test]
@@ -248,7 +307,12 @@ fn other_speeds_keep_feet_planted_and_loop() {
         (Gait::Run, 4.8),
     ] {
         let params = GaitParams::new(gait, Some(speed)).unwrap();
-        let clip = synthesize(&params, 2, 30.0).unwrap();
+        let options = ClipOptions {
+            cycles: 2,
+            fps: 30.0,
+            turn: 0.0,
+        };
+        let clip = synthesize(&params, &options).unwrap();
         let cycle = Timing::new(&params, 30.0).cycle_frames;
         let s = skating(&clip);
         let (_, _, v) = gait_figures(&clip, cycle);

@@ -4,7 +4,7 @@ use super::CliError;
 use clipgraph::bvh::{WriteOptions, write_file};
 use clipgraph::preview::{StripOptions, write_stick_strip};
 use clipgraph::synth::gait::DEFAULT_FPS;
-use clipgraph::synth::{Gait, GaitParams, SynthError, Timing, synthesize};
+use clipgraph::synth::{ClipOptions, Gait, GaitParams, SynthError, Timing, synthesize};
 use std::path::PathBuf;
 
 /// Generate a looping locomotion clip with planted feet.
@@ -19,6 +19,10 @@ pub struct Args {
     /// Gait cycles in the clip (walk and run: 2; idle: 1 loop of 8 s).
     #[arg(long)]
     cycles: Option<usize>,
+    /// Heading change over the whole clip in degrees, positive to the left
+    /// (360: a full circle, which loops in place).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    turn: f64,
     /// Frames per second.
     #[arg(long, default_value_t = DEFAULT_FPS)]
     fps: f64,
@@ -38,7 +42,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let params =
         GaitParams::new(args.gait, args.speed).map_err(|e| CliError::Usage(e.to_string()))?;
     let cycles = args.cycles.unwrap_or(args.gait.default_cycles());
-    let clip = synthesize(&params, cycles, args.fps).map_err(synth_error)?;
+    let options = ClipOptions {
+        cycles,
+        fps: args.fps,
+        turn: args.turn.to_radians(),
+    };
+    let clip = synthesize(&params, &options).map_err(synth_error)?;
     write_file(&clip, &args.output, &WriteOptions::default())
         .map_err(|e| CliError::Input(e.to_string()))?;
     if let Some(path) = &args.preview {
@@ -58,6 +67,7 @@ fn synth_error(err: SynthError) -> CliError {
         SynthError::Speed { .. }
         | SynthError::Cycles(_)
         | SynthError::Fps(_)
+        | SynthError::Turn { .. }
         | SynthError::Stride { .. } => CliError::Usage(err.to_string()),
         _ => CliError::Input(err.to_string()),
     }

@@ -19,6 +19,7 @@
 
 use super::gait::GaitParams;
 use super::humanoid::{ANKLE_HEIGHT, BALL_FORWARD, BALL_HEIGHT, HEEL_BACK};
+use super::path::Path;
 use glam::{DVec3, Vec2};
 
 /// The foot's pose at one instant.
@@ -37,14 +38,14 @@ pub struct FootState {
 /// One foot's plan: where its prints are and how it rolls over them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FootPlan {
-    /// Lateral position of the foot's line of progression (x).
+    /// Lateral offset of the foot's prints from the path (x, left positive).
     pub lateral: f64,
-    /// Heel print z of the first cycle's contact.
-    pub first_print: f64,
-    /// Distance between successive prints of this foot.
-    pub stride: f64,
-    /// Yaw of the foot (toe-out), radians about +Y.
-    pub yaw: f32,
+    /// How far ahead of the path's point at heel strike the heel lands.
+    pub print_ahead: f64,
+    /// The path the prints follow, one stride per cycle.
+    pub path: Path,
+    /// The foot's toe-out from the path's heading, radians about +Y.
+    pub toe_out: f32,
     /// The foot's phase offset in the cycle: 0 left, 0.5 right.
     pub offset: f64,
     /// Phases (since heel strike) of foot flat, heel off and toe off.
@@ -70,15 +71,16 @@ const HEEL: Vec2 = Vec2::new(-HEEL_BACK, -ANKLE_HEIGHT);
 const BALL: Vec2 = Vec2::new(BALL_FORWARD, BALL_HEIGHT - ANKLE_HEIGHT);
 
 impl FootPlan {
-    /// The plan of a foot for a gait, with its first heel print at `print_z`.
+    /// The plan of a foot for a gait along a path, each heel landing
+    /// `print_ahead` in front of the path's point at its strike.
     #[must_use]
-    pub fn new(params: &GaitParams, left: bool, print_z: f64, stride: f64) -> FootPlan {
+    pub fn new(params: &GaitParams, left: bool, print_ahead: f64, path: Path) -> FootPlan {
         let s = if left { 1.0 } else { -1.0 };
         FootPlan {
             lateral: s * f64::from(params.step_width) / 2.0,
-            first_print: print_z,
-            stride,
-            yaw: s as f32 * params.toe_out,
+            print_ahead,
+            path,
+            toe_out: s as f32 * params.toe_out,
             offset: if left { 0.0 } else { 0.5 },
             foot_flat: params.foot_flat,
             heel_off: params.heel_off,
@@ -90,32 +92,33 @@ impl FootPlan {
         }
     }
 
-    /// The foot at cycle phase `phase` (any real number; whole cycles move
-    /// the prints forward by `stride`).
+    /// The foot at cycle phase `phase` (any real number; each cycle moves
+    /// the print one stride along the path).
     #[must_use]
     pub fn state(&self, phase: f64) -> FootState {
         let c = phase - self.offset;
         let k = c.floor();
         let s = c - k;
-        let print = self.print(k);
+        let (print, yaw) = self.print(k);
         if s <= self.toe_off {
             let (ankle, _) = self.stance_ankle(s);
             return FootState {
-                ankle: self.place(print, ankle),
+                ankle: print + direction(yaw, ankle),
                 pitch: self.pitch(s),
                 toe_bend: self.toe_bend(s),
-                yaw: self.yaw,
+                yaw,
             };
         }
         let span = 1.0 - self.toe_off;
         let u = (s - self.toe_off) / span;
         let (a0, v0) = self.stance_ankle(self.toe_off);
         let (a1, v1) = self.stance_ankle(0.0);
-        let p0 = self.place(print, a0);
-        let p1 = self.place(self.print(k + 1.0), a1);
-        let m0 = self.direction(v0) * span;
-        let m1 = self.direction(v1) * span;
-        let spin = self.toe_spin(span);
+        let (next, next_yaw) = self.print(k + 1.0);
+        let p0 = print + direction(yaw, a0);
+        let p1 = next + direction(next_yaw, a1);
+        let m0 = direction(yaw, v0) * span;
+        let m1 = direction(next_yaw, v1) * span;
+        let spin = self.toe_spin(yaw, span);
         let lift = DVec3::new(-spin.x, f64::from(self.lift) / LIFT_PEAK, -spin.z);
         let mut ankle = quintic(p0, m0, lift, p1, m1, DVec3::ZERO, u);
         ankle.y += f64::from(self.pickup) * pickup_profile(u);
@@ -123,7 +126,7 @@ impl FootPlan {
             ankle,
             pitch: self.pitch(s),
             toe_bend: self.toe_bend(s),
-            yaw: self.yaw,
+            yaw: yaw + (next_yaw - yaw) * (u * u * (3.0 - 2.0 * u)) as f32,
         }
     }
 
@@ -133,27 +136,21 @@ impl FootPlan {
     /// joint, which leaves the floor at rest, starts with only an upward one
     /// and does not slide forward while it is still low.
     /// `a = d²/du² R(θ(s₀ + u·span))·ball` by a one-sided second difference.
-    fn toe_spin(&self, span: f64) -> DVec3 {
+    fn toe_spin(&self, yaw: f32, span: f64) -> DVec3 {
         let h = 1e-3;
-        let ball = |u: f64| self.direction(rotate(BALL, self.pitch(self.toe_off + u * span)));
+        let ball = |u: f64| direction(yaw, rotate(BALL, self.pitch(self.toe_off + u * span)));
         (ball(2.0 * h) - 2.0 * ball(h) + ball(0.0)) / (h * h)
     }
 
-    /// The heel print of cycle `k` (world, on the floor).
-    fn print(&self, k: f64) -> DVec3 {
-        DVec3::new(self.lateral, 0.0, self.first_print + k * self.stride)
-    }
-
-    /// A sagittal (forward, up) offset from a heel print to world space.
-    fn place(&self, print: DVec3, v: Vec2) -> DVec3 {
-        print + self.direction(v)
-    }
-
-    /// A sagittal (forward, up) vector to a world vector.
-    fn direction(&self, v: Vec2) -> DVec3 {
-        let (sin, cos) = f64::from(self.yaw).sin_cos();
-        let forward = DVec3::new(sin, 0.0, cos);
-        forward * f64::from(v.x) + DVec3::Y * f64::from(v.y)
+    /// The heel print of cycle `k` (world, on the floor) and the foot's
+    /// yaw on it: laid out in the path frame at the foot's strike.
+    fn print(&self, k: f64) -> (DVec3, f32) {
+        let phase = k + self.offset;
+        let local = DVec3::new(self.lateral, 0.0, self.print_ahead);
+        (
+            self.path.place(phase, local),
+            self.path.heading(phase) as f32 + self.toe_out,
+        )
     }
 
     /// The ankle relative to the heel print during stance, and its velocity
@@ -249,6 +246,12 @@ impl FootPlan {
     }
 }
 
+/// A sagittal (forward, up) vector of a foot with yaw `yaw` as a world vector.
+fn direction(yaw: f32, v: Vec2) -> DVec3 {
+    let (sin, cos) = f64::from(yaw).sin_cos();
+    DVec3::new(sin, 0.0, cos) * f64::from(v.x) + DVec3::Y * f64::from(v.y)
+}
+
 /// `v` turned by `theta` in the (forward, up) plane, toes-up positive:
 /// `R(θ)(x, y) = (x cos θ − y sin θ, x sin θ + y cos θ)`.
 fn rotate(v: Vec2, theta: f32) -> Vec2 {
@@ -323,7 +326,10 @@ mod tests {
             .into_iter()
             .flat_map(|g| {
                 let p = GaitParams::new(g, None).unwrap();
-                [true, false].map(|left| FootPlan::new(&p, left, 0.3, 1.5))
+                [0.0, 0.5].into_iter().flat_map(move |turn| {
+                    let path = Path { stride: 1.5, turn };
+                    [true, false].map(|left| FootPlan::new(&p, left, 0.3, path))
+                })
             })
             .collect()
     }
@@ -332,7 +338,7 @@ mod tests {
     /// ankle) at a phase.
     fn point(plan: &FootPlan, phase: f64, offset: Vec2) -> DVec3 {
         let state = plan.state(phase);
-        state.ankle + plan.direction(rotate(offset, state.pitch))
+        state.ankle + direction(state.yaw, rotate(offset, state.pitch))
     }
 
     #[test]
@@ -379,10 +385,10 @@ mod tests {
 
     #[test]
     fn prints_advance_one_stride_per_cycle() {
-        for plan in plans() {
+        for plan in plans().into_iter().filter(|p| p.path.turn == 0.0) {
             let a = plan.state(plan.offset + 0.2).ankle;
             let b = plan.state(plan.offset + 1.2).ankle;
-            assert!((b - a - DVec3::Z * plan.stride).length() < 1e-9);
+            assert!((b - a - DVec3::Z * plan.path.stride).length() < 1e-9);
         }
     }
 }

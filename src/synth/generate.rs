@@ -3,8 +3,9 @@
 use super::SynthError;
 use super::body::{arm_angles, head_rotation, pelvis_offset, pelvis_rotation, thorax_rotation};
 use super::foot::{FootPlan, FootState};
-use super::gait::{Gait, GaitParams};
+use super::gait::{DEFAULT_FPS, Gait, GaitParams};
 use super::humanoid::{HEEL_BACK, HIP_HEIGHT, Joint, SHANK, THIGH, humanoid};
+use super::path::Path;
 use crate::clip::Clip;
 use crate::fk::ModelPose;
 use crate::ik::TwoBone;
@@ -59,11 +60,40 @@ fn start_phase(params: &GaitParams) -> f64 {
     }
 }
 
-/// Generates `cycles` loops of a gait at `fps` frames per second. The clip
-/// starts with the root above the origin, travels along +Z at the gait's
-/// speed and loops: the frame after the last is the first, moved forward by
-/// `cycles` strides.
-pub fn synthesize(params: &GaitParams, cycles: usize, fps: f64) -> Result<Clip, SynthError> {
+/// How much clip to make.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClipOptions {
+    /// Gait cycles in the clip.
+    pub cycles: usize,
+    /// Frames per second.
+    pub fps: f64,
+    /// The heading change over the whole clip, radians (positive: turning
+    /// left, towards +X). 0 walks straight; ±2π walks a full circle, which
+    /// loops without any displacement.
+    pub turn: f64,
+}
+
+impl ClipOptions {
+    /// A straight clip of the gait's default length at the default rate.
+    #[must_use]
+    pub fn straight(gait: Gait) -> ClipOptions {
+        ClipOptions {
+            cycles: gait.default_cycles(),
+            fps: DEFAULT_FPS,
+            turn: 0.0,
+        }
+    }
+}
+
+/// The tightest turn the generator makes, as a radius in metres.
+pub const MIN_TURN_RADIUS: f64 = 1.0;
+
+/// Generates a clip of a gait. The clip starts with the root above the
+/// origin and travels at the gait's speed, along +Z or round a circle, and
+/// loops: the frame after the last is the first, moved along by the clip's
+/// travel (and turned by its heading change).
+pub fn synthesize(params: &GaitParams, options: &ClipOptions) -> Result<Clip, SynthError> {
+    let ClipOptions { cycles, fps, turn } = *options;
     if cycles == 0 || cycles > 1000 {
         return Err(SynthError::Cycles(cycles));
     }
@@ -72,11 +102,18 @@ pub fn synthesize(params: &GaitParams, cycles: usize, fps: f64) -> Result<Clip, 
     }
     let skeleton = Arc::new(humanoid());
     let timing = Timing::new(params, fps);
-    let layout = solve_layout(params, &skeleton, timing.stride)?;
-    let feet = [true, false].map(|left| {
-        let print = layout.print_ahead + if left { 0.0 } else { 0.5 * timing.stride };
-        FootPlan::new(params, left, print, timing.stride)
-    });
+    let path = Path {
+        stride: timing.stride,
+        turn: turn / cycles as f64,
+    };
+    let radius = timing.stride * cycles as f64 / turn.abs();
+    if !turn.is_finite() || (turn != 0.0 && (params.gait == Gait::Idle || radius < MIN_TURN_RADIUS))
+    {
+        return Err(SynthError::Turn { radius });
+    }
+    let lean = turn_lean(params.speed, path.turn / timing.period);
+    let layout = solve_layout(params, &skeleton, &path, lean)?;
+    let feet = [true, false].map(|left| FootPlan::new(params, left, layout.print_ahead, path));
     let frames = cycles * timing.cycle_frames;
     let start = start_phase(params);
     let mut model = ModelPose::new(skeleton.len());
@@ -84,7 +121,7 @@ pub fn synthesize(params: &GaitParams, cycles: usize, fps: f64) -> Result<Clip, 
     let mut origin = None;
     for i in 0..frames {
         let phase = start + i as f64 / timing.cycle_frames as f64;
-        let mut pose = body_pose(params, &skeleton, phase, timing.stride, layout.height);
+        let mut pose = body_pose(params, &skeleton, phase, &path, lean, layout.height);
         for (leg, plan) in feet.iter().enumerate() {
             solve_leg(
                 &skeleton,
@@ -107,16 +144,21 @@ fn body_pose(
     params: &GaitParams,
     skeleton: &Skeleton,
     phase: f64,
-    stride: f64,
+    path: &Path,
+    lean: Quat,
     height: f64,
 ) -> Pose {
     let mut pose = Pose::identity(skeleton.len());
     pose.translations.copy_from_slice(&skeleton.offsets);
     pose.translations[0] = Vec3::ZERO;
-    pose.root = DVec3::new(0.0, height, stride * phase) + pelvis_offset(params, phase);
-    let pelvis = pelvis_rotation(params, phase);
-    let thorax = thorax_rotation(params, phase);
-    let head = head_rotation(params, phase);
+    pose.root = path.place(
+        phase,
+        DVec3::new(0.0, height, 0.0) + pelvis_offset(params, phase),
+    );
+    let frame = path.rotation(phase);
+    let pelvis = frame * lean * pelvis_rotation(params, phase);
+    let thorax = frame * lean * thorax_rotation(params, phase);
+    let head = frame * head_rotation(params, phase);
     pose.rotations[Joint::Hips.index()] = pelvis;
     let spine = Quat::IDENTITY.slerp(pelvis.inverse() * thorax, 1.0 / 3.0);
     for j in [Joint::Spine, Joint::Spine1, Joint::Spine2] {
@@ -200,119 +242,112 @@ fn solve_leg(
     Ok(())
 }
 
+/// The lean into a turn that balances the centripetal acceleration:
+/// `tan φ = v·ω / g`, about the direction of travel (left turns lean left).
+fn turn_lean(speed: f64, turn_rate: f64) -> Quat {
+    let angle = (speed * turn_rate / 9.81).atan();
+    Quat::from_rotation_z(-angle as f32)
+}
+
 /// Chooses where the heel lands relative to the pelvis and how high the
 /// pelvis rides: the print is placed so that the leg is as long at heel
 /// strike (reaching forward) as at toe-off (reaching back), and the pelvis as
-/// high as lets the longest leg be `max_reach` of thigh + shank.
+/// high as lets the longest leg be `max_reach` of thigh + shank, over a cycle
+/// of the actual path (a turn's outer leg reaches further).
 fn solve_layout(
     params: &GaitParams,
     skeleton: &Skeleton,
-    stride: f64,
+    path: &Path,
+    lean: Quat,
 ) -> Result<Layout, SynthError> {
     let reach = f64::from(params.max_reach * (THIGH + SHANK));
     let mut layout = Layout {
         print_ahead: -f64::from(HEEL_BACK),
         height: f64::from(HIP_HEIGHT),
     };
+    let body = Body {
+        params,
+        skeleton,
+        path,
+        lean,
+    };
     if params.gait == Gait::Idle {
-        layout.height = max_height(params, skeleton, stride, layout.print_ahead, reach)?;
+        layout.height = body.max_height(layout.print_ahead, reach)?;
         return Ok(layout);
     }
     for _ in 0..4 {
-        let (mut lo, mut hi) = (-stride, stride);
+        let (mut lo, mut hi) = (-path.stride, path.stride);
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
-            let (front, back) = extremes(params, skeleton, stride, mid, layout.height);
+            let (front, back) = body.extremes(mid, layout.height);
             if front > back { hi = mid } else { lo = mid }
         }
         layout.print_ahead = 0.5 * (lo + hi);
-        layout.height = max_height(params, skeleton, stride, layout.print_ahead, reach)?;
+        layout.height = body.max_height(layout.print_ahead, reach)?;
     }
     Ok(layout)
 }
 
 const LAYOUT_SAMPLES: usize = 240;
 
-/// The left leg's longest hip-to-ankle distance with the ankle ahead of the
-/// hip and with it behind, over a cycle.
-fn extremes(
-    params: &GaitParams,
-    skeleton: &Skeleton,
-    stride: f64,
-    print: f64,
-    height: f64,
-) -> (f64, f64) {
-    let plan = FootPlan::new(params, true, print, stride);
-    let (mut front, mut back) = (0.0f64, 0.0f64);
-    for k in 0..LAYOUT_SAMPLES {
-        let phase = k as f64 / LAYOUT_SAMPLES as f64;
-        let hip = hip_position(params, skeleton, phase, stride, height);
-        let ankle = plan.state(phase).ankle;
-        let d = ankle.distance(hip);
-        if ankle.z > hip.z {
-            front = front.max(d)
-        } else {
-            back = back.max(d)
-        }
-    }
-    (front, back)
+/// What the layout search needs to place the hips over a cycle.
+struct Body<'a> {
+    params: &'a GaitParams,
+    skeleton: &'a Skeleton,
+    path: &'a Path,
+    lean: Quat,
 }
 
-/// The highest pelvis base height at which both legs reach their ankles
-/// with at most `reach` of leg length.
-fn max_height(
-    params: &GaitParams,
-    skeleton: &Skeleton,
-    stride: f64,
-    print: f64,
-    reach: f64,
-) -> Result<f64, SynthError> {
-    let mut best = f64::INFINITY;
-    for left in [true, false] {
-        let plan = FootPlan::new(
-            params,
-            left,
-            print + if left { 0.0 } else { 0.5 * stride },
-            stride,
-        );
-        let joint = if left {
-            Joint::LeftUpLeg
-        } else {
-            Joint::RightUpLeg
-        };
+impl Body<'_> {
+    /// The left leg's longest hip-to-ankle distance with the ankle ahead of
+    /// the hip and with it behind, over a cycle.
+    fn extremes(&self, print: f64, height: f64) -> (f64, f64) {
+        let plan = FootPlan::new(self.params, true, print, *self.path);
+        let (mut front, mut back) = (0.0f64, 0.0f64);
         for k in 0..LAYOUT_SAMPLES {
             let phase = k as f64 / LAYOUT_SAMPLES as f64;
-            let hip = joint_position(params, skeleton, phase, stride, 0.0, joint);
+            let hip = self.hip(phase, height, Joint::LeftUpLeg);
             let ankle = plan.state(phase).ankle;
-            let horizontal = DVec3::new(ankle.x - hip.x, 0.0, ankle.z - hip.z).length();
-            if horizontal >= reach {
-                return Err(SynthError::Stride { stride });
+            let heading = self.path.heading(phase);
+            let ahead = (ankle - hip).dot(DVec3::new(heading.sin(), 0.0, heading.cos()));
+            let d = ankle.distance(hip);
+            if ahead > 0.0 {
+                front = front.max(d);
+            } else {
+                back = back.max(d);
             }
-            best = best.min(ankle.y + (reach * reach - horizontal * horizontal).sqrt() - hip.y);
         }
+        (front, back)
     }
-    Ok(best)
-}
 
-fn hip_position(
-    params: &GaitParams,
-    skeleton: &Skeleton,
-    phase: f64,
-    stride: f64,
-    height: f64,
-) -> DVec3 {
-    joint_position(params, skeleton, phase, stride, height, Joint::LeftUpLeg)
-}
+    /// The highest pelvis base height at which both legs reach their ankles
+    /// with at most `reach` of leg length.
+    fn max_height(&self, print: f64, reach: f64) -> Result<f64, SynthError> {
+        let mut best = f64::INFINITY;
+        for (left, joint) in [(true, Joint::LeftUpLeg), (false, Joint::RightUpLeg)] {
+            let plan = FootPlan::new(self.params, left, print, *self.path);
+            for k in 0..LAYOUT_SAMPLES {
+                let phase = k as f64 / LAYOUT_SAMPLES as f64;
+                let hip = self.hip(phase, 0.0, joint);
+                let ankle = plan.state(phase).ankle;
+                let horizontal = DVec3::new(ankle.x - hip.x, 0.0, ankle.z - hip.z).length();
+                if horizontal >= reach {
+                    return Err(SynthError::Stride {
+                        stride: self.path.stride,
+                    });
+                }
+                best = best.min(ankle.y + (reach * reach - horizontal * horizontal).sqrt() - hip.y);
+            }
+        }
+        Ok(best)
+    }
 
-/// A hip joint's world position from the pelvis curves alone.
-fn joint_position(
-    params: &GaitParams,
-    skeleton: &Skeleton,
-    phase: f64,
-    stride: f64,
-    height: f64,
-    joint: Joint,
-) -> DVec3 {
-    let root = DVec3::new(0.0, height, stride * phase) + pelvis_offset(params, phase);
-    root + (pelvis_rotation(params, phase) * skeleton.offsets[joint.index()]).as_dvec3()
+    /// A hip joint's world position from the pelvis curves alone, as
+    /// [`body_pose`] places it.
+    fn hip(&self, phase: f64, height: f64, joint: Joint) -> DVec3 {
+        let offset = DVec3::new(0.0, height, 0.0) + pelvis_offset(self.params, phase);
+        let root = self.path.place(phase, offset);
+        let pelvis = self.path.rotation(phase) * self.lean * pelvis_rotation(self.params, phase);
+        root + (pelvis * self.skeleton.offsets[joint.index()]).as_dvec3()
+    }
 }

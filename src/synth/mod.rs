@@ -12,17 +12,20 @@
 //! weight, and the legs are solved onto them with [`TwoBone`](crate::ik::TwoBone)
 //! IK, so the clips have next to no foot skating. Every curve is periodic in
 //! the cycle and the clip spans whole cycles, so it loops seamlessly while
-//! the root travels along +Z at the gait's speed.
+//! the root travels at the gait's speed along a [`Path`]: straight along +Z,
+//! or round a circle (a full circle loops in place).
 
 mod body;
 mod foot;
 pub mod gait;
 mod generate;
 pub mod humanoid;
+mod path;
 
 pub use gait::{Gait, GaitParams};
-pub use generate::{Timing, synthesize};
+pub use generate::{ClipOptions, MIN_TURN_RADIUS, Timing, synthesize};
 pub use humanoid::{Joint, humanoid};
+pub use path::Path;
 
 /// Why a clip could not be generated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -45,6 +48,14 @@ pub enum SynthError {
     /// The frame rate is not usable.
     #[error("fps must be between 10 and 1000, found {0}")]
     Fps(f64),
+    /// The turn is too tight (or asked of idle).
+    #[error(
+        "a turn of radius {radius:.2} m is tighter than the generator makes (idle cannot turn)"
+    )]
+    Turn {
+        /// The radius the turn would have.
+        radius: f64,
+    },
     /// The stride is longer than the legs can span.
     #[error("a stride of {stride:.2} m is longer than the legs can reach")]
     Stride {
