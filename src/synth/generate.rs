@@ -176,6 +176,13 @@ fn body_pose(
     pose
 }
 
+/// How far the relaxed arms hang out from the sides.
+const ARM_ABDUCTION: f32 = 8.0 * std::f32::consts::PI / 180.0;
+/// The forearm's roll from the T-pose's palm-down towards palm-in.
+const FOREARM_PRONATION: f32 = 0.4;
+/// The relaxed wrist's flexion.
+const WRIST_FLEXION: f32 = 8.0 * std::f32::consts::PI / 180.0;
+
 /// One arm: the clavicle lifts and protracts, the arm hangs from the T-pose
 /// with a little abduction and swings about the lateral axis, the elbow
 /// flexes forward, the wrist is relaxed.
@@ -197,14 +204,14 @@ fn set_arm(pose: &mut Pose, params: &GaitParams, phase: f64, left: bool) {
             Joint::RightHand,
         ]
     };
-    let hang = 90f32.to_radians() - 8f32.to_radians();
+    let hang = 90f32.to_radians() - ARM_ABDUCTION;
     pose.rotations[clavicle.index()] =
         Quat::from_rotation_y(-s * a.protraction) * Quat::from_rotation_z(s * a.clavicle);
     pose.rotations[arm.index()] =
         Quat::from_rotation_x(-a.shoulder) * Quat::from_rotation_z(-s * hang);
     pose.rotations[forearm.index()] =
-        Quat::from_rotation_y(-s * a.elbow) * Quat::from_rotation_x(s * 0.4);
-    pose.rotations[hand.index()] = Quat::from_rotation_y(-s * 8f32.to_radians());
+        Quat::from_rotation_y(-s * a.elbow) * Quat::from_rotation_x(s * FOREARM_PRONATION);
+    pose.rotations[hand.index()] = Quat::from_rotation_y(-s * WRIST_FLEXION);
 }
 
 /// Solves one leg onto a foot state: two-bone IK from the hip to the ankle,
