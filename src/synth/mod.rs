@@ -6,7 +6,7 @@
 //!       └──────► foot plans (prints, rockers, swing) ─► two-bone IK (legs)
 //! ```
 //!
-//! A [`humanoid`] skeleton with adult proportions is driven by loopable
+//! A [`humanoid()`] skeleton with adult proportions is driven by loopable
 //! curves whose timing and ranges follow published gait data (cited in
 //! [`gait`]). The feet are planned in world space, planted while they bear
 //! weight, and the legs are solved onto them with [`TwoBone`](crate::ik::TwoBone)
