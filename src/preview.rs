@@ -127,12 +127,16 @@ impl View {
 }
 
 /// The direction of travel around a frame, as a yaw from +Z: where the root
-/// goes from `half` frames before to `half` frames after. A clip that does
-/// not travel (idle) faces +Z.
+/// goes over the `2·half` frames centred on it (moved inside the clip near
+/// its ends, so that a whole gait cycle's sway cancels). A clip that does not
+/// travel (idle) faces +Z.
 fn travel_yaw(clip: &Clip, frame: usize, half: usize) -> f32 {
     let last = clip.frame_count() - 1;
-    let d = clip.root_position((frame + half).min(last))
-        - clip.root_position(frame.saturating_sub(half));
+    let start = frame
+        .saturating_sub(half)
+        .min(last.saturating_sub(2 * half));
+    let end = (start + 2 * half).min(last);
+    let d = clip.root_position(end) - clip.root_position(start);
     if d.x.hypot(d.z) < 0.05 {
         0.0
     } else {

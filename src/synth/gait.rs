@@ -171,9 +171,9 @@ impl GaitParams {
             cadence,
             stance: 0.60,
             foot_flat: 0.10,
-            heel_off: 0.34,
+            heel_off: 0.31,
             strike_pitch: 16f32.to_radians(),
-            toe_off_pitch: -38f32.to_radians(),
+            toe_off_pitch: -55f32.to_radians(),
             step_width: 0.10,
             toe_out: 6f32.to_radians(),
             swing_lift: 0.0,
@@ -189,7 +189,7 @@ impl GaitParams {
             arm_swing: 17f32.to_radians(),
             elbow_mean: 20f32.to_radians(),
             elbow_swing: 8f32.to_radians(),
-            max_reach: 0.995,
+            max_reach: 0.998,
         }
     }
 
@@ -212,7 +212,7 @@ impl GaitParams {
             foot_flat: 0.08,
             heel_off: 0.17,
             strike_pitch: 8f32.to_radians(),
-            toe_off_pitch: -50f32.to_radians(),
+            toe_off_pitch: -65f32.to_radians(),
             step_width: 0.06,
             toe_out: 5f32.to_radians(),
             swing_lift: 0.12,
