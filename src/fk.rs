@@ -154,7 +154,11 @@ mod tests {
         Skeleton {
             names: vec!["Hips".into(), "Spine".into(), "Head".into()],
             parents: vec![None, Some(0), Some(1)],
-            offsets: vec![Vec3::ZERO, Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.0, 0.4, 0.1)],
+            offsets: vec![
+                Vec3::ZERO,
+                Vec3::new(0.0, 0.5, 0.0),
+                Vec3::new(0.0, 0.4, 0.1),
+            ],
             end_sites: vec![EndSite {
                 parent: 2,
                 offset: Vec3::new(0.0, 0.2, 0.0),
@@ -167,13 +171,19 @@ mod tests {
     fn twenty_km_from_the_origin_keeps_joint_positions_exact() {
         let skeleton = Arc::new(chain());
         let rotation = Quat::from_rotation_z(0.3) * Quat::from_rotation_x(-0.2);
-        let roots = vec![DVec3::new(0.0, 0.9, 0.0), DVec3::new(20_000.0, 0.9, -13_000.0)];
+        let roots = vec![
+            DVec3::new(0.0, 0.9, 0.0),
+            DVec3::new(20_000.0, 0.9, -13_000.0),
+        ];
         let clip = Clip::new(skeleton, 1.0 / 60.0, roots, vec![rotation; 6], None).unwrap();
         let mut near = ModelPose::new(3);
         let mut far = ModelPose::new(3);
         clip_frame_to_model(&clip, 0, &mut near);
         clip_frame_to_model(&clip, 1, &mut far);
-        assert_eq!(near.positions, far.positions, "root-relative positions are identical");
+        assert_eq!(
+            near.positions, far.positions,
+            "root-relative positions are identical"
+        );
         let head_far = far.world_position(2) - clip.root_position(1);
         assert!((head_far - near.positions[2].as_dvec3()).length() < 1e-9);
     }
