@@ -155,6 +155,23 @@ fn convert_scales_turns_and_reorders() {
         clip.root_position(0)
             .abs_diff_eq(glam::DVec3::new(0.0, 0.0, -0.9), 1e-6)
     );
+    let resampled = dir.path().join("fast.bvh");
+    let status = clipgraph(&[
+        "convert",
+        &file,
+        "-o",
+        resampled.to_str().unwrap(),
+        "--fps",
+        "60",
+    ]);
+    assert!(status.status.success());
+    let fast = clipgraph::bvh::read_file(&resampled).unwrap();
+    assert_eq!(
+        fast.frame_count(),
+        5,
+        "two 30 fps intervals become four at 60 fps"
+    );
+    assert!((fast.frame_time() - 0.0333333 / 2.0).abs() < 1e-12);
     let text = stdout(&clipgraph(&["fk", out, "--rest"]));
     let chest: Vec<f64> = text
         .lines()

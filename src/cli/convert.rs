@@ -3,7 +3,9 @@
 
 use super::CliError;
 use clipgraph::bvh::{WriteOptions, write_file};
+use clipgraph::editing::resample;
 use clipgraph::rotation::{Axis, RotationOrder};
+use clipgraph::sampling::Interp;
 use clipgraph::units::{Conversion, convert};
 use std::path::PathBuf;
 
@@ -25,6 +27,9 @@ pub struct Args {
     /// Write every joint's rotations in this order, such as ZXY.
     #[arg(long, value_parser = parse_order)]
     order: Option<RotationOrder>,
+    /// Resample to this frame rate, keeping the duration (slerp between frames).
+    #[arg(long)]
+    fps: Option<f64>,
 }
 
 /// An up axis a file can have.
@@ -61,6 +66,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
             up,
         },
     );
+    let clip = match args.fps {
+        Some(fps) => {
+            resample(&clip, fps, Interp::Slerp).map_err(|e| CliError::Usage(e.to_string()))?
+        }
+        None => clip,
+    };
     let options = WriteOptions {
         order: args.order,
         ..WriteOptions::default()

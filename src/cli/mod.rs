@@ -32,7 +32,7 @@ enum Command {
     Inspect(inspect::Args),
     /// Print world joint positions as CSV.
     Fk(fk::Args),
-    /// Rewrite a clip with another scale, up axis or rotation order.
+    /// Rewrite a clip with another scale, up axis, rotation order or frame rate.
     Convert(convert::Args),
     /// Reorder a clip's joints to another skeleton's order, by name.
     Remap(remap::Args),
