@@ -306,3 +306,31 @@ fn chain_rejects_joints_that_are_not_ancestors() {
     assert!(IkChain::new(&skeleton, 1, 1).is_err());
     assert!(TwoBone::new(&skeleton, 1).is_err());
 }
+
+#[test]
+fn ccd_stops_at_its_iteration_limit_and_its_tolerance() {
+    let skeleton = chain_skeleton(&[Vec3::Y * 0.3, Vec3::Y * 0.3, Vec3::Y * 0.3, Vec3::Y * 0.3]);
+    let chain = IkChain::new(&skeleton, 0, 4).unwrap();
+    let mut model = ModelPose::new(5);
+    // Folding back towards the base takes CCD many passes.
+    let target = DVec3::new(0.05, 0.1, 0.02);
+    let mut pose = rest(&skeleton, DVec3::ZERO);
+    pose.rotations[1] = Quat::from_rotation_z(0.2);
+    let limited = CcdSolver {
+        max_iterations: 2,
+        tolerance: 1e-6,
+    };
+    let report = limited.solve(&skeleton, &chain, target, &mut pose, &mut model);
+    assert_eq!(report.iterations, 2);
+    assert!(!report.converged);
+    let loose = CcdSolver {
+        max_iterations: 1000,
+        tolerance: 0.05,
+    };
+    let mut pose = rest(&skeleton, DVec3::ZERO);
+    pose.rotations[1] = Quat::from_rotation_z(0.2);
+    let report = loose.solve(&skeleton, &chain, target, &mut pose, &mut model);
+    assert!(report.converged && report.error <= 0.05 * 1.2);
+    let strict = CcdSolver::default().solve(&skeleton, &chain, target, &mut pose, &mut model);
+    assert!(strict.iterations > 0 && strict.error <= 1e-4 * 1.2);
+}
