@@ -12,10 +12,11 @@
 //! rockers, with the ankle rocker carried by the shank over a flat foot):
 //! the pivot of each does not move, so the foot's world position is fixed
 //! while it bears weight. The foot's pitch is a C¹ curve over the whole
-//! cycle, and the swing's ankle path is a cubic Hermite curve that starts and
-//! ends with the stance rockers' velocities, plus a lift that vanishes with
-//! its slope at both ends: the foot leaves and meets the ground without a
-//! jerk.
+//! cycle, and the swing's ankle path is a quintic Hermite curve that starts
+//! and ends with the stance rockers' velocities, lifts the toes straight up
+//! before they travel, and adds a quick pick-up that vanishes with its slope
+//! at both ends: the foot leaves and meets the ground without a jump in
+//! velocity.
 
 use super::gait::GaitParams;
 use super::humanoid::{ANKLE_HEIGHT, BALL_FORWARD, BALL_HEIGHT, HEEL_BACK};
@@ -109,6 +110,11 @@ impl FootPlan {
                 yaw,
             };
         }
+        self.swing_state(k, s, print, yaw)
+    }
+
+    /// The foot in swing (`s` past toe-off) between print `k` and `k + 1`.
+    fn swing_state(&self, k: f64, s: f64, print: DVec3, yaw: f32) -> FootState {
         let span = 1.0 - self.toe_off;
         let u = (s - self.toe_off) / span;
         let (a0, v0) = self.stance_ankle(self.toe_off);
