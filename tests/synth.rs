@@ -9,7 +9,7 @@ use clipgraph::quality::{floor_height, foot_skating, seam_raw, source_percentile
 use clipgraph::synth::gait::{
     DEFAULT_FPS, RUN_CADENCE, RUN_SPEED, RUN_STRIDE, WALK_CADENCE, WALK_SPEED, WALK_STRIDE,
 };
-use clipgraph::synth::{Gait, GaitParams, Timing, synthesize};
+use clipgraph::synth::{ClipOptions, Gait, GaitParams, Timing, synthesize};
 use glam::{DVec3, Vec3};
 use std::path::PathBuf;
 
@@ -213,19 +213,68 @@ fn run_has_flight_and_bends_the_knee_more_than_walk() {
     assert!(kr > 80.0 && kr > kw + 15.0, "run knee {kr}");
 }
 
-/// What `clipgraph synth --gait G -o OUT` writes (the CLI passes the same
-/// defaults), so that the check does not depend on a built binary.
+/// The assets and how `assets/regenerate.sh` makes them.
+fn asset_recipes() -> Vec<(&'static str, Gait, ClipOptions)> {
+    let turn = |turn: f64| ClipOptions {
+        cycles: 8,
+        fps: DEFAULT_FPS,
+        turn: turn.to_radians(),
+    };
+    vec![
+        ("idle.bvh", Gait::Idle, ClipOptions::straight(Gait::Idle)),
+        ("walk.bvh", Gait::Walk, ClipOptions::straight(Gait::Walk)),
+        ("run.bvh", Gait::Run, ClipOptions::straight(Gait::Run)),
+        ("walk_turn_left.bvh", Gait::Walk, turn(360.0)),
+        ("walk_turn_right.bvh", Gait::Walk, turn(-360.0)),
+    ]
+}
+
+/// What `assets/regenerate.sh` writes (the CLI passes the same options), so
+/// that the check does not depend on a built binary.
 #[test]
 fn committed_assets_equal_a_fresh_run() {
-    for gait in [Gait::Idle, Gait::Walk, Gait::Run] {
+    for (name, gait, options) in asset_recipes() {
         let params = GaitParams::new(gait, None).unwrap();
-        let clip = synthesize(&params, gait.default_cycles(), DEFAULT_FPS).unwrap();
+        let clip = synthesize(&params, &options).unwrap();
         let fresh = bvh::write(&clip, &bvh::WriteOptions::default());
-        let name = format!("{gait:?}.bvh").to_ascii_lowercase();
-        let committed = std::fs::read_to_string(asset(&name)).unwrap();
+        let committed = std::fs::read_to_string(asset(name)).unwrap();
         assert!(
             fresh == committed,
             "assets/{name} differs from a fresh run: run `sh assets/regenerate.sh`"
+        );
+    }
+}
+
+/// The full-circle walks: planted feet, a seamless loop in place, and one
+/// whole turn of heading.
+#[test]
+fn turning_walks_circle_once_and_keep_their_feet_planted() {
+    use clipgraph::root_frame::{RootFrame, wrap_angle};
+    for (name, sign) in [
+        ("walk_turn_left.bvh", 1.0f32),
+        ("walk_turn_right.bvh", -1.0),
+    ] {
+        let clip = bvh::read_file(asset(name)).unwrap();
+        let n = clip.frame_count();
+        let s = skating(&clip);
+        let seam = seam_ratio(&clip, n);
+        let mut turned = 0.0f32;
+        let yaw = |f: usize| {
+            RootFrame::from_hips(clip.root_position(f), clip.rotations(f)[0], Vec3::Z).yaw
+        };
+        for f in 1..n {
+            turned += wrap_angle(yaw(f) - yaw(f - 1));
+        }
+        turned += wrap_angle(yaw(0) - yaw(n - 1));
+        println!(
+            "{name}: skating {s:.3} cm/s, seam {seam:.3} x p99, heading change {:.1} deg",
+            turned.to_degrees()
+        );
+        assert!(s < 2.0, "{name} skates at {s}");
+        assert!(seam <= 1.0, "{name} seam {seam}");
+        assert!(
+            (turned - sign * std::f32::consts::TAU).abs() < 1e-3,
+            "{name} turned {turned}"
         );
     }
 }
@@ -235,8 +284,18 @@ fn generator_rejects_bad_settings() {
     assert!(GaitParams::new(Gait::Walk, Some(9.0)).is_err());
     assert!(GaitParams::new(Gait::Run, Some(f64::NAN)).is_err());
     let walk = GaitParams::new(Gait::Walk, None).unwrap();
-    assert!(synthesize(&walk, 0, FPS).is_err());
-    assert!(synthesize(&walk, 1, 0.0).is_err());
+    let options = |cycles, fps, turn| ClipOptions { cycles, fps, turn };
+    assert!(synthesize(&walk, &options(0, FPS, 0.0)).is_err());
+    assert!(synthesize(&walk, &options(1, 0.0, 0.0)).is_err());
+    assert!(
+        synthesize(&walk, &options(1, FPS, 6.0)).is_err(),
+        "too tight a turn"
+    );
+    let idle = GaitParams::new(Gait::Idle, None).unwrap();
+    assert!(
+        synthesize(&idle, &options(1, FPS, 1.0)).is_err(),
+        "idle cannot turn"
+    );
 }
 
 #[test]
@@ -248,7 +307,12 @@ fn other_speeds_keep_feet_planted_and_loop() {
         (Gait::Run, 4.8),
     ] {
         let params = GaitParams::new(gait, Some(speed)).unwrap();
-        let clip = synthesize(&params, 2, 30.0).unwrap();
+        let options = ClipOptions {
+            cycles: 2,
+            fps: 30.0,
+            turn: 0.0,
+        };
+        let clip = synthesize(&params, &options).unwrap();
         let cycle = Timing::new(&params, 30.0).cycle_frames;
         let s = skating(&clip);
         let (_, _, v) = gait_figures(&clip, cycle);
@@ -355,4 +419,72 @@ fn knees_are_hinges_that_bend_forward() {
             }
         }
     }
+}
+
+/// The fraction of frames with both feet on the floor, and with neither.
+/// A foot is on the floor when its heel point touches it (0.1 mm) or its
+/// toe joint is within 1 mm of its lowest.
+fn support_fractions(clip: &Clip) -> (f64, f64) {
+    use clipgraph::fk::{ModelPose, clip_frame_to_model};
+    use clipgraph::synth::humanoid::{ANKLE_HEIGHT, HEEL_BACK};
+    let skeleton = clip.skeleton();
+    let mut model = ModelPose::new(skeleton.len());
+    let heel = Vec3::new(0.0, -ANKLE_HEIGHT, -HEEL_BACK);
+    let feet = [("LeftFoot", "LeftToeBase"), ("RightFoot", "RightToeBase")]
+        .map(|(a, t)| (joint(clip, a), joint(clip, t)));
+    let mut lows = [f32::MAX; 2];
+    let mut samples = Vec::new();
+    for f in 0..clip.frame_count() {
+        clip_frame_to_model(clip, f, &mut model);
+        let root = model.root.as_vec3();
+        let per_foot = feet.map(|(ankle, toe)| {
+            let heel_y = root.y + (model.positions[ankle] + model.rotations[ankle] * heel).y;
+            (heel_y, root.y + model.positions[toe].y)
+        });
+        for (low, (_, toe)) in lows.iter_mut().zip(per_foot) {
+            *low = low.min(toe);
+        }
+        samples.push(per_foot);
+    }
+    let down = |foot: usize, (heel, toe): (f32, f32)| heel < 1e-4 || toe < lows[foot] + 1e-3;
+    let (mut both, mut neither) = (0, 0);
+    for s in &samples {
+        match (down(0, s[0]), down(1, s[1])) {
+            (true, true) => both += 1,
+            (false, false) => neither += 1,
+            _ => {}
+        }
+    }
+    let n = samples.len() as f64;
+    (f64::from(both) / n, f64::from(neither) / n)
+}
+
+/// Walking has two double-support periods of ~10% of the cycle each
+/// (Perry & Burnfield 2010) and no flight; running has no double support
+/// and two float phases (Novacheck 1998).
+#[test]
+fn walk_has_double_support_and_run_has_float() {
+    let (walk, _) = load(Gait::Walk);
+    let (run, _) = load(Gait::Run);
+    let (walk_both, walk_neither) = support_fractions(&walk);
+    let (run_both, run_neither) = support_fractions(&run);
+    println!(
+        "walk: double support {:.1}% (target 20%), flight {:.1}%; run: double support {:.1}%, float {:.1}% (generator: {:.0}%)",
+        100.0 * walk_both,
+        100.0 * walk_neither,
+        100.0 * run_both,
+        100.0 * run_neither,
+        100.0 * (1.0 - 2.0 * GaitParams::new(Gait::Run, None).unwrap().stance)
+    );
+    // Within 10%, plus the one frame per support period that counting whole
+    // frames can add.
+    let (_, cycle) = load(Gait::Walk);
+    let slack = 0.1 * 0.20 + 2.0 / cycle as f64;
+    assert!(
+        (walk_both - 0.20).abs() <= slack,
+        "walk double support {walk_both}"
+    );
+    assert_eq!(walk_neither, 0.0);
+    assert_eq!(run_both, 0.0);
+    assert!(run_neither > 0.2, "run float {run_neither}");
 }
