@@ -17,7 +17,7 @@
 //!
 //! Foot skating is the horizontal speed of each contact joint weighted by how
 //! close it is to the floor, `w = clamp(2 − 2^(h/H), 0, 1)` with `H = 2.5 cm`,
-//! as a weighted mean over frames and feet, in cm/s.
+//! averaged over frame steps and feet, in cm/s.
 
 use crate::body_parts::contact_joints;
 use crate::clip::Clip;
@@ -190,11 +190,10 @@ pub fn floor_height(clips: &[&Clip]) -> f64 {
     floor
 }
 
-/// Foot skating over frames `first..=last` of a clip, in cm/s: the
-/// contact-weighted mean horizontal foot speed `Σ w(h)·|Δp_xz|/dt / Σ w(h)`
-/// over frame steps and contact joints, with `h` the foot's mean height over
-/// the step above `floor` (from [`floor_height`]). How fast a foot on the
-/// floor slides. Zero where no foot comes near the floor.
+/// Foot skating over frames `first..=last` of a clip, in cm/s: the mean
+/// over frame steps and contact joints of `w(h)·|Δp_xz|/dt` (Holden et al.'s
+/// measure), with `h` the foot's mean height over the step above `floor`
+/// (from [`floor_height`]). Zero for a range without steps.
 #[must_use]
 pub fn foot_skating(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
     let feet = contact_joints(clip.skeleton());
@@ -202,21 +201,20 @@ pub fn foot_skating(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
     let p = world_positions(clip);
     let last = last.min(clip.frame_count().saturating_sub(1));
     let mut total = 0.0;
-    let mut weight = 0.0;
+    let mut count = 0usize;
     for f in first..last {
         for &j in &feet {
             let (a, b) = (p[f * n + j], p[(f + 1) * n + j]);
             let h = 0.5 * (a.y + b.y) - floor;
             let speed = DVec3::new(b.x - a.x, 0.0, b.z - a.z).length() / clip.frame_time();
-            let w = contact_weight(h);
-            total += w * speed;
-            weight += w;
+            total += contact_weight(h) * speed;
+            count += 1;
         }
     }
-    if weight > 0.0 {
-        100.0 * total / weight
-    } else {
+    if count == 0 {
         0.0
+    } else {
+        100.0 * total / count as f64
     }
 }
 
@@ -225,34 +223,46 @@ pub fn foot_skating(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
 pub struct TransitionQuality {
     /// Seam figures relative to the source clips' 99th percentiles.
     pub seam: SeamFigures,
+    /// The same figures for the source clips themselves over the frames the
+    /// transition spans (A from `i`, B from `j`): the floor that ordinary
+    /// motion sets, since it is not perfectly smooth either.
+    pub seam_floor: SeamFigures,
     /// Foot skating inside the transition window, cm/s.
     pub skating: f64,
+    /// Foot skating of the source clips over the frames the transition
+    /// spans (the larger of A's and B's), cm/s.
+    pub skating_floor: f64,
     /// Foot skating over the whole output clip, cm/s.
     pub skating_whole: f64,
     /// Foot skating over the whole source clips (their mean), cm/s.
     pub skating_sources: f64,
 }
 
-/// All quality figures of an output clip whose transition spans `transition`,
-/// made from the source clips `sources` (same frame rate as the output).
+/// All quality figures of `output`, made by a transition from A at frame `i`
+/// to B at frame `j` that spans output frames `transition` (B at A's frame
+/// rate).
 #[must_use]
 pub fn transition_quality(
     output: &Clip,
     transition: [usize; 2],
-    sources: &[&Clip],
+    (a, i): (&Clip, usize),
+    (b, j): (&Clip, usize),
 ) -> TransitionQuality {
-    let reference = source_percentiles(sources);
-    let floor = floor_height(sources);
+    let reference = source_percentiles(&[a, b]);
+    let floor = floor_height(&[a, b]);
     let [first, last] = transition;
-    let sources_skating = sources
-        .iter()
-        .map(|c| foot_skating(c, 0, c.frame_count(), floor))
-        .sum::<f64>()
-        / sources.len().max(1) as f64;
+    let span = last - first;
+    let seam_floor =
+        seam_figures(a, [i, i + span], &reference).max(&seam_figures(b, [j, j + span], &reference));
+    let skate = |c: &Clip, f: usize| foot_skating(c, f.saturating_sub(1), f + span + 1, floor);
     TransitionQuality {
         seam: seam_figures(output, transition, &reference),
+        seam_floor,
         skating: foot_skating(output, first.saturating_sub(1), last + 1, floor),
+        skating_floor: skate(a, i).max(skate(b, j)),
         skating_whole: foot_skating(output, 0, output.frame_count(), floor),
-        skating_sources: sources_skating,
+        skating_sources: 0.5
+            * (foot_skating(a, 0, a.frame_count(), floor)
+                + foot_skating(b, 0, b.frame_count(), floor)),
     }
 }

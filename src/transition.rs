@@ -91,7 +91,7 @@ pub fn concatenate_at(
     blend: &BlendKind,
 ) -> Result<(Concatenation, TransitionReport), TransitionError> {
     let cat = blend_clips(a, at.i, b, at.j, blend)?;
-    let quality = transition_quality(&cat.clip, cat.transition, &[a, b]);
+    let quality = transition_quality(&cat.clip, cat.transition, (a, at.i), (b, at.j));
     let report = TransitionReport {
         i: at.i,
         j: at.j,

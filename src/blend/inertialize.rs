@@ -15,8 +15,10 @@
 //! * [`InertialForm::Spring`]: a critically damped spring (Holden,
 //!   "Spring-It-On"), `o(t) = e^{−yt} (o₀ + (v₀ + y o₀) t)`, `y = 2 ln2 / h`
 //!   for a halflife `h`. It matches position and velocity; its acceleration at
-//!   the switch is `−2y v₀ − y² o₀`, not the source's. It never quite reaches
-//!   zero, so it is faded out smoothly between 4 and 8 halflives.
+//!   the switch is `−2y v₀ − y² o₀`, not the source's. It never reaches
+//!   zero by itself, so after 2 halflives its offset, velocity and
+//!   acceleration are handed to a quintic that ends exactly at 4 halflives
+//!   (short clips such as the games105 run end before 8).
 //! * [`InertialForm::Quintic`]: Bollo's quintic (GDC 2018), the polynomial
 //!   with `o(0) = o₀`, `o'(0) = v₀`, `o''(0) = a₀` and zero value, velocity and
 //!   acceleration at `T`. Matching `a₀` makes the acceleration continuous. It
@@ -30,7 +32,7 @@
 //! for large offsets too. The root's position and orientation offsets live in
 //! the destination character's own frame (its yaw), so they turn with it.
 
-use super::rotation_math::{rotation_vector_rate, smootherstep};
+use super::rotation_math::rotation_vector_rate;
 use super::{BlendError, MotionState};
 use crate::interp::{
     from_scaled_angle_axis as from_rotation_vector, scaled_angle_axis as rotation_vector,
@@ -83,9 +85,13 @@ impl InertialForm {
     }
 }
 
-/// A spring's offset is faded out from `SPRING_SPAN / 2` to `SPRING_SPAN`
-/// halflives, where it is below 3% of its start.
-const SPRING_SPAN: f32 = 8.0;
+/// A spring hands its offset over to a quintic tail after this many
+/// halflives (about a quarter of the offset is left)...
+const SPRING_HANDOFF: f32 = 2.0;
+
+/// ...which brings it to exactly zero, value, velocity and acceleration
+/// continuous, at this many halflives.
+const SPRING_SPAN: f32 = 4.0;
 
 /// The decay forms for the root (position and orientation) and for the other
 /// joints (rotations and animated translations).
@@ -98,15 +104,18 @@ pub struct InertializeConfig {
 }
 
 impl Default for InertializeConfig {
-    /// The best forms measured on games105 and Edinburgh walk → run.
+    /// The best forms measured on games105 walk → run and idle → walk and
+    /// Edinburgh walk → run (two windows each, two metrics): a spring with a
+    /// 0.15 s halflife for the root and a 0.2 s unclamped quintic for the
+    /// joints. Both sit on the source clips' own seam roughness; the clamped
+    /// quintic on the root was the worst root form (up to 2.7× the sources'
+    /// 99th percentile, against 1.3), since the clamp drops the velocity
+    /// change that points away from zero.
     fn default() -> Self {
         InertializeConfig {
-            root: InertialForm::Quintic {
-                duration: 0.4,
-                clamp_overshoot: false,
-            },
+            root: InertialForm::Spring { halflife: 0.15 },
             joints: InertialForm::Quintic {
-                duration: 0.4,
+                duration: 0.2,
                 clamp_overshoot: false,
             },
         }
@@ -147,11 +156,15 @@ impl InertializeConfig {
 /// The decay of one 3-vector offset, set up at the switch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Decay {
+    /// A spring until `handoff`, then a quintic `tail` (in time since the
+    /// handoff) that ends at `handoff + tail_duration`.
     Spring {
         x0: Vec3,
         v0: Vec3,
         damping: f32,
-        halflife: f32,
+        handoff: f32,
+        tail: [Vec3; 6],
+        tail_duration: f32,
     },
     /// `o(t) = Σ c[k] tᵏ` per component, zero from `duration` on.
     Quintic { c: [Vec3; 6], duration: Vec3 },
@@ -165,29 +178,26 @@ impl Decay {
 
     fn new(form: InertialForm, x0: Vec3, v0: Vec3, a0: Vec3) -> Decay {
         match form {
-            InertialForm::Spring { halflife } => Decay::Spring {
-                x0,
-                v0,
-                damping: 2.0 * std::f32::consts::LN_2 / halflife,
-                halflife,
-            },
+            InertialForm::Spring { halflife } => {
+                let damping = 2.0 * std::f32::consts::LN_2 / halflife;
+                let handoff = SPRING_HANDOFF * halflife;
+                let tail_duration = (SPRING_SPAN - SPRING_HANDOFF) * halflife;
+                let (x, v, a) = spring_state(x0, v0, damping, handoff);
+                Decay::Spring {
+                    x0,
+                    v0,
+                    damping,
+                    handoff,
+                    tail: quintic_vec(x, v, a, Vec3::splat(tail_duration), false).0,
+                    tail_duration,
+                }
+            }
             InertialForm::Quintic {
                 duration,
                 clamp_overshoot,
             } => {
-                let mut c = [Vec3::ZERO; 6];
-                let mut durations = Vec3::ZERO;
-                for k in 0..3 {
-                    let (coeffs, t1) = quintic(x0[k], v0[k], a0[k], duration, clamp_overshoot);
-                    for (ck, value) in c.iter_mut().zip(coeffs) {
-                        ck[k] = value;
-                    }
-                    durations[k] = t1;
-                }
-                Decay::Quintic {
-                    c,
-                    duration: durations,
-                }
+                let (c, duration) = quintic_vec(x0, v0, a0, Vec3::splat(duration), clamp_overshoot);
+                Decay::Quintic { c, duration }
             }
         }
     }
@@ -199,18 +209,55 @@ impl Decay {
                 x0,
                 v0,
                 damping,
-                halflife,
+                handoff,
+                tail,
+                tail_duration,
             } => {
-                let fade =
-                    1.0 - smootherstep((t / halflife - 0.5 * SPRING_SPAN) / (0.5 * SPRING_SPAN));
-                (x0 + (v0 + damping * x0) * t) * ((-damping * t).exp() * fade)
+                if t < handoff {
+                    spring_state(x0, v0, damping, t).0
+                } else {
+                    polynomial(&tail, t - handoff, Vec3::splat(tail_duration))
+                }
             }
-            Decay::Quintic { c, duration } => {
-                let poly = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-                Vec3::select(Vec3::splat(t).cmplt(duration), poly, Vec3::ZERO)
-            }
+            Decay::Quintic { c, duration } => polynomial(&c, t, duration),
         }
     }
+}
+
+/// `Σ c[k] tᵏ` per component, and zero where `t` has reached the
+/// component's duration.
+fn polynomial(c: &[Vec3; 6], t: f32, duration: Vec3) -> Vec3 {
+    let poly = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+    Vec3::select(Vec3::splat(t).cmplt(duration), poly, Vec3::ZERO)
+}
+
+/// A critically damped spring's offset, velocity and acceleration `t`
+/// seconds after starting at `x₀`, `v₀` with damping `y`, and `j = v₀ + y x₀`:
+///
+/// `x = e^{−yt} (x₀ + j t)`, `v = e^{−yt} (v₀ − y j t)`,
+/// `a = −y e^{−yt} (v₀ + j − y j t)`.
+fn spring_state(x0: Vec3, v0: Vec3, y: f32, t: f32) -> (Vec3, Vec3, Vec3) {
+    let j = v0 + y * x0;
+    let e = (-y * t).exp();
+    (
+        e * (x0 + j * t),
+        e * (v0 - y * t * j),
+        -y * e * (v0 + j - y * t * j),
+    )
+}
+
+/// Per-component quintics (see [`quintic`]) and the durations they end at.
+fn quintic_vec(x0: Vec3, v0: Vec3, a0: Vec3, duration: Vec3, clamp: bool) -> ([Vec3; 6], Vec3) {
+    let mut c = [Vec3::ZERO; 6];
+    let mut durations = Vec3::ZERO;
+    for k in 0..3 {
+        let (coeffs, t1) = quintic(x0[k], v0[k], a0[k], duration[k], clamp);
+        for (ck, value) in c.iter_mut().zip(coeffs) {
+            ck[k] = value;
+        }
+        durations[k] = t1;
+    }
+    (c, durations)
 }
 
 /// The coefficients `c₀..c₅` of Bollo's quintic for one component and the
@@ -531,6 +578,29 @@ mod tests {
                 assert!(x * x0.signum() >= -1e-6, "{x0} {v0} {a0}: {x} at {t}");
             }
         }
+    }
+
+    #[test]
+    fn spring_hands_over_to_its_tail_smoothly_and_ends_at_zero() {
+        let (x0, v0) = (Vec3::new(0.1, -0.05, 0.2), Vec3::new(-1.0, 0.3, 0.5));
+        let h = 0.1;
+        let decay = Decay::new(InertialForm::Spring { halflife: h }, x0, v0, Vec3::ZERO);
+        let handoff = SPRING_HANDOFF * h;
+        let e = 1e-3;
+        let at = |t: f32| decay.at(t);
+        // Value and velocity agree on both sides of the handoff.
+        let (before, after) = (at(handoff - 1e-5), at(handoff));
+        assert!((before - after).length() < 1e-5, "{before} {after}");
+        let v_before = (at(handoff - e) - at(handoff - 2.0 * e)) / e;
+        let v_after = (at(handoff + 2.0 * e) - at(handoff + e)) / e;
+        assert!((v_before - v_after).length() < 2e-2, "{v_before} {v_after}");
+        assert_eq!(at(SPRING_SPAN * h), Vec3::ZERO);
+        assert_eq!(at(10.0), Vec3::ZERO);
+        // The spring part is the closed form.
+        let t = 0.05;
+        let y = 2.0 * std::f32::consts::LN_2 / h;
+        let closed = (x0 + (v0 + y * x0) * t) * (-y * t).exp();
+        assert!((at(t) - closed).length() < 1e-6);
     }
 
     #[test]

@@ -1,21 +1,30 @@
 //! The course's method: insert N frames between pose A[i] and pose B[j].
 //!
 //! ```text
-//!  A[i]  x₁   x₂ ... x_N  B[j]      joints: slerp(A[i], B[j], k/(N+1))
-//!   o----o----o-- ... -o----o       root:   follows v(s) = lerp(v_A, v_B, S(s)),
-//!   v_A                     v_B             integrated step by step
+//!  A[i]  x₁   x₂ ... x_N  B[j]      joints: slerp(A[i], B[j], s), s = k/(N+1),
+//!   o----o----o-- ... -o----o               with a Hermite velocity correction
+//!   v_A                     v_B     root:   follows v(s) = lerp(v_A, v_B, S(s)),
+//!                                           integrated step by step
 //! ```
 //!
-//! The course lerps the root in a straight line, so its speed jumps at both
-//! ends. Here the floor position follows the two clips' velocities blended
-//! over the in-betweens (the course's "velocity buffer" bonus), the height
-//! follows a cubic Hermite from A's height and vertical speed to B's, and B
-//! is shifted along the floor to continue from where the root arrived
-//! ([`Interpolation::destination_shift`]).
+//! The course lerps the root in a straight line and slerps the joints at a
+//! constant rate, so speeds jump at both ends. Here the floor position
+//! follows the two clips' velocities blended over the in-betweens (the
+//! course's "velocity buffer" bonus), the height follows a cubic Hermite from
+//! A's height and vertical speed to B's, and B is shifted along the floor to
+//! continue from where the root arrived
+//! ([`Interpolation::destination_shift`]). The joints keep the slerp but
+//! start at A's angular velocity and end at B's: over the span `T = (N+1)·dt`,
+//! with the slerp's own rate `ω̄ = log(q_B q_A⁻¹) / T`,
+//!
+//! `q(s) = exp(h₁₀(s)·T·(ω_A − ω̄) + h₁₁(s)·T·(ω_B − ω̄)) · slerp(q_A, q_B, s)`,
+//!
+//! `h₁₀ = s³ − 2s² + s`, `h₁₁ = s³ − s²` (the Hermite tangent bases, zero at
+//! both ends). Animated translations get the same Hermite form.
 
 use super::rotation_math::smootherstep;
 use super::{BlendError, MotionState, copy_pose};
-use crate::interp::slerp;
+use crate::interp::{from_scaled_angle_axis, scaled_angle_axis, slerp};
 use crate::pose::Pose;
 use glam::{DVec3, Vec3};
 
@@ -26,6 +35,10 @@ pub struct Interpolation {
     dst: Pose,
     src_velocity: Vec3,
     dst_velocity: Vec3,
+    /// Per joint: `T·(ω_A − ω̄)` and `T·(ω_B − ω̄)` (rotation vectors), then
+    /// the same for translations.
+    rotation_tangents: Vec<[Vec3; 2]>,
+    translation_tangents: Vec<[Vec3; 2]>,
     frames: usize,
     done: usize,
     dt: f32,
@@ -42,6 +55,8 @@ impl Interpolation {
             dst: Pose::identity(joints),
             src_velocity: Vec3::ZERO,
             dst_velocity: Vec3::ZERO,
+            rotation_tangents: vec![[Vec3::ZERO; 2]; joints],
+            translation_tangents: vec![[Vec3::ZERO; 2]; joints],
             frames: 0,
             done: 0,
             dt: 0.0,
@@ -72,6 +87,19 @@ impl Interpolation {
         self.done = 0;
         self.dt = dt;
         self.root = src.pose.root;
+        let span = dt * (frames + 1) as f32;
+        for j in 0..self.src.len() {
+            let mean = scaled_angle_axis(dst.pose.rotations[j] * src.pose.rotations[j].inverse());
+            self.rotation_tangents[j] = [
+                span * src.velocity.angular[j] - mean,
+                span * dst.velocity.angular[j] - mean,
+            ];
+            let mean = dst.pose.translations[j] - src.pose.translations[j];
+            self.translation_tangents[j] = [
+                span * src.velocity.translations[j] - mean,
+                span * dst.velocity.translations[j] - mean,
+            ];
+        }
         Ok(())
     }
 
@@ -106,21 +134,15 @@ impl Interpolation {
         self.root += self.floor_velocity(mid) * f64::from(self.dt);
         out.root = self.root;
         out.root.y = self.height(s);
-        for ((o, qa), qb) in out
-            .rotations
-            .iter_mut()
-            .zip(&self.src.rotations)
-            .zip(&self.dst.rotations)
-        {
-            *o = slerp(*qa, *qb, s);
-        }
-        for ((o, ta), tb) in out
-            .translations
-            .iter_mut()
-            .zip(&self.src.translations)
-            .zip(&self.dst.translations)
-        {
-            *o = ta.lerp(*tb, s);
+        let (h10, h11) = (s * (s - 1.0) * (s - 1.0), s * s * (s - 1.0));
+        for j in 0..out.len() {
+            let [ta, tb] = self.rotation_tangents[j];
+            let correction = from_scaled_angle_axis(h10 * ta + h11 * tb);
+            let along = slerp(self.src.rotations[j], self.dst.rotations[j], s);
+            out.rotations[j] = (correction * along).normalize();
+            let [ta, tb] = self.translation_tangents[j];
+            out.translations[j] =
+                self.src.translations[j].lerp(self.dst.translations[j], s) + h10 * ta + h11 * tb;
         }
         true
     }
