@@ -12,6 +12,7 @@ pub mod clip;
 pub mod editing;
 pub mod features;
 pub mod fk;
+pub mod heatmap;
 pub mod interp;
 pub mod matching;
 pub mod pose;

@@ -175,6 +175,24 @@ impl SimilarityMatrix {
         out.sort_by(|x, y| x.cost.total_cmp(&y.cost).then((x.i, x.j).cmp(&(y.i, y.j))));
         out
     }
+
+    /// Local minima at most `threshold`, cheapest first, each at least
+    /// `separation` frames away (in A or in B) from every cheaper one kept:
+    /// the distinct transition candidates, without the ripples of one
+    /// valley.
+    #[must_use]
+    pub fn distinct_minima(&self, threshold: f32, separation: usize) -> Vec<Match> {
+        let mut kept: Vec<Match> = Vec::new();
+        for m in self.local_minima(threshold) {
+            if kept
+                .iter()
+                .all(|k| k.i.abs_diff(m.i) >= separation || k.j.abs_diff(m.j) >= separation)
+            {
+                kept.push(m);
+            }
+        }
+        kept
+    }
 }
 
 /// The up to eight neighbours of a cell inside an `h × w` grid.

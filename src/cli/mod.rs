@@ -3,6 +3,7 @@
 //! Exit codes: 0 for success, 1 for bad input (a file that does not parse, a
 //! clip that cannot be processed), 2 for a usage error (clap reports most).
 
+mod concat;
 mod convert;
 mod features;
 mod fk;
@@ -11,6 +12,7 @@ mod keyframe;
 mod remap;
 mod resample;
 mod retime;
+mod similarity;
 
 use clap::{Parser, Subcommand};
 use clipgraph::Clip;
@@ -28,6 +30,10 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Compare two clips frame by frame: best pair, local minima, heatmap.
+    Similarity(similarity::Args),
+    /// Join two clips at their best-matching frames through a blend.
+    Concat(concat::Args),
     /// Print a BVH file's joint tree, timing, size and unit/axis guesses.
     Inspect(inspect::Args),
     /// Print world joint positions as CSV.
@@ -70,6 +76,8 @@ impl CliError {
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        Command::Similarity(args) => similarity::run(args),
+        Command::Concat(args) => concat::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Fk(args) => fk::run(args),
         Command::Convert(args) => convert::run(args),
@@ -84,6 +92,27 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
 /// Reads a BVH clip, reporting a parse error as bad input.
 pub fn read_clip(path: &Path) -> Result<Clip, CliError> {
     clipgraph::bvh::read_file(path).map_err(|e| CliError::Input(e.to_string()))
+}
+
+/// Reads a BVH clip and converts it to metres, Y-up (by the unit and up
+/// axis [`clipgraph::units::guess`] finds); returns the clip and the metres
+/// per file unit.
+pub fn read_clip_metres(path: &Path) -> Result<(Clip, f64), CliError> {
+    let clip = read_clip(path)?;
+    let guess = clipgraph::units::guess(&clip);
+    let unit = guess.unit.ok_or_else(|| {
+        CliError::Input(format!(
+            "{}: cannot tell the length unit (posed height {:.3} file units)",
+            path.display(),
+            guess.height
+        ))
+    })?;
+    let scale = unit.metres();
+    let conversion = clipgraph::units::Conversion {
+        scale,
+        up: guess.up,
+    };
+    Ok((clipgraph::units::convert(clip, conversion), scale))
 }
 
 /// A half-open frame range `A..B` from the command line; either end may be
