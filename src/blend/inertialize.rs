@@ -104,13 +104,17 @@ pub struct InertializeConfig {
 }
 
 impl Default for InertializeConfig {
-    /// The best forms measured on games105 walk → run and idle → walk and
-    /// Edinburgh walk → run (two windows each, two metrics): a spring with a
-    /// 0.15 s halflife for the root and a 0.2 s unclamped quintic for the
-    /// joints. Both sit on the source clips' own seam roughness; the clamped
-    /// quintic on the root was the worst root form (up to 2.7× the sources'
-    /// 99th percentile, against 1.3), since the clamp drops the velocity
-    /// change that points away from zero.
+    /// The best forms measured: a spring with a 0.15 s halflife for the root
+    /// and a 0.2 s unclamped quintic for the joints. Over games105 walk → run
+    /// and idle → walk and Edinburgh walk → run (two windows), each searched
+    /// with the feature and the rotation metric, it is the one pair of forms
+    /// out of 36 tried (springs 0.08–0.15 s, quintics 0.2–0.3 s, clamped or
+    /// not, for root and joints) whose seam stays within 10% of the source
+    /// clips' own roughness in all eight (worst 1.04×), with the second
+    /// lowest foot skating in the window (5.3 cm/s mean). The clamped quintic
+    /// was the worst form for the root (2.35× the sources' roughness at
+    /// worst) since the clamp drops the velocity change that points away
+    /// from zero; as the joint form it was worse still (2.8×).
     fn default() -> Self {
         InertializeConfig {
             root: InertialForm::Spring { halflife: 0.15 },
@@ -177,6 +181,10 @@ impl Decay {
     };
 
     fn new(form: InertialForm, x0: Vec3, v0: Vec3, a0: Vec3) -> Decay {
+        if x0 == Vec3::ZERO && v0 == Vec3::ZERO && a0 == Vec3::ZERO {
+            // Nothing to decay (a joint whose translation is not animated).
+            return Decay::ZERO;
+        }
         match form {
             InertialForm::Spring { halflife } => {
                 let damping = 2.0 * std::f32::consts::LN_2 / halflife;
