@@ -217,6 +217,8 @@ struct Kernel<'a> {
     /// for Euclidean; heights and floor block for point clouds).
     a_norms: Vec<[f32; 2]>,
     b_norms: Vec<[f32; 2]>,
+    /// Whether the processor has AVX2, so tiles can use eight-lane registers.
+    avx2: bool,
 }
 
 impl<'a> Kernel<'a> {
@@ -239,6 +241,7 @@ impl<'a> Kernel<'a> {
             b,
             a_norms: norms(a),
             b_norms: norms(b),
+            avx2: has_avx2(),
         }
     }
 
@@ -252,13 +255,13 @@ impl<'a> Kernel<'a> {
         &self.b[c * self.stride..(c + 1) * self.stride]
     }
 
-    /// Fills a block of output rows, with AVX2 where the processor has it.
-    /// Both paths do the same IEEE multiplications and additions in the same
-    /// order (no fused multiply-add), so they give the same bits.
+    /// Fills a block of output rows, compiled for AVX2 where the processor
+    /// has it. Both paths do the same IEEE multiplications and additions in
+    /// the same order (no fused multiply-add), so they give the same bits.
     fn fill_block_dispatch(&self, r0: usize, out: &mut [f32], width: usize) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor supports AVX2, checked just above.
+        if self.avx2 {
+            // SAFETY: `avx2` is set only when the processor supports AVX2.
             unsafe { self.fill_block_avx2(r0, out, width) };
             return;
         }
@@ -328,6 +331,26 @@ impl<'a> Kernel<'a> {
         }
     }
 
+    /// Two A rows against four B rows over the given slices, as a separate
+    /// (not inlined) function with AVX2 where the processor has it: the
+    /// point-cloud tile needs three of these, and inlined together they do
+    /// not vectorise.
+    #[inline(always)]
+    fn dots(
+        &self,
+        a: [&[f32]; 2],
+        b: [&[f32]; 4],
+        ra: Range<usize>,
+        rb: Range<usize>,
+    ) -> [[f32; 4]; 2] {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is set only when the processor supports AVX2.
+            return unsafe { dot_tile_avx2(a, b, ra, rb) };
+        }
+        dot_tile_base(a, b, ra, rb)
+    }
+
     /// A 2 × 4 tile of cells.
     #[inline(always)]
     fn tile(&self, r: usize, c: usize) -> [[f32; 4]; 2] {
@@ -350,9 +373,9 @@ impl<'a> Kernel<'a> {
             }
             RowLayout::PointCloud { height, floor } => {
                 let u = height..height + floor;
-                let y = dot_tile(a, b, 0..height, 0..height);
-                let cc = dot_tile(a, b, u.clone(), u.clone());
-                let s = dot_tile(a, b, u, height + floor..height + 2 * floor);
+                let y = self.dots(a, b, 0..height, 0..height);
+                let cc = self.dots(a, b, u.clone(), u.clone());
+                let s = self.dots(a, b, u, height + floor..height + 2 * floor);
                 for (dr, row) in out.iter_mut().enumerate() {
                     for (dc, cell) in row.iter_mut().enumerate() {
                         *cell = self.finish_cloud(r + dr, c + dc, y[dr][dc], cc[dr][dc], s[dr][dc]);
@@ -377,6 +400,42 @@ impl<'a> Kernel<'a> {
         let floor = na[1] + nb[1] - 2.0 * cc.hypot(s);
         (heights + floor).max(0.0)
     }
+}
+
+/// Whether the processor has AVX2.
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// [`dot_tile`] compiled for the baseline instruction set.
+#[inline(never)]
+fn dot_tile_base(
+    a: [&[f32]; 2],
+    b: [&[f32]; 4],
+    ra: Range<usize>,
+    rb: Range<usize>,
+) -> [[f32; 4]; 2] {
+    dot_tile(a, b, ra, rb)
+}
+
+/// [`dot_tile`] compiled for AVX2 (eight f32 lanes per register).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn dot_tile_avx2(
+    a: [&[f32]; 2],
+    b: [&[f32]; 4],
+    ra: Range<usize>,
+    rb: Range<usize>,
+) -> [[f32; 4]; 2] {
+    dot_tile(a, b, ra, rb)
 }
 
 /// Sums eight lanes in a fixed order.
