@@ -25,7 +25,7 @@
 //! [`quat_abs`] picks the hemisphere `w ≥ 0` first wherever a *shortest*
 //! rotation is wanted; [`scaled_angle_axis`] does that for you.
 
-use glam::{DVec3, Quat, Vec3};
+use glam::{DVec3, Quat, Vec3, Vec4};
 
 /// Below this `|xyz|` the log and exp maps use their first-order forms, so
 /// that nearly identical rotations never divide by almost zero.
@@ -91,8 +91,26 @@ pub fn slerp(q0: Quat, q1: Quat, t: f32) -> Quat {
     SlerpWeights::new(t).apply(q0, q1)
 }
 
-/// The number of series terms [`SlerpWeights`] sums after the first.
-const SLERP_TERMS: usize = 6;
+/// The degree of the series [`SlerpWeights`] sums for arcs of up to 91°.
+const SLERP_DEGREE: usize = 6;
+
+/// The degree used for arcs of up to 28° (`cos θ − 1 ≥ −0.03`), where the
+/// next term is under 2e-8: every pair of neighbouring frames in practice.
+const SLERP_SHORT_DEGREE: usize = 3;
+
+/// `1 / (i(2i + 1))` for `i = 1..=6`, so that building the weights divides
+/// nothing.
+const SERIES_DIVISORS: [f32; SLERP_DEGREE] = [
+    1.0 / 3.0,
+    1.0 / 10.0,
+    1.0 / 21.0,
+    1.0 / 36.0,
+    1.0 / 55.0,
+    1.0 / 78.0,
+];
+
+/// The `cos θ − 1` above which the short series is used.
+const SLERP_SHORT_MIN_D: f32 = -0.03;
 
 /// Below this `cos θ` (arcs over 91° of rotation) [`SlerpWeights`] uses the
 /// trigonometric form; above it the series is accurate to 3e-7.
@@ -104,19 +122,22 @@ const SLERP_SERIES_MIN_COS: f32 = 0.7;
 /// The weight `sin(tθ)/sin θ` is a power series in `d = cos θ − 1` whose
 /// coefficients are polynomials in `t`:
 ///
-/// `sin(tθ)/sin θ = t·(1 + k₁d·(1 + k₂d·(1 + … (1 + k₆d)))),
-///  kᵢ = (t² − i²) / (i(2i + 1))`
+/// `sin(tθ)/sin θ = Σᵢ cᵢ(t)·dⁱ,  c₀ = t,  cᵢ = cᵢ₋₁·(t² − i²) / (i(2i + 1))`
 ///
-/// For `cos θ ≥ 0.7` (the two rotations less than 91° apart, which covers
-/// neighbouring frames of any real clip) six terms give the weights to
-/// within 3e-7, with no `acos`, `sin` or division per joint, and nearly
-/// equal quaternions (`d → 0`) are exact: the weights become `1 − t` and
-/// `t`. Wider arcs use the trigonometric form.
+/// For `cos θ ≥ 0.7` (the two rotations less than 91° apart) six terms give
+/// the weights to within 3e-7, and for arcs under 28° three terms give them
+/// to 2e-8, with no `acos`, `sin` or division per joint. Nearly equal
+/// quaternions (`d → 0`) are exact: the weights become `1 − t` and `t`.
+/// Wider arcs use the trigonometric form.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlerpWeights {
     t: f32,
-    k0: [f32; SLERP_TERMS],
-    k1: [f32; SLERP_TERMS],
+    /// Series coefficients of `q0`'s weight, `sin((1−t)θ)/sin θ`, each
+    /// splatted over four lanes so that the weight comes out ready to scale
+    /// a quaternion.
+    c0: [Vec4; SLERP_DEGREE + 1],
+    /// The same for `q1`'s weight, `sin(tθ)/sin θ`.
+    c1: [Vec4; SLERP_DEGREE + 1],
 }
 
 impl SlerpWeights {
@@ -125,49 +146,77 @@ impl SlerpWeights {
     #[must_use]
     pub fn new(t: f32) -> SlerpWeights {
         let coefficients = |t: f32| {
-            std::array::from_fn(|i| {
-                let i = (i + 1) as f32;
-                (t * t - i * i) / (i * (2.0 * i + 1.0))
-            })
+            let mut c = [t; SLERP_DEGREE + 1];
+            for i in 1..=SLERP_DEGREE {
+                let n = i as f32;
+                c[i] = c[i - 1] * (t * t - n * n) * SERIES_DIVISORS[i - 1];
+            }
+            c.map(Vec4::splat)
         };
         SlerpWeights {
             t,
-            k0: coefficients(1.0 - t),
-            k1: coefficients(t),
+            c0: coefficients(1.0 - t),
+            c1: coefficients(t),
         }
     }
 
     /// `slerp(q0, q1, t)` for this `t`.
+    ///
+    /// The hemisphere pick is folded into `q1`'s weight (its sign follows
+    /// `q0 · q1`). At `t = 0` and `t = 1` every coefficient past the first
+    /// vanishes (they all carry `t² − 1` or `(1 − t)² − 1`), so the weights
+    /// are exactly `(1, 0)` and `(0, 1)` and the endpoints come out exactly.
     #[inline]
     #[must_use]
     pub fn apply(&self, q0: Quat, q1: Quat) -> Quat {
-        let q1 = same_hemisphere(q0, q1);
-        let t = self.t;
-        if t == 0.0 {
-            return q0;
-        }
-        if t == 1.0 {
-            return q1;
-        }
-        let cos_theta = q0.dot(q1);
-        let (w0, w1) = if cos_theta >= SLERP_SERIES_MIN_COS {
-            let d = cos_theta - 1.0;
-            let (mut a0, mut a1) = (1.0, 1.0);
-            for i in (0..SLERP_TERMS).rev() {
-                a0 = 1.0 + self.k0[i] * d * a0;
-                a1 = 1.0 + self.k1[i] * d * a1;
-            }
-            ((1.0 - t) * a0, t * a1)
-        } else {
-            let theta = cos_theta.acos();
-            let inv_sin = 1.0 / theta.sin();
+        let dot = q0.dot(q1);
+        let cos_theta = dot.abs();
+        let d = cos_theta - 1.0;
+        let (w0, w1) = if d >= SLERP_SHORT_MIN_D {
             (
-                ((1.0 - t) * theta).sin() * inv_sin,
-                (t * theta).sin() * inv_sin,
+                horner::<SLERP_SHORT_DEGREE>(&self.c0, d),
+                horner::<SLERP_SHORT_DEGREE>(&self.c1, d),
             )
+        } else if cos_theta >= SLERP_SERIES_MIN_COS {
+            (
+                horner::<SLERP_DEGREE>(&self.c0, d),
+                horner::<SLERP_DEGREE>(&self.c1, d),
+            )
+        } else {
+            let (w0, w1) = trig_weights(cos_theta, self.t);
+            (Vec4::splat(w0), Vec4::splat(w1))
         };
-        Quat::from_vec4(glam::Vec4::from(q0) * w0 + glam::Vec4::from(q1) * w1)
+        let w1 = if dot < 0.0 { -w1 } else { w1 };
+        Quat::from_vec4(Vec4::from(q0) * w0 + Vec4::from(q1) * w1)
     }
+}
+
+/// `Σᵢ₌₀..=DEGREE cᵢ·dⁱ` by Horner's rule, in every lane.
+#[inline]
+fn horner<const DEGREE: usize>(c: &[Vec4; SLERP_DEGREE + 1], d: f32) -> Vec4 {
+    let d = Vec4::splat(d);
+    let mut w = c[DEGREE];
+    for i in (0..DEGREE).rev() {
+        w = w * d + c[i];
+    }
+    w
+}
+
+/// The textbook slerp weights `sin((1−t)θ)/sin θ` and `sin(tθ)/sin θ`, for
+/// arcs too wide for the series (`cos θ < 0.7`, so `sin θ > 0.7`).
+fn trig_weights(cos_theta: f32, t: f32) -> (f32, f32) {
+    if t == 0.0 {
+        return (1.0, 0.0);
+    }
+    if t == 1.0 {
+        return (0.0, 1.0);
+    }
+    let theta = cos_theta.acos();
+    let inv_sin = 1.0 / theta.sin();
+    (
+        ((1.0 - t) * theta).sin() * inv_sin,
+        (t * theta).sin() * inv_sin,
+    )
 }
 
 /// `q` or `−q`, whichever has `w ≥ 0`: the representative whose rotation
@@ -179,17 +228,37 @@ pub fn quat_abs(q: Quat) -> Quat {
     if q.w < 0.0 { -q } else { q }
 }
 
+/// Half-angles up to 0.3 rad (rotations up to 34°) take the polynomial
+/// forms of the log and exp maps; beyond, the trigonometric ones.
+const SERIES_MAX_HALF_ANGLE_SQ: f32 = 0.09;
+
 /// The log map of a unit quaternion: for `q = (cos φ, n·sin φ)` it returns
-/// `n·φ`, a 3-vector of length `φ`, half the rotation angle.
+/// `n·φ`, a 3-vector of length `φ`, half the rotation angle:
+/// `log(q) = v · atan2(|v|, w) / |v|` with `v = (x, y, z)`.
 ///
 /// Takes `q` as given (no hemisphere fix): `quat_log(−q)` is a different
 /// vector of the same rotation. Use [`quat_abs`] first, or
 /// [`scaled_angle_axis`], for the shortest one.
+///
+/// Small rotations (`|v| < 0.3·w`, the differences between neighbouring
+/// frames) use `atan(r)/r = 1 − r²/3 + r⁴/5 − …` with `r² = |v|²/w²`, which
+/// needs no square root or `atan2` and is exact to f32 precision there.
 #[inline]
 #[must_use]
 pub fn quat_log(q: Quat) -> Vec3 {
     let v = Vec3::new(q.x, q.y, q.z);
-    let len = v.length();
+    let s2 = v.length_squared();
+    if q.w > 0.0 && s2 < SERIES_MAX_HALF_ANGLE_SQ * q.w * q.w {
+        let inv_w = 1.0 / q.w;
+        let r2 = s2 * inv_w * inv_w;
+        // atan(r)/r to r¹², the next term under 4e-9 at r = 0.3.
+        let mut f = 1.0 / 13.0;
+        for k in [11.0, 9.0, 7.0, 5.0, 3.0, 1.0f32] {
+            f = 1.0 / k - r2 * f;
+        }
+        return v * (f * inv_w);
+    }
+    let len = s2.sqrt();
     if len < SMALL_ANGLE {
         return v;
     }
@@ -197,14 +266,24 @@ pub fn quat_log(q: Quat) -> Vec3 {
 }
 
 /// The exp map, inverse of [`quat_log`]: `exp(n·φ) = (cos φ, n·sin φ)`.
-/// Always returns a unit quaternion.
+/// Always returns a unit quaternion (to f32 precision).
+///
+/// Small vectors (`φ < 0.3`) use the Taylor series of `cos φ` and
+/// `sin φ / φ`, with no square root or trigonometric call.
 #[inline]
 #[must_use]
 pub fn quat_exp(v: Vec3) -> Quat {
-    let half = v.length();
-    if half < SMALL_ANGLE {
-        return Quat::from_xyzw(v.x, v.y, v.z, 1.0).normalize();
+    let h2 = v.length_squared();
+    if h2 < SERIES_MAX_HALF_ANGLE_SQ {
+        // sin(φ)/φ to φ⁸ and cos φ to φ¹⁰: next terms under 1e-10.
+        let sinc = 1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0)));
+        let cos = 1.0
+            - h2 / 2.0
+                * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0 * (1.0 - h2 / 90.0))));
+        let axis = v * sinc;
+        return Quat::from_xyzw(axis.x, axis.y, axis.z, cos);
     }
+    let half = h2.sqrt();
     let (s, c) = half.sin_cos();
     let axis = v * (s / half);
     Quat::from_xyzw(axis.x, axis.y, axis.z, c)
@@ -296,8 +375,9 @@ mod tests {
     /// The textbook form, in f64, to check the series against.
     fn reference_slerp(a: Quat, b: Quat, t: f32) -> Quat {
         let b = same_hemisphere(a, b);
-        let (a, b) = (a.as_dquat(), b.as_dquat());
-        let theta = a.dot(b).min(1.0).acos();
+        let (a, b) = (a.as_dquat().normalize(), b.as_dquat().normalize());
+        // Robust for nearly equal inputs, unlike acos of the dot product.
+        let theta = 2.0 * (a - b).length().atan2((a + b).length());
         if theta < 1e-12 {
             return a.as_quat();
         }
@@ -345,6 +425,20 @@ mod tests {
             // The path never exceeds 180° of rotation from the start.
             prop_assert!(angle_between(a, p) <= angle_between(a, b) + 1e-4);
             prop_assert!(p.dot(a) >= -1e-6);
+        }
+
+        #[test]
+        fn log_exp_series_match_the_trigonometric_forms(axis in unit_quat(), half in 0.0f32..0.6) {
+            let axis = axis.xyz().normalize_or(Vec3::X);
+            let v = axis * half;
+            let (s, c) = f64::from(half).sin_cos();
+            let want = glam::DQuat::from_xyzw(
+                f64::from(axis.x) * s, f64::from(axis.y) * s, f64::from(axis.z) * s, c,
+            );
+            let got = quat_exp(v);
+            prop_assert!(got.as_dquat().abs_diff_eq(want, 2e-7), "exp {got} vs {want}");
+            let back = quat_log(want.as_quat());
+            prop_assert!(back.abs_diff_eq(v, 2e-7), "log {back} vs {v}");
         }
 
         #[test]
