@@ -95,3 +95,29 @@ pub fn blend_poses(a: &Pose, b: &Pose, w: f32, out: &mut Pose) {
         *o = ta.lerp(*tb, w);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::walk;
+
+    #[test]
+    fn starts_on_the_source_and_ends_exactly_on_the_destination() {
+        let (a, b) = (walk(40, 1.2, 0.0, 0.0, 0.5), walk(40, 2.4, 0.0, 1.0, 0.8));
+        let mut fade = Crossfade::new(0.25).unwrap();
+        fade.start();
+        assert_eq!(fade.weight(), 0.0);
+        let mut out = Pose::identity(a.joint_count());
+        let dt = a.frame_time() as f32;
+        let mut last_weight = 0.0;
+        let mut k = 0;
+        while fade.update(dt, &a.pose(k), &b.pose(k), &mut out) {
+            assert!(fade.weight() > last_weight, "the weight rises");
+            last_weight = fade.weight();
+            k += 1;
+        }
+        assert_eq!(out, b.pose(k));
+        assert_eq!(k + 1, (0.25f32 / dt).ceil() as usize);
+        assert!(Crossfade::new(0.0).is_err());
+    }
+}

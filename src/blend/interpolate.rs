@@ -177,3 +177,64 @@ impl Interpolation {
         DVec3::new(shift.x, 0.0, shift.z)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blend::MotionState;
+    use crate::interp::scaled_angle_axis;
+    use crate::synthetic::walk;
+
+    #[test]
+    fn in_betweens_leave_at_the_source_rates_and_arrive_at_the_destination_rates() {
+        let a = walk(60, 1.2, 0.0, 0.0, 0.5);
+        let b = walk(60, 2.4, 0.0, 1.3, 0.8);
+        let (src, dst) = (
+            MotionState::from_clip(&a, 30),
+            MotionState::from_clip(&b, 20),
+        );
+        let dt = a.frame_time() as f32;
+        let frames = 8;
+        let mut interp = Interpolation::new(a.joint_count());
+        interp.start(&src, &dst, frames, dt).unwrap();
+        let mut poses = vec![src.pose.clone()];
+        let mut out = Pose::identity(a.joint_count());
+        while interp.update(&mut out) {
+            poses.push(out.clone());
+        }
+        assert_eq!(poses.len(), frames + 1);
+        let mut arrival = dst.pose.clone();
+        arrival.root += interp.destination_shift();
+        poses.push(arrival);
+        // Leaving and arriving, the joints turn closer to the clips' own
+        // angular velocities than a plain slerp (constant rate) does.
+        let n = poses.len();
+        let plain = |k: usize| {
+            let s = k as f32 / (frames + 1) as f32;
+            crate::interp::slerp(src.pose.rotations[1], dst.pose.rotations[1], s)
+        };
+        let rate = |q1: glam::Quat, q0: glam::Quat| scaled_angle_axis(q1 * q0.inverse()) / dt;
+        let ours_leave =
+            (rate(poses[1].rotations[1], poses[0].rotations[1]) - src.velocity.angular[1]).length();
+        let plain_leave = (rate(plain(1), plain(0)) - src.velocity.angular[1]).length();
+        assert!(
+            ours_leave < 0.6 * plain_leave,
+            "{ours_leave} vs {plain_leave}"
+        );
+        let ours_arrive = (rate(poses[n - 1].rotations[1], poses[n - 2].rotations[1])
+            - dst.velocity.angular[1])
+            .length();
+        let plain_arrive =
+            (rate(plain(frames + 1), plain(frames)) - dst.velocity.angular[1]).length();
+        assert!(
+            ours_arrive < 0.6 * plain_arrive,
+            "{ours_arrive} vs {plain_arrive}"
+        );
+        // The root leaves at the source's speed and arrives at the destination's.
+        let v = (poses[1].root - poses[0].root).as_vec3() / dt;
+        assert!((v.z - src.velocity.root.z).abs() < 0.05, "{v}");
+        let v = (poses[n - 1].root - poses[n - 2].root).as_vec3() / dt;
+        assert!((v.z - dst.velocity.root.z).abs() < 0.05, "{v}");
+        assert!(interp.start(&src, &dst, 0, dt).is_err());
+    }
+}
