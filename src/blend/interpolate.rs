@@ -1,21 +1,30 @@
 //! The course's method: insert N frames between pose A[i] and pose B[j].
 //!
 //! ```text
-//!  A[i]  x₁   x₂ ... x_N  B[j]      joints: slerp(A[i], B[j], k/(N+1))
-//!   o----o----o-- ... -o----o       root:   follows v(s) = lerp(v_A, v_B, S(s)),
-//!   v_A                     v_B             integrated step by step
+//!  A[i]  x₁   x₂ ... x_N  B[j]      joints: slerp(A[i], B[j], s), s = k/(N+1),
+//!   o----o----o-- ... -o----o               with a Hermite velocity correction
+//!   v_A                     v_B     root:   follows v(s) = lerp(v_A, v_B, S(s)),
+//!                                           integrated step by step
 //! ```
 //!
-//! The course lerps the root in a straight line, so its speed jumps at both
-//! ends. Here the floor position follows the two clips' velocities blended
-//! over the in-betweens (the course's "velocity buffer" bonus), the height
-//! follows a cubic Hermite from A's height and vertical speed to B's, and B
-//! is shifted along the floor to continue from where the root arrived
-//! ([`Interpolation::destination_shift`]).
+//! The course lerps the root in a straight line and slerps the joints at a
+//! constant rate, so speeds jump at both ends. Here the floor position
+//! follows the two clips' velocities blended over the in-betweens (the
+//! course's "velocity buffer" bonus), the height follows a cubic Hermite from
+//! A's height and vertical speed to B's, and B is shifted along the floor to
+//! continue from where the root arrived
+//! ([`Interpolation::destination_shift`]). The joints keep the slerp but
+//! start at A's angular velocity and end at B's: over the span `T = (N+1)·dt`,
+//! with the slerp's own rate `ω̄ = log(q_B q_A⁻¹) / T`,
+//!
+//! `q(s) = exp(h₁₀(s)·T·(ω_A − ω̄) + h₁₁(s)·T·(ω_B − ω̄)) · slerp(q_A, q_B, s)`,
+//!
+//! `h₁₀ = s³ − 2s² + s`, `h₁₁ = s³ − s²` (the Hermite tangent bases, zero at
+//! both ends). Animated translations get the same Hermite form.
 
 use super::rotation_math::smootherstep;
 use super::{BlendError, MotionState, copy_pose};
-use crate::interp::slerp;
+use crate::interp::{from_scaled_angle_axis, scaled_angle_axis, slerp};
 use crate::pose::Pose;
 use glam::{DVec3, Vec3};
 
@@ -26,6 +35,10 @@ pub struct Interpolation {
     dst: Pose,
     src_velocity: Vec3,
     dst_velocity: Vec3,
+    /// Per joint: `T·(ω_A − ω̄)` and `T·(ω_B − ω̄)` (rotation vectors), then
+    /// the same for translations.
+    rotation_tangents: Vec<[Vec3; 2]>,
+    translation_tangents: Vec<[Vec3; 2]>,
     frames: usize,
     done: usize,
     dt: f32,
@@ -42,6 +55,8 @@ impl Interpolation {
             dst: Pose::identity(joints),
             src_velocity: Vec3::ZERO,
             dst_velocity: Vec3::ZERO,
+            rotation_tangents: vec![[Vec3::ZERO; 2]; joints],
+            translation_tangents: vec![[Vec3::ZERO; 2]; joints],
             frames: 0,
             done: 0,
             dt: 0.0,
@@ -72,6 +87,19 @@ impl Interpolation {
         self.done = 0;
         self.dt = dt;
         self.root = src.pose.root;
+        let span = dt * (frames + 1) as f32;
+        for j in 0..self.src.len() {
+            let mean = scaled_angle_axis(dst.pose.rotations[j] * src.pose.rotations[j].inverse());
+            self.rotation_tangents[j] = [
+                span * src.velocity.angular[j] - mean,
+                span * dst.velocity.angular[j] - mean,
+            ];
+            let mean = dst.pose.translations[j] - src.pose.translations[j];
+            self.translation_tangents[j] = [
+                span * src.velocity.translations[j] - mean,
+                span * dst.velocity.translations[j] - mean,
+            ];
+        }
         Ok(())
     }
 
@@ -106,21 +134,15 @@ impl Interpolation {
         self.root += self.floor_velocity(mid) * f64::from(self.dt);
         out.root = self.root;
         out.root.y = self.height(s);
-        for ((o, qa), qb) in out
-            .rotations
-            .iter_mut()
-            .zip(&self.src.rotations)
-            .zip(&self.dst.rotations)
-        {
-            *o = slerp(*qa, *qb, s);
-        }
-        for ((o, ta), tb) in out
-            .translations
-            .iter_mut()
-            .zip(&self.src.translations)
-            .zip(&self.dst.translations)
-        {
-            *o = ta.lerp(*tb, s);
+        let (h10, h11) = (s * (s - 1.0) * (s - 1.0), s * s * (s - 1.0));
+        for j in 0..out.len() {
+            let [ta, tb] = self.rotation_tangents[j];
+            let correction = from_scaled_angle_axis(h10 * ta + h11 * tb);
+            let along = slerp(self.src.rotations[j], self.dst.rotations[j], s);
+            out.rotations[j] = (correction * along).normalize();
+            let [ta, tb] = self.translation_tangents[j];
+            out.translations[j] =
+                self.src.translations[j].lerp(self.dst.translations[j], s) + h10 * ta + h11 * tb;
         }
         true
     }
@@ -153,5 +175,66 @@ impl Interpolation {
         }
         let shift = root - self.dst.root;
         DVec3::new(shift.x, 0.0, shift.z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blend::MotionState;
+    use crate::interp::scaled_angle_axis;
+    use crate::synthetic::walk;
+
+    #[test]
+    fn in_betweens_leave_at_the_source_rates_and_arrive_at_the_destination_rates() {
+        let a = walk(60, 1.2, 0.0, 0.0, 0.5);
+        let b = walk(60, 2.4, 0.0, 1.3, 0.8);
+        let (src, dst) = (
+            MotionState::from_clip(&a, 30),
+            MotionState::from_clip(&b, 20),
+        );
+        let dt = a.frame_time() as f32;
+        let frames = 8;
+        let mut interp = Interpolation::new(a.joint_count());
+        interp.start(&src, &dst, frames, dt).unwrap();
+        let mut poses = vec![src.pose.clone()];
+        let mut out = Pose::identity(a.joint_count());
+        while interp.update(&mut out) {
+            poses.push(out.clone());
+        }
+        assert_eq!(poses.len(), frames + 1);
+        let mut arrival = dst.pose.clone();
+        arrival.root += interp.destination_shift();
+        poses.push(arrival);
+        // Leaving and arriving, the joints turn closer to the clips' own
+        // angular velocities than a plain slerp (constant rate) does.
+        let n = poses.len();
+        let plain = |k: usize| {
+            let s = k as f32 / (frames + 1) as f32;
+            crate::interp::slerp(src.pose.rotations[1], dst.pose.rotations[1], s)
+        };
+        let rate = |q1: glam::Quat, q0: glam::Quat| scaled_angle_axis(q1 * q0.inverse()) / dt;
+        let ours_leave =
+            (rate(poses[1].rotations[1], poses[0].rotations[1]) - src.velocity.angular[1]).length();
+        let plain_leave = (rate(plain(1), plain(0)) - src.velocity.angular[1]).length();
+        assert!(
+            ours_leave < 0.6 * plain_leave,
+            "{ours_leave} vs {plain_leave}"
+        );
+        let ours_arrive = (rate(poses[n - 1].rotations[1], poses[n - 2].rotations[1])
+            - dst.velocity.angular[1])
+            .length();
+        let plain_arrive =
+            (rate(plain(frames + 1), plain(frames)) - dst.velocity.angular[1]).length();
+        assert!(
+            ours_arrive < 0.6 * plain_arrive,
+            "{ours_arrive} vs {plain_arrive}"
+        );
+        // The root leaves at the source's speed and arrives at the destination's.
+        let v = (poses[1].root - poses[0].root).as_vec3() / dt;
+        assert!((v.z - src.velocity.root.z).abs() < 0.05, "{v}");
+        let v = (poses[n - 1].root - poses[n - 2].root).as_vec3() / dt;
+        assert!((v.z - dst.velocity.root.z).abs() < 0.05, "{v}");
+        assert!(interp.start(&src, &dst, 0, dt).is_err());
     }
 }
