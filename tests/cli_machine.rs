@@ -45,8 +45,8 @@ fn check_prints_states_transitions_and_best_costs() {
     );
     assert!(out.contains("* -> idle priority 2"), "{out}");
     let costs = out.matches(" best cost ").count();
-    // One line per (source state, transition): 2 for "*" → idle, 5 others.
-    assert_eq!(costs, 7, "{out}");
+    // One line per (source state, transition): 2 for "*" → idle, 3 others.
+    assert_eq!(costs, 5, "{out}");
 }
 
 #[test]

@@ -306,11 +306,13 @@ impl Controller {
             .state_index(&old.states[self.state].name)
             .unwrap_or(def.initial);
         let clip = def.states[state].clip;
-        let time = self
-            .top()
-            .time
-            .min((def.clips[clip].frames() - 1) as f64)
-            .floor();
+        let data = &def.clips[clip];
+        let last = (data.frames() - 1) as f64;
+        let time = if data.looping && last > 0.0 {
+            self.top().time.floor() % last
+        } else {
+            self.top().time.floor().min(last)
+        };
         let layer = Layer::new(state, clip, time, self.top().placement);
         let keep = Controller {
             tick: self.tick,

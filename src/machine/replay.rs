@@ -15,12 +15,14 @@
 //! frame on): ordinary motion is not perfectly smooth either.
 
 use super::controller::Controller;
+use super::definition::ClipData;
 use super::events::{Event, EventKind};
 use super::hash::PoseHash;
 use super::input::InputFrame;
 use crate::clip::Clip;
 use crate::pose::Pose;
 use crate::quality::{SeamFigures, seam_figures, seam_raw, source_percentiles};
+use crate::sampling::{Interp, Wrap, sample_frame};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -195,6 +197,25 @@ fn entry(controller: &Controller, e: &Event) -> TimelineEntry {
     }
 }
 
+/// Frames `from..=to` of a clip as it plays: a looping clip wraps (its root
+/// carried on by whole cycles), one that does not loop holds its ends.
+fn clip_window(data: &ClipData, from: isize, to: isize) -> Clip {
+    let wrap = if data.looping {
+        Wrap::Loop
+    } else {
+        Wrap::Clamp
+    };
+    let mut pose = Pose::identity(data.clip.joint_count());
+    let poses: Vec<Pose> = (from..=to)
+        .map(|f| {
+            sample_frame(&data.clip, f, 0.0, Interp::Slerp, wrap, &mut pose);
+            pose.clone()
+        })
+        .collect();
+    Clip::from_poses(data.clip.skeleton().clone(), data.clip.frame_time(), &poses)
+        .expect("poses of the clip's own skeleton")
+}
+
 /// Fills in the seam figures of a finished transition from the recent
 /// output, if it is all still in the ring.
 fn measure(
@@ -237,12 +258,14 @@ fn measure(
     };
     let length = job.finished - job.started;
     let before = job.started - first;
-    let on = |clip: &Clip, frame: usize| {
-        let from = frame.saturating_sub(before as usize + 2);
-        seam_raw(clip, from, frame + (length + job.trailing) as usize + 2)
+    let on = |data: &ClipData, frame: usize| {
+        let from = frame as isize - before as isize - 2;
+        let to = (frame + (length + job.trailing) as usize + 2) as isize;
+        let window = clip_window(data, from, to);
+        seam_raw(&window, 0, window.frame_count() - 1)
     };
-    let floor = on(source, raw.source_frame)
-        .max(&on(target, raw.target_frame))
+    let floor = on(&def.clips[raw.source_clip], raw.source_frame)
+        .max(&on(&def.clips[raw.target_clip], raw.target_frame))
         .relative_to(&reference);
     timeline[job.entry].seam = Some(seam);
     timeline[job.entry].floor = Some(floor);
