@@ -11,7 +11,7 @@ use glam::Vec2;
 /// The pose-stream hash of the toggle trace on the test controller. The
 /// same constant is checked by `cargo test` and `cargo test --release`, so a
 /// difference between build profiles fails one of them.
-const GOLDEN: &str = "5103b0e40e6b9012";
+const GOLDEN: &str = "f7dec012bb94bd28";
 
 fn inputs(c: &Controller, text: &str) -> Vec<InputFrame> {
     let def = c.definition();

@@ -275,7 +275,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
-        assert_eq!(out.hash.hex(), "ccb3ce4e2eb1ac70");
+        assert_eq!(out.hash.hex(), "753647ed075b80c9");
     }
 
     #[test]
@@ -284,7 +284,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
-        assert_eq!(out.hash.hex(), "78d68515f105d772");
+        assert_eq!(out.hash.hex(), "2247f81bae9ccf99");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -304,7 +304,7 @@ mod locomotion {
         assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
-        assert_eq!(out.hash.hex(), "57a44da2b87356e3");
+        assert_eq!(out.hash.hex(), "6327017b6b01b6d0");
     }
 
     #[test]
@@ -317,7 +317,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "41a28b1d147c3899";
+    const HOUR_LOCOMOTION: &str = "2cc6aec32ae4f87d";
 }
 
 mod games105 {
@@ -344,7 +344,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "4d0fb18a811efced");
+        assert_eq!(out.hash.hex(), "986d051ca2cdc265");
     }
 
     #[test]
@@ -355,7 +355,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
         assert_seams_near_floor(&out);
-        assert_eq!(out.hash.hex(), "ce506588ef898707");
+        assert_eq!(out.hash.hex(), "d0985cf89feedf59");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -376,7 +376,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert_costs_are_window_minima(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "43ce16768071bd14");
+        assert_eq!(out.hash.hex(), "2808feb24c7471b4");
     }
 
     #[test]
@@ -391,7 +391,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "8b9e3276fbcd40c7");
+        assert_eq!(out.hash.hex(), "a7452c2d19abaaa8");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }

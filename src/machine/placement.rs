@@ -17,9 +17,12 @@ use glam::DVec3;
 
 /// Rotates `v` by `yaw` about +Y (turning +Z towards +X):
 /// `R(ψ)(x, y, z) = (x cos ψ + z sin ψ, y, −x sin ψ + z cos ψ)`.
+/// The angle is an f32 (as yaws are), so its sine and cosine are taken in
+/// f32; the rotation itself is applied in f64.
 #[must_use]
-pub fn rotate_yaw(yaw: f64, v: DVec3) -> DVec3 {
+pub fn rotate_yaw(yaw: f32, v: DVec3) -> DVec3 {
     let (s, c) = yaw.sin_cos();
+    let (s, c) = (f64::from(s), f64::from(c));
     DVec3::new(v.x * c + v.z * s, v.y, -v.x * s + v.z * c)
 }
 
@@ -27,7 +30,7 @@ pub fn rotate_yaw(yaw: f64, v: DVec3) -> DVec3 {
 #[must_use]
 pub fn compose(a: &RootFrame, b: &RootFrame) -> RootFrame {
     RootFrame {
-        origin: a.origin + rotate_yaw(f64::from(a.yaw), b.origin),
+        origin: a.origin + rotate_yaw(a.yaw, b.origin),
         yaw: wrap_angle(a.yaw + b.yaw),
     }
 }
@@ -36,7 +39,7 @@ pub fn compose(a: &RootFrame, b: &RootFrame) -> RootFrame {
 #[must_use]
 pub fn relative(a: &RootFrame, b: &RootFrame) -> RootFrame {
     RootFrame {
-        origin: rotate_yaw(-f64::from(a.yaw), b.origin - a.origin),
+        origin: rotate_yaw(-a.yaw, b.origin - a.origin),
         yaw: wrap_angle(b.yaw - a.yaw),
     }
 }
@@ -91,10 +94,10 @@ mod tests {
         let a = frame(3.0, -2.0, 1.1);
         let b = frame(0.5, 0.25, -0.4);
         let c = relative(&a, &compose(&a, &b));
-        assert!(c.origin.abs_diff_eq(b.origin, 1e-12));
+        assert!(c.origin.abs_diff_eq(b.origin, 1e-7));
         assert!((c.yaw - b.yaw).abs() < 1e-6);
         let id = compose(&a, &inverse(&a));
-        assert!(id.origin.length() < 1e-12 && id.yaw.abs() < 1e-6);
+        assert!(id.origin.length() < 1e-6 && id.yaw.abs() < 1e-6);
     }
 
     #[test]
