@@ -124,6 +124,15 @@ fn blends() -> Vec<(&'static str, BlendKind, f64, f64)> {
             0.12,
         ),
         ("inertialize (default)", BlendKind::default(), 2.3, 0.07),
+        (
+            "dead blend 0.3 s",
+            BlendKind::DeadBlend {
+                duration: 0.3,
+                halflife: 0.1,
+            },
+            1.5,
+            0.07,
+        ),
     ]
 }
 

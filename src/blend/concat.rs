@@ -5,6 +5,7 @@
 //! frame at a time, so the offline output is what a controller would show.
 
 use super::crossfade::Crossfade;
+use super::dead_blend::DeadBlend;
 use super::inertialize::Inertializer;
 use super::interpolate::Interpolation;
 use super::{BlendError, BlendKind, MotionState};
@@ -37,6 +38,8 @@ pub struct Concatenation {
 ///   runs out continues at its last velocity), transition `[i, i + K]`.
 /// * `Inertialize`: frames `i + k` are `B[j + k]` plus the decaying offset;
 ///   transition `[i, i + K]`, K the last frame with a nonzero offset.
+/// * `DeadBlend`: frames `i + k` blend A extrapolated from frame `i` with
+///   `B[j + k]`; transition `[i, i + K]`.
 pub fn blend_clips(
     a: &Clip,
     i: usize,
@@ -108,6 +111,21 @@ pub fn blend_clips(
             for f in j + 1..b.frame_count() {
                 b.write_pose(f, &mut pb);
                 if inert.update(dt, &pb, &mut out) {
+                    last = i + (f - j);
+                }
+                poses.push(out.clone());
+            }
+            [i, last]
+        }
+        BlendKind::DeadBlend { duration, halflife } => {
+            let mut dead = DeadBlend::new(n, duration, halflife)?;
+            dead.start(&MotionState::from_clip(a, i));
+            poses.push(a.pose(i));
+            let (mut pb, mut out) = (Pose::identity(n), Pose::identity(n));
+            let mut last = i;
+            for f in j + 1..b.frame_count() {
+                b.write_pose(f, &mut pb);
+                if dead.update(dt, &pb, &mut out) {
                     last = i + (f - j);
                 }
                 poses.push(out.clone());

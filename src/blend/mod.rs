@@ -9,6 +9,8 @@
 //!  crossfade    A A A A|a→b a→b|B B      both play, weight 0 → 1
 //!  inertialize  A A A A|B+o B+o|B B      switch at once, offset o = A − B
 //!                                        decays to zero (spring or quintic)
+//!  dead blend   A A A A|a'→b a'→b|B B    A extrapolated (velocity decaying)
+//!                                        fades into B
 //! ```
 //!
 //! Every blend is a type that a controller advances one fixed step at a time
@@ -19,6 +21,7 @@
 pub mod concat;
 pub mod crossfade;
 pub mod cut;
+pub mod dead_blend;
 pub mod inertialize;
 pub mod interpolate;
 pub mod rotation_math;
@@ -26,6 +29,7 @@ pub mod rotation_math;
 pub use concat::{Concatenation, blend_clips};
 pub use crossfade::Crossfade;
 pub use cut::Cut;
+pub use dead_blend::DeadBlend;
 pub use inertialize::{InertialForm, InertializeConfig, Inertializer};
 pub use interpolate::Interpolation;
 
@@ -79,6 +83,14 @@ pub enum BlendKind {
     },
     /// Switch at once and decay the offset.
     Inertialize(InertializeConfig),
+    /// Extrapolate the source with decaying velocity and crossfade to the
+    /// destination (Holden's dead blending).
+    DeadBlend {
+        /// Seconds from all-source to all-destination.
+        duration: f32,
+        /// Seconds for the source's extrapolated velocity to halve.
+        halflife: f32,
+    },
 }
 
 impl Default for BlendKind {

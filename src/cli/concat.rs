@@ -26,11 +26,13 @@ pub struct Args {
     /// In-between frames (interpolate only; default 8).
     #[arg(long)]
     between: Option<usize>,
-    /// Seconds of crossfade (default 0.3), or of a quintic inertialization.
+    /// Seconds of crossfade or dead blend (default 0.3), or of a quintic
+    /// inertialization.
     #[arg(long)]
     duration: Option<f32>,
-    /// Spring halflife in seconds (inertialize only).
-    #[arg(long, conflicts_with = "duration")]
+    /// Spring halflife in seconds (inertialize), or the halflife of A's
+    /// extrapolated velocity (dead; default 0.1).
+    #[arg(long)]
     halflife: Option<f32>,
     /// Frames of A to search, such as 20..60.
     #[arg(long, default_value = "..")]
@@ -57,6 +59,8 @@ pub enum Blend {
     Crossfade,
     /// Switch at once and decay the offset.
     Inertialize,
+    /// Extrapolate A with decaying velocity and fade into B.
+    Dead,
 }
 
 /// The blend the arguments ask for; a parameter that does not belong to
@@ -84,13 +88,20 @@ fn blend_kind(args: &Args) -> Result<BlendKind, CliError> {
             duration: args.duration.unwrap_or(0.3),
         }),
         Blend::Inertialize if args.between.is_some() => stray("--between"),
-        Blend::Inertialize => Ok(BlendKind::Inertialize(
-            match (args.halflife, args.duration) {
-                (Some(h), _) => InertializeConfig::spring(h),
-                (None, Some(d)) => InertializeConfig::quintic(d, false),
-                (None, None) => InertializeConfig::default(),
-            },
-        )),
+        Blend::Inertialize => match (args.halflife, args.duration) {
+            (Some(_), Some(_)) => Err(CliError::Usage(
+                "--blend inertialize takes --halflife (spring) or --duration (quintic), not both"
+                    .into(),
+            )),
+            (Some(h), None) => Ok(BlendKind::Inertialize(InertializeConfig::spring(h))),
+            (None, Some(d)) => Ok(BlendKind::Inertialize(InertializeConfig::quintic(d, false))),
+            (None, None) => Ok(BlendKind::default()),
+        },
+        Blend::Dead if args.between.is_some() => stray("--between"),
+        Blend::Dead => Ok(BlendKind::DeadBlend {
+            duration: args.duration.unwrap_or(0.3),
+            halflife: args.halflife.unwrap_or(0.1),
+        }),
     }
 }
 
