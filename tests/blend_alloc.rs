@@ -1,11 +1,11 @@
 //! The per-step blend calls a controller makes allocate nothing: a counting
 //! global allocator watches them.
 
+use clipgraph::Pose;
 use clipgraph::alignment::RootAlignment;
 use clipgraph::blend::{
     Crossfade, Cut, InertializeConfig, Inertializer, Interpolation, MotionState,
 };
-use clipgraph::{Pose, Skeleton};
 use glam::{DVec3, Quat, Vec3};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -45,7 +45,6 @@ fn pose(joints: usize, angle: f32) -> Pose {
 #[test]
 fn per_step_blend_calls_do_not_allocate() {
     let joints = 31;
-    let _ = Skeleton::is_empty; // the crate is linked
     let mut src = MotionState::new(joints);
     let mut dst = MotionState::new(joints);
     let (a0, a1, a2) = (pose(joints, 0.0), pose(joints, 0.05), pose(joints, 0.1));
@@ -53,6 +52,7 @@ fn per_step_blend_calls_do_not_allocate() {
     let mut inert = Inertializer::new(joints, InertializeConfig::default()).unwrap();
     let mut interp = Interpolation::new(joints);
     let mut fade = Crossfade::new(0.3).unwrap();
+    let mut dead = DeadBlend::new(joints, 0.3, 0.1).unwrap();
     let mut out = Pose::identity(joints);
     let align = RootAlignment {
         yaw: 0.7,
@@ -71,6 +71,8 @@ fn per_step_blend_calls_do_not_allocate() {
     while interp.update(&mut out) {}
     fade.start();
     while fade.update(1.0 / 60.0, &a1, &b1, &mut out) {}
+    dead.start(&src);
+    while dead.update(1.0 / 60.0, &b1, &mut out) {}
     Cut.update(&b2, &mut out);
     align.apply_pose(&mut moved);
     let after = ALLOCATIONS.load(Ordering::Relaxed);
