@@ -13,9 +13,11 @@ pub mod editing;
 pub mod features;
 pub mod fk;
 pub mod heatmap;
+pub mod ik;
 pub mod interp;
 pub mod matching;
 pub mod pose;
+pub mod preview;
 pub mod quality;
 pub mod remap;
 pub mod root_frame;
@@ -23,7 +25,7 @@ pub mod rotation;
 pub mod sampling;
 pub mod similarity;
 pub mod skeleton;
-#[cfg(test)]
+pub mod synth;
 #[cfg(test)]
 pub(crate) mod synthetic;
 pub mod testdata;

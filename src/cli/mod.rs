@@ -13,6 +13,7 @@ mod remap;
 mod resample;
 mod retime;
 mod similarity;
+mod synth;
 
 use clap::{Parser, Subcommand};
 use clipgraph::Clip;
@@ -50,6 +51,8 @@ enum Command {
     Keyframe(keyframe::Args),
     /// Print a clip's motion features (velocities, root motion, contacts).
     Features(features::Args),
+    /// Generate a procedural idle, walk or run clip as BVH.
+    Synth(synth::Args),
 }
 
 /// An error a subcommand reports to the user.
@@ -86,6 +89,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Retime(args) => retime::run(args),
         Command::Keyframe(args) => keyframe::run(args),
         Command::Features(args) => features::run(args),
+        Command::Synth(args) => synth::run(args),
     }
 }
 

@@ -1,0 +1,15 @@
+#!/bin/sh
+# Regenerates the procedural clips in assets/ bit for bit, and their
+# stick-figure strips in docs/:
+#   sh assets/regenerate.sh
+# The test `committed_assets_equal_a_fresh_run` (tests/synth.rs) checks that
+# the committed BVH files equal what this produces.
+set -e
+cd "$(dirname "$0")/.."
+synth() { cargo run --quiet --release -- synth "$@"; }
+for gait in idle walk run; do
+    synth --gait "$gait" -o "assets/$gait.bvh" --preview "docs/$gait.png"
+done
+# Walking round a circle of 1.9 m radius, in 8 cycles: loops in place.
+synth --gait walk --turn 360 --cycles 8 -o assets/walk_turn_left.bvh --preview docs/walk_turn_left.png
+synth --gait walk --turn -360 --cycles 8 -o assets/walk_turn_right.bvh
