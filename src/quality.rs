@@ -218,6 +218,34 @@ pub fn foot_skating(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
     }
 }
 
+/// Foot sliding over frames `first..=last` of a clip, in cm/s: the
+/// contact-weighted mean horizontal foot speed `Σ w(h)·|Δp_xz|/dt / Σ w(h)`,
+/// how fast a foot that is on the floor slides. Unlike [`foot_skating`] it
+/// does not shrink when the feet are mostly in the air, so it suits whole
+/// clips; over a few frames with little contact it is noisy. Zero where no
+/// foot comes near the floor.
+#[must_use]
+pub fn foot_sliding(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
+    let feet = contact_joints(clip.skeleton());
+    let n = clip.joint_count();
+    let p = world_positions(clip);
+    let last = last.min(clip.frame_count().saturating_sub(1));
+    let (mut total, mut weight) = (0.0, 0.0);
+    for f in first..last {
+        for &j in &feet {
+            let (a, b) = (p[f * n + j], p[(f + 1) * n + j]);
+            let w = contact_weight(0.5 * (a.y + b.y) - floor);
+            total += w * DVec3::new(b.x - a.x, 0.0, b.z - a.z).length() / clip.frame_time();
+            weight += w;
+        }
+    }
+    if weight > 0.0 {
+        100.0 * total / weight
+    } else {
+        0.0
+    }
+}
+
 /// The quality of one transition, as reports write it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TransitionQuality {
@@ -234,8 +262,14 @@ pub struct TransitionQuality {
     pub skating_floor: f64,
     /// Foot skating over the whole output clip, cm/s.
     pub skating_whole: f64,
-    /// Foot skating over the whole source clips (their mean), cm/s.
+    /// Foot skating over the whole source clips (their mean, each on its
+    /// own floor), cm/s.
     pub skating_sources: f64,
+    /// Foot sliding ([`foot_sliding`]) over the whole output clip, cm/s.
+    pub sliding_whole: f64,
+    /// Foot sliding over the whole source clips (their mean, each on its
+    /// own floor), cm/s.
+    pub sliding_sources: f64,
 }
 
 /// All quality figures of `output`, made by a transition from A at frame `i`
@@ -255,14 +289,18 @@ pub fn transition_quality(
     let seam_floor =
         seam_figures(a, [i, i + span], &reference).max(&seam_figures(b, [j, j + span], &reference));
     let skate = |c: &Clip, f: usize| foot_skating(c, f.saturating_sub(1), f + span + 1, floor);
+    // A source clip on its own stands on its own floor.
+    let whole = |measure: fn(&Clip, usize, usize, f64) -> f64, c: &Clip| {
+        measure(c, 0, c.frame_count(), floor_height(&[c]))
+    };
     TransitionQuality {
         seam: seam_figures(output, transition, &reference),
         seam_floor,
         skating: foot_skating(output, first.saturating_sub(1), last + 1, floor),
         skating_floor: skate(a, i).max(skate(b, j)),
         skating_whole: foot_skating(output, 0, output.frame_count(), floor),
-        skating_sources: 0.5
-            * (foot_skating(a, 0, a.frame_count(), floor)
-                + foot_skating(b, 0, b.frame_count(), floor)),
+        skating_sources: 0.5 * (whole(foot_skating, a) + whole(foot_skating, b)),
+        sliding_whole: foot_sliding(output, 0, output.frame_count(), floor),
+        sliding_sources: 0.5 * (whole(foot_sliding, a) + whole(foot_sliding, b)),
     }
 }

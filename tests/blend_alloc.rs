@@ -4,7 +4,7 @@
 use clipgraph::Pose;
 use clipgraph::alignment::RootAlignment;
 use clipgraph::blend::{
-    Crossfade, Cut, InertializeConfig, Inertializer, Interpolation, MotionState,
+    Crossfade, Cut, DeadBlend, InertializeConfig, Inertializer, Interpolation, MotionState,
 };
 use glam::{DVec3, Quat, Vec3};
 use std::alloc::{GlobalAlloc, Layout, System};

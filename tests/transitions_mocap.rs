@@ -139,7 +139,7 @@ fn blends() -> Vec<(&'static str, BlendKind, f64, f64)> {
 fn print_row(name: &str, r: &TransitionReport, cut: f64) {
     let q: &TransitionQuality = &r.quality;
     println!(
-        "  {name:26} i {:4} j {:4} frames {:?}  acc {:5.2} (floor {:5.2}, {:5.3} of cut)  step {:4.2} vel {:5.2}  skate {:5.1} cm/s (floor {:5.1}) whole {:5.1} sources {:5.1}",
+        "  {name:26} i {:4} j {:4} frames {:?}  acc {:5.2} (floor {:5.2}, {:5.3} of cut)  step {:4.2} vel {:5.2}  skate {:5.1} cm/s (floor {:5.1}) whole {:5.1} sources {:5.1}  sliding whole {:5.1} sources {:5.1}",
         r.i,
         r.j,
         r.transition,
@@ -152,6 +152,8 @@ fn print_row(name: &str, r: &TransitionReport, cut: f64) {
         q.skating_floor,
         q.skating_whole,
         q.skating_sources,
+        q.sliding_whole,
+        q.sliding_sources,
     );
 }
 
@@ -326,13 +328,15 @@ fn our_blends_beat_the_course_seed_method() {
     let (seed, span) = course_seed(&c.a, best.i, &c.b, best.j, 8);
     let seed_q = transition_quality(&seed, span, (&c.a, best.i), (&c.b, best.j));
     println!(
-        "course seed (rotations metric, i {} j {}): acc {:.2} skating whole {:.1} cm/s, window {:.1}, sources {:.1}",
+        "course seed (rotations metric, i {} j {}): acc {:.2} skating whole {:.1} cm/s, window {:.1}, sources {:.1}; sliding whole {:.1}, sources {:.1}",
         best.i,
         best.j,
         seed_q.seam.acceleration_change,
         seed_q.skating_whole,
         seed_q.skating,
-        seed_q.skating_sources
+        seed_q.skating_sources,
+        seed_q.sliding_whole,
+        seed_q.sliding_sources
     );
     assert!(
         seed_q.seam.acceleration_change > 1.0,
@@ -354,5 +358,6 @@ fn our_blends_beat_the_course_seed_method() {
             "{name}"
         );
         assert!(r.quality.skating_whole < seed_q.skating_whole, "{name}");
+        assert!(r.quality.sliding_whole < seed_q.sliding_whole, "{name}");
     }
 }
