@@ -192,17 +192,35 @@ impl MotionState {
         );
     }
 
-    /// Fills the state at a frame of a clip, with its neighbours clamped at
-    /// the clip's ends (so the first and last frames get one-sided rates).
+    /// Fills the state at a frame of a clip. At the clip's first (last)
+    /// frame the missing neighbour is the other one mirrored through the
+    /// frame, so the velocity is the one-sided difference and the
+    /// acceleration zero. Allocation-free.
     ///
     /// # Panics
     /// If the frame is outside the clip or the joint counts differ.
     pub fn set_from_clip(&mut self, clip: &Clip, frame: usize, scratch: &mut [Pose; 2]) {
         let last = clip.frame_count() - 1;
         let [before, after] = scratch;
-        clip.write_pose(frame.saturating_sub(1), before);
-        clip.write_pose((frame + 1).min(last), after);
         clip.write_pose(frame, &mut self.pose);
+        match (frame > 0, frame < last) {
+            (true, true) => {
+                clip.write_pose(frame - 1, before);
+                clip.write_pose(frame + 1, after);
+            }
+            (false, true) => {
+                clip.write_pose(frame + 1, after);
+                mirror_pose(&self.pose, after, before);
+            }
+            (true, false) => {
+                clip.write_pose(frame - 1, before);
+                mirror_pose(&self.pose, before, after);
+            }
+            (false, false) => {
+                copy_pose(&self.pose, before);
+                copy_pose(&self.pose, after);
+            }
+        }
         fill_rates(
             before,
             &self.pose,
@@ -221,6 +239,18 @@ impl MotionState {
         let mut scratch = [Pose::identity(n), Pose::identity(n)];
         state.set_from_clip(clip, frame, &mut scratch);
         state
+    }
+}
+
+/// `out = 2·centre − other` on every channel; for rotations
+/// `out = centre · other⁻¹ · centre`, the step from `other` to `centre`
+/// taken once more.
+fn mirror_pose(centre: &Pose, other: &Pose, out: &mut Pose) {
+    out.root = 2.0 * centre.root - other.root;
+    for j in 0..centre.len() {
+        let (c, o) = (centre.rotations[j], other.rotations[j]);
+        out.rotations[j] = (c * o.inverse() * c).normalize();
+        out.translations[j] = 2.0 * centre.translations[j] - other.translations[j];
     }
 }
 
@@ -271,4 +301,26 @@ pub fn copy_pose(from: &Pose, to: &mut Pose) {
     to.root = from.root;
     to.rotations.copy_from_slice(&from.rotations);
     to.translations.copy_from_slice(&from.translations);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::walk;
+
+    #[test]
+    fn edge_frames_get_one_sided_velocities() {
+        let clip = walk(30, 1.5, 0.4, 0.0, 0.5);
+        let dt = clip.frame_time();
+        let first = MotionState::from_clip(&clip, 0);
+        let forward = ((clip.root_position(1) - clip.root_position(0)) / dt).as_vec3();
+        assert!((first.velocity.root - forward).length() < 1e-4);
+        assert!(first.acceleration.root.length() < 1e-3);
+        let last = MotionState::from_clip(&clip, 29);
+        let backward = ((clip.root_position(29) - clip.root_position(28)) / dt).as_vec3();
+        assert!((last.velocity.root - backward).length() < 1e-4);
+        let mid = MotionState::from_clip(&clip, 10);
+        let central = ((clip.root_position(11) - clip.root_position(9)) / (2.0 * dt)).as_vec3();
+        assert!((mid.velocity.root - central).length() < 1e-4);
+    }
 }
