@@ -5,7 +5,7 @@
 use clipgraph::bvh;
 use clipgraph::clip::Clip;
 use clipgraph::fk::clip_positions;
-use clipgraph::quality::{floor_height, foot_skating, seam_raw, source_percentiles};
+use clipgraph::quality::{floor_height, foot_sliding, seam_raw, source_percentiles};
 use clipgraph::synth::gait::{
     DEFAULT_FPS, RUN_CADENCE, RUN_SPEED, RUN_STRIDE, WALK_CADENCE, WALK_SPEED, WALK_STRIDE,
 };
@@ -73,8 +73,11 @@ fn joint(clip: &Clip, name: &str) -> usize {
     clip.skeleton().find(name).unwrap()
 }
 
+/// Foot skating as the transition and assets issues define it: the horizontal
+/// speed of a foot near the floor, weighted by (2 − 2^(h/H)), H = 2.5 cm,
+/// averaged over the weight (`quality::foot_sliding`), in cm/s.
 fn skating(clip: &Clip) -> f64 {
-    foot_skating(clip, 0, clip.frame_count(), floor_height(&[clip]))
+    foot_sliding(clip, 0, clip.frame_count() - 1, floor_height(&[clip]))
 }
 
 /// The loop seam's acceleration change over the clip's own 99th percentile.
