@@ -125,6 +125,18 @@ fn every_problem_is_reported_at_once() {
 }
 
 #[test]
+fn dead_blends_need_positive_times() {
+    let text = STATES.replace("blend: Cut", "blend: Dead(duration: 0.2, halflife: 0.0)");
+    let found = problems(&text);
+    assert_eq!(found.len(), 1, "{found:#?}");
+    assert_reported(
+        &found,
+        position(&text, "0.0)", 0),
+        "halflife must be positive, found 0",
+    );
+}
+
+#[test]
 fn unreachable_states_are_reported() {
     let text = STATES.replace(
         "(from: \"walk\", to: \"run\", when: Held(\"run\")",

@@ -264,3 +264,45 @@ fn hot_reload_keeps_the_character_where_it_is() {
         assert!(c.pose().root.is_finite());
     }
 }
+
+#[test]
+fn dead_blending_starts_from_the_pose_on_screen() {
+    let text = STATES.replace(
+        "(from: \"run\", to: \"walk\", when: Not(Held(\"run\")), blend: Inertialize(halflife: 0.1),",
+        "(from: \"run\", to: \"walk\", when: Not(Held(\"run\")), blend: Dead(duration: 0.3, halflife: 0.05),",
+    );
+    assert_ne!(text, STATES);
+    let (_dir, path) = controller_dir(&text);
+    let mut c = Controller::load(&path).unwrap();
+    let frames = inputs(&c, TOGGLE_TRACE);
+    let mut kinds = Vec::new();
+    let mut last = c.pose().root;
+    for input in &frames {
+        let before = c.pose().clone();
+        c.tick(input);
+        for e in c.events() {
+            if e.kind == EventKind::Started {
+                kinds.push(e.blend.name());
+                if e.blend.name() == "dead" {
+                    // At the switch the output is where the source was going:
+                    // one ordinary step from the pose before.
+                    let step = (c.pose().root - before.root).length();
+                    assert!(step < 0.08, "jumped {step} m at the switch");
+                }
+            }
+        }
+        c.clear_events();
+        // A crossfade between layers that part ways (walk straight on, run
+        // steered) moves the blended root faster than either, but smoothly.
+        let step = (c.pose().root - last).length();
+        assert!(step < 0.15, "jumped {step} m");
+        last = c.pose().root;
+    }
+    assert!(kinds.contains(&"dead"), "{kinds:?}");
+    let def = c.definition();
+    assert!(
+        def.transitions
+            .iter()
+            .any(|t| t.blend.name() == "dead" && (t.blend.duration() - 0.3).abs() < 1e-6)
+    );
+}

@@ -102,5 +102,8 @@ fn blend_text(b: &BlendSpec) -> String {
         BlendSpec::Cut => "cut".into(),
         BlendSpec::Crossfade { duration } => format!("crossfade {duration} s"),
         BlendSpec::Inertialize(c) => format!("inertialize {:?}/{:?}", c.root, c.joints),
+        BlendSpec::Dead { duration, halflife } => {
+            format!("dead blend {duration} s, velocity halflife {halflife} s")
+        }
     }
 }

@@ -12,7 +12,8 @@
 //!        ─▶ output = inertializer( crossfade stack of layers )
 //!        ─▶ pending transition reached its source frame? start it
 //!           ("started"): align the target under the displayed root, then
-//!           cut, push a crossfade layer, or restart the inertializer
+//!           cut, push a crossfade layer, or restart the settling blend
+//!           (inertialization or dead blending, see [`super::settle`])
 //!        ─▶ blend done? ("finished")
 //! ```
 //!
@@ -20,9 +21,9 @@
 //! evaluated from the current state, which is the target of the blend in
 //! flight. When the new one starts, the blend in flight ends with an
 //! `interrupted` event and:
-//! * an inertialized transition takes the pose on screen — with whatever
-//!   crossfade or offset it carries — and its velocity as its source, so the
-//!   output is continuous and the old layers are dropped;
+//! * an inertialized (or dead-blended) transition takes the pose on screen —
+//!   with whatever crossfade or offset it carries — and its velocity as its
+//!   source, so the output is continuous and the old layers are dropped;
 //! * a crossfade pushes one more layer over the ones still fading, so the
 //!   screen shows a nested fade (at most [`MAX_LAYERS`] layers; when the
 //!   stack is full the transition inertializes instead, with the
@@ -46,7 +47,8 @@ use super::events::{Event, EventKind};
 use super::input::{InputFrame, apply_dead_zone};
 use super::layer::{Layer, write_neighbour_pose};
 use super::search::{Choice, SearchWindow, min_self_jump};
-use crate::blend::{Crossfade, InertializeConfig, Inertializer, MotionState, copy_pose};
+use super::settle::Settle;
+use crate::blend::{Crossfade, DeadBlend, InertializeConfig, Inertializer, MotionState, copy_pose};
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::similarity::SimilarityMatrix;
@@ -93,8 +95,8 @@ pub struct Controller {
     state_time: f64,
     layers: [Layer; MAX_LAYERS],
     layer_count: usize,
-    inertializers: Vec<Option<Inertializer>>,
-    reload_inertializer: Inertializer,
+    inertializers: Vec<Option<Settle>>,
+    reload_inertializer: Settle,
     /// Which inertializer runs: `Some(k)` for transition `k`, `Some(usize::MAX)`
     /// for the reload one.
     active_inertializer: Option<usize>,
@@ -130,8 +132,10 @@ impl Controller {
         let layer = Layer::new(state, clip, 0.0, RootFrame::IDENTITY);
         let mut controller = Controller {
             inertializers: make_inertializers(&def),
-            reload_inertializer: Inertializer::new(n, InertializeConfig::spring(RELOAD_BLEND))
-                .expect("the reload halflife is positive"),
+            reload_inertializer: Settle::Inertial(
+                Inertializer::new(n, InertializeConfig::spring(RELOAD_BLEND))
+                    .expect("the reload halflife is positive"),
+            ),
             active_inertializer: None,
             tick: 0,
             state,
@@ -334,13 +338,12 @@ impl Controller {
             self.source_motion = source_motion;
             self.previous = previous;
             self.pose = pose;
-            self.reload_inertializer
-                .start(&self.source_motion, &self.target_motion);
+            self.reload_inertializer.start(
+                &self.source_motion,
+                &self.target_motion,
+                &mut self.pose,
+            );
             self.active_inertializer = Some(usize::MAX);
-            let mut out = std::mem::replace(&mut self.pose, Pose::identity(0));
-            self.reload_inertializer
-                .write(&self.target_motion.pose, &mut out);
-            self.pose = out;
         } else {
             layer.write_pose(&def.clips[clip], &mut self.pose);
             copy_pose(&self.pose, &mut self.previous);
@@ -548,7 +551,7 @@ impl Controller {
                 self.layers[self.layer_count] = layer;
                 self.layer_count += 1;
             }
-            Some(BlendSpec::Inertialize(_)) | None => {
+            Some(BlendSpec::Inertialize(_) | BlendSpec::Dead { .. }) | None => {
                 let next = self.speculate_next(def);
                 self.source_motion.set_from_samples(
                     &self.previous,
@@ -565,9 +568,8 @@ impl Controller {
                     usize::MAX
                 };
                 let (src, dst) = (&self.source_motion, &self.target_motion);
-                let inert = pick(&mut self.inertializers, &mut self.reload_inertializer, k);
-                inert.start(src, dst);
-                inert.write(&dst.pose, &mut self.pose);
+                let settle = pick(&mut self.inertializers, &mut self.reload_inertializer, k);
+                settle.start(src, dst, &mut self.pose);
                 self.active_inertializer = Some(k);
             }
         }
@@ -606,7 +608,9 @@ impl Controller {
             BlendSpec::Crossfade { .. } => {
                 self.layer_count == 1 && self.active_inertializer.is_none()
             }
-            BlendSpec::Inertialize(_) => self.active_inertializer.is_none(),
+            BlendSpec::Inertialize(_) | BlendSpec::Dead { .. } => {
+                self.active_inertializer.is_none()
+            }
         };
         let _ = def;
         if over {
@@ -624,12 +628,8 @@ impl Controller {
     }
 }
 
-/// The inertializer of transition `k`, or the reload one for `usize::MAX`.
-fn pick<'a>(
-    list: &'a mut [Option<Inertializer>],
-    reload: &'a mut Inertializer,
-    k: usize,
-) -> &'a mut Inertializer {
+/// The settling blend of transition `k`, or the reload one for `usize::MAX`.
+fn pick<'a>(list: &'a mut [Option<Settle>], reload: &'a mut Settle, k: usize) -> &'a mut Settle {
     if k == usize::MAX {
         reload
     } else {
@@ -639,14 +639,19 @@ fn pick<'a>(
     }
 }
 
-/// One inertializer per inertialized transition, made once.
-fn make_inertializers(def: &Definition) -> Vec<Option<Inertializer>> {
+/// One settling blend per inertialized or dead-blended transition, made
+/// once.
+fn make_inertializers(def: &Definition) -> Vec<Option<Settle>> {
+    let n = def.skeleton.len();
     def.transitions
         .iter()
         .map(|t| match t.blend {
-            BlendSpec::Inertialize(config) => {
-                Some(Inertializer::new(def.skeleton.len(), config).expect("validated at load"))
-            }
+            BlendSpec::Inertialize(config) => Some(Settle::Inertial(
+                Inertializer::new(n, config).expect("validated at load"),
+            )),
+            BlendSpec::Dead { duration, halflife } => Some(Settle::Dead(
+                DeadBlend::new(n, duration, halflife).expect("validated at load"),
+            )),
             _ => None,
         })
         .collect()

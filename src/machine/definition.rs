@@ -53,6 +53,14 @@ pub enum BlendSpec {
     },
     /// Switch at once, then decay the offset to zero.
     Inertialize(InertializeConfig),
+    /// Extrapolate the source (its velocity halving every `halflife`) and
+    /// crossfade into the target over `duration` seconds.
+    Dead {
+        /// Seconds.
+        duration: f32,
+        /// Seconds.
+        halflife: f32,
+    },
 }
 
 impl BlendSpec {
@@ -63,6 +71,7 @@ impl BlendSpec {
             BlendSpec::Cut => "cut",
             BlendSpec::Crossfade { .. } => "crossfade",
             BlendSpec::Inertialize(_) => "inertialize",
+            BlendSpec::Dead { .. } => "dead",
         }
     }
 
@@ -74,6 +83,7 @@ impl BlendSpec {
             BlendSpec::Cut => 0.0,
             BlendSpec::Crossfade { duration } => *duration,
             BlendSpec::Inertialize(config) => config.duration(),
+            BlendSpec::Dead { duration, .. } => *duration,
         }
     }
 }

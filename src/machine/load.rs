@@ -471,6 +471,14 @@ fn check_blend(r: &mut Reporter<'_>, def: Option<&BlendDef>) -> Option<BlendSpec
             .map(|duration| BlendSpec::Crossfade { duration }),
         Some(BlendDef::Inertialize { halflife }) => positive(r, "halflife", halflife)
             .map(|h| BlendSpec::Inertialize(InertializeConfig::spring(h))),
+        Some(BlendDef::Dead { duration, halflife }) => {
+            let d = positive(r, "dead-blend duration", duration);
+            let h = positive(r, "halflife", halflife);
+            Some(BlendSpec::Dead {
+                duration: d?,
+                halflife: h?,
+            })
+        }
         Some(BlendDef::Quintic { duration }) => positive(r, "quintic duration", duration)
             .map(|d| BlendSpec::Inertialize(InertializeConfig::quintic(d, false))),
     }

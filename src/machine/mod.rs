@@ -45,7 +45,7 @@
 //! [`diagnostics`] (errors), [`paths`] (`${VAR}` and relative paths),
 //! [`load`] (validation), [`clips`] (clip preparation), [`matrices`],
 //! [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
-//! [`search`], [`placement`], [`layer`], [`controller`], [`events`],
+//! [`search`], [`placement`], [`layer`], [`settle`], [`controller`], [`events`],
 //! [`hash`], [`replay`].
 
 pub mod bindings;
@@ -65,6 +65,7 @@ pub mod placement;
 pub mod replay;
 pub mod schema;
 pub mod search;
+pub mod settle;
 pub mod source;
 pub mod trace;
 

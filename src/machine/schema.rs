@@ -228,6 +228,14 @@ pub enum BlendDef {
         /// Seconds until the offset is zero.
         duration: Spanned<f32>,
     },
+    /// Dead blending: extrapolate the source from its pose and velocity at
+    /// the switch (the velocity decaying) and crossfade into the target.
+    Dead {
+        /// Seconds the fade lasts.
+        duration: Spanned<f32>,
+        /// Seconds for the source's extrapolated velocity to halve.
+        halflife: Spanned<f32>,
+    },
 }
 
 /// The frame search of one transition.
