@@ -488,30 +488,43 @@ impl ClipBuilder {
     }
 
     fn push_row(&mut self, row: &[f64]) {
-        for (joint, plan) in self.plans.iter().enumerate() {
-            let mut q = Quat::IDENTITY;
-            for &(index, axis) in &plan.rotations {
-                q *= axis_rotation(axis, row[index]);
-            }
-            self.rotations.push(q.normalize());
-            let offset = self.offsets[joint].as_dvec3();
-            let position = DVec3::new(
-                plan.positions[0].map_or(offset.x, |i| row[i]),
-                plan.positions[1].map_or(offset.y, |i| row[i]),
-                plan.positions[2].map_or(offset.z, |i| row[i]),
-            );
-            if joint == 0 {
-                self.root_positions.push(position);
-            }
-            if let Some(t) = &mut self.translations {
-                // The root's slot is unused: its translation is the root position.
-                t.push(if joint == 0 {
-                    Vec3::ZERO
-                } else {
-                    position.as_vec3()
-                });
-            }
+        self.rotations
+            .extend(self.plans.iter().map(|plan| plan.rotation(row)));
+        self.root_positions
+            .push(self.plans[0].position(row, self.offsets[0]));
+        if let Some(t) = &mut self.translations {
+            // The root's slot is unused: its translation is the root position.
+            t.push(Vec3::ZERO);
+            let joints = self.plans.iter().zip(&self.offsets).skip(1);
+            t.extend(joints.map(|(plan, &offset)| plan.position(row, offset).as_vec3()));
         }
+    }
+}
+
+impl JointPlan {
+    /// The joint's local rotation in this row: the channels' rotations
+    /// composed in file order.
+    fn rotation(&self, row: &[f64]) -> Quat {
+        let mut channels = self.rotations.iter();
+        let Some(&(index, axis)) = channels.next() else {
+            return Quat::IDENTITY;
+        };
+        let mut q = axis_rotation(axis, row[index]);
+        for &(index, axis) in channels {
+            q *= axis_rotation(axis, row[index]);
+        }
+        q.normalize()
+    }
+
+    /// The joint's translation in this row: position channels replace the
+    /// offset's components.
+    fn position(&self, row: &[f64], offset: Vec3) -> DVec3 {
+        let offset = offset.as_dvec3();
+        DVec3::new(
+            self.positions[0].map_or(offset.x, |i| row[i]),
+            self.positions[1].map_or(offset.y, |i| row[i]),
+            self.positions[2].map_or(offset.z, |i| row[i]),
+        )
     }
 }
 
