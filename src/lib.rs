@@ -14,3 +14,6 @@ pub mod skeleton;
 pub use clip::Clip;
 pub use pose::Pose;
 pub use skeleton::Skeleton;
+
+#[cfg(feature = "viewer")]
+pub mod viewer;
