@@ -7,7 +7,7 @@ use glam::{DVec3, Vec3};
 /// Height of the look-at point above the followed root's ground position, m.
 const LOOK_HEIGHT: f32 = 0.9;
 /// How fast the camera catches up with the character, 1/s.
-const FOLLOW_RATE: f64 = 4.0;
+const FOLLOW_RATE: f64 = 6.0;
 
 /// A camera that follows a point in world space.
 #[derive(Debug, Clone, Copy, PartialEq)]

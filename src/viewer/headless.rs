@@ -24,6 +24,7 @@ pub struct HeadlessRun {
     trace: InputTrace,
     scene: Scene,
     scratch: ModelPose,
+    follow: bool,
 }
 
 impl HeadlessRun {
@@ -43,6 +44,7 @@ impl HeadlessRun {
             trace,
             scene: Scene::default(),
             scratch,
+            follow: true,
         }
     }
 
@@ -58,7 +60,9 @@ impl HeadlessRun {
         while self.simulation.tick_count() < tick {
             let input = self.trace.input(self.simulation.tick_count());
             self.simulation.step(&input);
-            self.camera.follow(self.simulation.focus(1.0), dt);
+            if self.follow {
+                self.camera.follow(self.simulation.focus(1.0), dt);
+            }
         }
     }
 
@@ -69,6 +73,11 @@ impl HeadlessRun {
             .write_scene(1.0, &mut self.scratch, &mut self.scene);
         self.offscreen
             .render(&self.gpu, &mut self.renderer, &self.scene)
+    }
+
+    /// Whether the camera follows the first character (the default) or stays put.
+    pub fn set_follow(&mut self, follow: bool) {
+        self.follow = follow;
     }
 
     /// The camera, to adjust the view before rendering.

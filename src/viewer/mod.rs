@@ -10,17 +10,20 @@
 //! `viewer` cargo feature.
 
 pub mod follow;
+pub mod gamepad;
 pub mod gpu;
 pub mod headless;
 pub mod input;
 pub mod mesh;
 pub mod offscreen;
+pub mod overlay;
 pub mod renderer;
 pub mod scene;
 pub mod simulation;
 pub mod states_file;
 pub mod trace;
 pub mod walker;
+pub mod window;
 
 pub use follow::FollowCamera;
 pub use gpu::{Gpu, GpuError};

@@ -49,12 +49,24 @@ pub struct Offscreen {
     view: wgpu::TextureView,
     readback: wgpu::Buffer,
     padded_row: u32,
+    bgra: bool,
 }
 
 impl Offscreen {
-    /// Allocates a `width` × `height` target.
+    /// Allocates a `width` × `height` target in [`OFFSCREEN_FORMAT`].
     #[must_use]
-    pub fn new(device: &wgpu::Device, (width, height): (u32, u32)) -> Offscreen {
+    pub fn new(device: &wgpu::Device, size: (u32, u32)) -> Offscreen {
+        Offscreen::with_format(device, size, OFFSCREEN_FORMAT)
+    }
+
+    /// Allocates a target in `format` (an 8-bit RGBA or BGRA format), to
+    /// match a window surface's pipelines.
+    #[must_use]
+    pub fn with_format(
+        device: &wgpu::Device,
+        (width, height): (u32, u32),
+        format: wgpu::TextureFormat,
+    ) -> Offscreen {
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("offscreen"),
             size: wgpu::Extent3d {
@@ -65,7 +77,7 @@ impl Offscreen {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: OFFSCREEN_FORMAT,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
@@ -84,6 +96,10 @@ impl Offscreen {
             view,
             readback,
             padded_row,
+            bgra: matches!(
+                format,
+                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+            ),
         }
     }
 
@@ -157,6 +173,9 @@ impl Offscreen {
             }
         }
         self.readback.unmap();
+        if self.bgra {
+            rgba.chunks_exact_mut(4).for_each(|p| p.swap(0, 2));
+        }
         Ok(Image { width, height, rgba })
     }
 }

@@ -152,7 +152,7 @@ impl Walker {
             f64::from(HIP_HEIGHT - 0.03 * amount + bob),
             self.position[1],
         );
-        let lean = Quat::from_rotation_x(0.08 * amount);
+        let lean = Quat::from_rotation_x(0.05 * amount);
         pose.rotations[0] = Quat::from_rotation_y(self.yaw) * lean;
         pose.rotations[joint::SPINE] = Quat::from_rotation_y(-0.15 * swing * s);
         let legs = [(joint::L_HIP, joint::L_KNEE, 0.0), (joint::R_HIP, joint::R_KNEE, PI)];

@@ -1,0 +1,97 @@
+//! Renders a replayed trace offscreen and checks the pictures: the character
+//! is drawn where the camera looks, it moves as it walks, and the ground is
+//! drawn. Skips (with a note) where no graphics adapter exists.
+#![cfg(feature = "viewer")]
+
+use clipgraph::viewer::{Bindings, Gpu, HeadlessRun, Image, InputFrame, InputTrace, Simulation};
+use glam::Vec2;
+
+const SIZE: (u32, u32) = (320, 180);
+
+fn gpu_or_skip() -> Option<Gpu> {
+    match Gpu::headless() {
+        Ok(gpu) => Some(gpu),
+        Err(err) => {
+            eprintln!("note: skipping the rendering test: {err}");
+            None
+        }
+    }
+}
+
+/// A trace that walks along world +X for `ticks` ticks.
+fn walk_trace(ticks: usize) -> InputTrace {
+    let mut trace = InputTrace::new(60.0);
+    trace.inputs = vec![InputFrame { stick: Vec2::X, buttons: 0 }; ticks];
+    trace
+}
+
+/// Whether a pixel has the bones' warm orange-brown colour.
+fn is_character(p: [u8; 4]) -> bool {
+    let [r, g, b, _] = p.map(i32::from);
+    r > g + 20 && g > b + 15 && r > 60
+}
+
+/// The centroid and count of character pixels.
+fn character_pixels(image: &Image) -> (f32, f32, usize) {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0);
+    for y in 0..image.height {
+        for x in 0..image.width {
+            if is_character(image.pixel(x, y)) {
+                sx += x as f32;
+                sy += y as f32;
+                n += 1;
+            }
+        }
+    }
+    (sx / n.max(1) as f32, sy / n.max(1) as f32, n)
+}
+
+#[test]
+fn replayed_trace_draws_a_walking_character_on_the_ground() {
+    let Some(gpu) = gpu_or_skip() else { return };
+    eprintln!("rendering on {}", gpu.describe());
+    let simulation = Simulation::new(1, 60.0, Bindings::default());
+    let mut run = HeadlessRun::new(gpu, simulation, walk_trace(120), SIZE);
+    run.set_follow(false);
+    let first = run.render().unwrap();
+    run.advance_to(60);
+    let later = run.render().unwrap();
+
+    let (x0, y0, n0) = character_pixels(&first);
+    let (x1, y1, n1) = character_pixels(&later);
+    let (w, h) = (SIZE.0 as f32, SIZE.1 as f32);
+    assert!(n0 > 200 && n1 > 200, "character drawn: {n0} and {n1} pixels");
+    // The camera looks at the starting point: the character starts in the middle.
+    assert!((x0 - w / 2.0).abs() < w / 6.0, "centred horizontally: {x0}");
+    assert!(y0 > h * 0.2 && y0 < h * 0.8, "centred vertically: {y0}");
+    // After a second of walking along +X it has moved across the screen.
+    assert!((x1 - x0).abs() > w / 20.0, "moved: {x0} -> {x1} (y {y0} -> {y1})");
+
+    // The ground: the bottom rows are neither sky nor character, and the grid
+    // makes them vary.
+    let sky = first.pixel(w as u32 / 2, 2);
+    let bottom: Vec<[u8; 4]> = (0..SIZE.0).map(|x| first.pixel(x, SIZE.1 - 3)).collect();
+    let ground = bottom.iter().filter(|p| !is_character(**p) && **p != sky).count();
+    assert!(ground > bottom.len() * 9 / 10, "ground covers the bottom row");
+    let lightness = |p: &[u8; 4]| i32::from(p[0]) + i32::from(p[1]) + i32::from(p[2]);
+    let (lo, hi) = bottom.iter().map(lightness).fold((i32::MAX, 0), |(lo, hi), l| (lo.min(l), hi.max(l)));
+    assert!(hi - lo > 30, "grid lines visible on the ground ({lo}..{hi})");
+    assert!(sky[2] > sky[0], "sky is bluish: {sky:?}");
+}
+
+#[test]
+fn many_characters_are_all_drawn() {
+    let Some(gpu) = gpu_or_skip() else { return };
+    let one = {
+        let simulation = Simulation::new(1, 60.0, Bindings::default());
+        let mut run = HeadlessRun::new(gpu, simulation, walk_trace(1), SIZE);
+        run.camera_mut().zoom(3.0);
+        character_pixels(&run.render().unwrap()).2
+    };
+    let Some(gpu) = gpu_or_skip() else { return };
+    let simulation = Simulation::new(9, 60.0, Bindings::default());
+    let mut run = HeadlessRun::new(gpu, simulation, walk_trace(1), SIZE);
+    run.camera_mut().zoom(3.0);
+    let nine = character_pixels(&run.render().unwrap()).2;
+    assert!(nine > one * 4, "nine characters cover more than four times one: {one} vs {nine}");
+}
