@@ -32,6 +32,9 @@ pub struct Args {
     /// Number of characters driven by the same trace.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub characters: u64,
+    /// Draw the window's overlay (state, input, timings) over the frames.
+    #[arg(long)]
+    pub overlay: bool,
 }
 
 /// Parses `WIDTHxHEIGHT`, each 16..=8192.
@@ -57,6 +60,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let simulation = Simulation::new(args.characters as usize, trace.tick_rate, bindings);
     let ticks = trace.inputs.len() as u64;
     let mut run = HeadlessRun::new(gpu, simulation, trace, args.size);
+    run.set_overlay(args.overlay);
     if let (Some(tick), Some(output)) = (args.at, &args.output) {
         run.advance_to(tick);
         let image = run.render().map_err(input)?;

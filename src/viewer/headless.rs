@@ -9,7 +9,10 @@ use super::renderer::Renderer;
 use super::scene::Scene;
 use super::simulation::Simulation;
 use super::trace::InputTrace;
+use super::input::InputFrame;
+use super::overlay::{OverlayInfo, OverlayPainter};
 use crate::fk::ModelPose;
+use std::time::Instant;
 
 /// MSAA samples used offscreen.
 const SAMPLES: u32 = 4;
@@ -25,6 +28,11 @@ pub struct HeadlessRun {
     scene: Scene,
     scratch: ModelPose,
     follow: bool,
+    overlay: Option<OverlayPainter>,
+    last_input: InputFrame,
+    tick_ms: f32,
+    frame_ms: f32,
+    overlay_time: f64,
 }
 
 impl HeadlessRun {
@@ -45,6 +53,11 @@ impl HeadlessRun {
             scene: Scene::default(),
             scratch,
             follow: true,
+            overlay: None,
+            last_input: InputFrame::default(),
+            tick_ms: 0.0,
+            frame_ms: 0.0,
+            overlay_time: 0.0,
         }
     }
 
@@ -59,7 +72,10 @@ impl HeadlessRun {
         let dt = f64::from(self.simulation.dt());
         while self.simulation.tick_count() < tick {
             let input = self.trace.input(self.simulation.tick_count());
+            let start = Instant::now();
             self.simulation.step(&input);
+            self.tick_ms = start.elapsed().as_secs_f32() * 1e3;
+            self.last_input = input;
             if self.follow {
                 self.camera.follow(self.simulation.focus(1.0), dt);
             }
@@ -68,11 +84,48 @@ impl HeadlessRun {
 
     /// Renders the current step.
     pub fn render(&mut self) -> Result<Image, GpuError> {
+        let start = Instant::now();
         self.camera.apply(&mut self.scene);
         self.simulation
             .write_scene(1.0, &mut self.scratch, &mut self.scene);
-        self.offscreen
-            .render(&self.gpu, &mut self.renderer, &self.scene)
+        let size = self.offscreen.size();
+        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
+        self.renderer.prepare(device, queue, &self.scene, size);
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("offscreen"),
+        });
+        self.renderer.encode(&mut encoder, self.offscreen.view());
+        if let Some(overlay) = &mut self.overlay {
+            let adapter = self.gpu.describe();
+            let info = OverlayInfo {
+                status: self.simulation.status(),
+                input: self.last_input,
+                tick: self.simulation.tick_count(),
+                frame_ms: self.frame_ms,
+                tick_ms: self.tick_ms,
+                characters: self.simulation.character_count(),
+                mode: "rendering offscreen",
+                adapter: &adapter,
+                error: None,
+            };
+            let target = (self.offscreen.view(), size);
+            // egui sizes new windows in an invisible first pass; run it once more to show them.
+            for _ in 0..2 {
+                self.overlay_time += 1.0;
+                let raw = OverlayPainter::headless_input(size, self.overlay_time);
+                overlay.paint(&self.gpu, &mut encoder, target, raw, &info);
+            }
+        }
+        self.offscreen.encode_copy(&mut encoder);
+        self.gpu.queue.submit([encoder.finish()]);
+        let image = self.offscreen.read(&self.gpu);
+        self.frame_ms = start.elapsed().as_secs_f32() * 1e3;
+        image
+    }
+
+    /// Draws the egui overlay (state, timings) over the pictures, as the window does.
+    pub fn set_overlay(&mut self, overlay: bool) {
+        self.overlay = overlay.then(|| OverlayPainter::new(&self.gpu.device, OFFSCREEN_FORMAT));
     }
 
     /// Whether the camera follows the first character (the default) or stays put.

@@ -2,8 +2,6 @@
 //! read the pixels back, for `clipgraph render`, screenshots and tests.
 
 use super::gpu::{Gpu, GpuError};
-use super::renderer::Renderer;
-use super::scene::Scene;
 use std::path::Path;
 
 /// The offscreen colour format (sRGB, so the PNG is what a window shows).
@@ -107,18 +105,6 @@ impl Offscreen {
     #[must_use]
     pub fn size(&self) -> (u32, u32) {
         self.size
-    }
-
-    /// Draws `scene` and returns the picture.
-    pub fn render(&self, gpu: &Gpu, renderer: &mut Renderer, scene: &Scene) -> Result<Image, GpuError> {
-        renderer.prepare(&gpu.device, &gpu.queue, scene, self.size);
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("offscreen") });
-        renderer.encode(&mut encoder, &self.view);
-        self.encode_copy(&mut encoder);
-        gpu.queue.submit([encoder.finish()]);
-        self.read(gpu)
     }
 
     /// The view to draw into.

@@ -62,3 +62,97 @@ fn stick_widget(ui: &mut egui::Ui, stick: glam::Vec2) {
     let dot = centre + egui::vec2(stick.x, -stick.y) * 16.0;
     painter.circle_filled(dot, 3.5, egui::Color32::from_rgb(240, 150, 60));
 }
+
+/// Runs the overlay's egui pass and paints it over a rendered frame; shared
+/// by the window and headless rendering.
+pub struct OverlayPainter {
+    ctx: egui::Context,
+    renderer: egui_wgpu::Renderer,
+}
+
+impl OverlayPainter {
+    /// A painter for targets of `format`.
+    #[must_use]
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> OverlayPainter {
+        OverlayPainter {
+            ctx: egui::Context::default(),
+            renderer: egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::default()),
+        }
+    }
+
+    /// The egui context, for the window's input handling.
+    #[must_use]
+    pub fn context(&self) -> &egui::Context {
+        &self.ctx
+    }
+
+    /// Input for a target of `size` pixels with no devices (headless), at
+    /// `time` seconds (advance it so that egui's fade-ins complete).
+    #[must_use]
+    pub fn headless_input(size: (u32, u32), time: f64) -> egui::RawInput {
+        egui::RawInput {
+            time: Some(time),
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(size.0 as f32, size.1 as f32),
+            )),
+            ..Default::default()
+        }
+    }
+
+    /// Lays the overlay out and records its drawing into `view` (loading, not
+    /// clearing, what is there). Returns what egui asks of the platform.
+    pub fn paint(
+        &mut self,
+        gpu: &super::gpu::Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        target: (&wgpu::TextureView, (u32, u32)),
+        raw: egui::RawInput,
+        info: &OverlayInfo<'_>,
+    ) -> egui::PlatformOutput {
+        let (view, size) = target;
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let output = self.ctx.run_pass(raw, |ctx| show(ctx, info));
+        let primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [size.0, size.1],
+            pixels_per_point: output.pixels_per_point,
+        };
+        let mut textures = output.textures_delta;
+        // Texture uploads are independent of each other, so map order does not matter.
+        for (id, deltas) in &textures.set {
+            for delta in deltas {
+                self.renderer.update_texture(device, queue, *id, delta);
+            }
+        }
+        let extra = self
+            .renderer
+            .update_buffers(device, queue, encoder, &primitives, &screen);
+        queue.submit(extra);
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("overlay"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.renderer
+                .render(&mut pass.forget_lifetime(), &primitives, &screen);
+        }
+        for id in &textures.free {
+            self.renderer.free_texture(id);
+        }
+        textures.clear();
+        output.platform_output
+    }
+}

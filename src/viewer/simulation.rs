@@ -92,6 +92,12 @@ impl Simulation {
         self.tick
     }
 
+    /// The number of characters.
+    #[must_use]
+    pub fn character_count(&self) -> usize {
+        self.characters.len()
+    }
+
     /// The fixed step, seconds.
     #[must_use]
     pub fn dt(&self) -> f32 {

@@ -13,7 +13,7 @@ use super::follow::FollowCamera;
 use super::gpu::{Gpu, GpuError};
 use super::input::{self, InputFrame, MoveKeys};
 use super::offscreen::Offscreen;
-use super::overlay::{self, OverlayInfo};
+use super::overlay::{OverlayInfo, OverlayPainter};
 use super::renderer::Renderer;
 use super::scene::Scene;
 use super::simulation::Simulation;
@@ -109,9 +109,8 @@ struct Graphics {
     config: wgpu::SurfaceConfiguration,
     gpu: Gpu,
     renderer: Renderer,
-    egui: egui::Context,
+    overlay: OverlayPainter,
     egui_state: egui_winit::State,
-    egui_renderer: egui_wgpu::Renderer,
 }
 
 /// Mouse drag state for orbiting.
@@ -435,25 +434,23 @@ impl Graphics {
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&gpu.device, &config);
         let renderer = Renderer::new(&gpu.device, config.format, SAMPLES);
-        let egui = egui::Context::default();
+        let overlay = OverlayPainter::new(&gpu.device, config.format);
         let egui_state = egui_winit::State::new(
-            egui.clone(),
+            overlay.context().clone(),
             egui::ViewportId::ROOT,
             &window,
             Some(window.scale_factor() as f32),
             None,
             Some(gpu.device.limits().max_texture_dimension_2d as usize),
         );
-        let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, config.format, egui_wgpu::RendererOptions::default());
         Ok(Graphics {
             window,
             surface,
             config,
             gpu,
             renderer,
-            egui,
+            overlay,
             egui_state,
-            egui_renderer,
         })
     }
 
@@ -466,56 +463,25 @@ impl Graphics {
     }
 
     /// Draws the scene and overlay into `view` of `size` pixels.
-    fn draw(&mut self, scene: &Scene, info: &OverlayInfo<'_>, view: &wgpu::TextureView, size: (u32, u32)) -> wgpu::CommandBuffer {
-        let device = &self.gpu.device;
-        let queue = &self.gpu.queue;
-        self.renderer.prepare(device, queue, scene, size);
-        let raw = self.egui_state.take_egui_input(&self.window);
-        let output = self.egui.run_pass(raw, |ctx| overlay::show(ctx, info));
-        self.egui_state
-            .handle_platform_output(&self.window, output.platform_output);
-        let primitives = self.egui.tessellate(output.shapes, output.pixels_per_point);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [size.0, size.1],
-            pixels_per_point: output.pixels_per_point,
-        };
-        // Texture uploads are independent of each other, so map order does not matter.
-        for (id, deltas) in &output.textures_delta.set {
-            for delta in deltas {
-                self.egui_renderer.update_texture(device, queue, *id, delta);
-            }
-        }
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        let extra = self
-            .egui_renderer
-            .update_buffers(device, queue, &mut encoder, &primitives, &screen);
+    fn draw(
+        &mut self,
+        scene: &Scene,
+        info: &OverlayInfo<'_>,
+        view: &wgpu::TextureView,
+        size: (u32, u32),
+    ) -> wgpu::CommandBuffer {
+        self.renderer
+            .prepare(&self.gpu.device, &self.gpu.queue, scene, size);
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         self.renderer.encode(&mut encoder, view);
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("overlay"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            self.egui_renderer
-                .render(&mut pass.forget_lifetime(), &primitives, &screen);
-        }
-        let mut textures = output.textures_delta;
-        for id in &textures.free {
-            self.egui_renderer.free_texture(id);
-        }
-        textures.clear();
-        queue.submit(extra);
+        let raw = self.egui_state.take_egui_input(&self.window);
+        let platform = self
+            .overlay
+            .paint(&self.gpu, &mut encoder, (view, size), raw, info);
+        self.egui_state.handle_platform_output(&self.window, platform);
         encoder.finish()
     }
 
