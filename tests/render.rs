@@ -21,7 +21,13 @@ fn gpu_or_skip() -> Option<Gpu> {
 /// A trace that walks along world +X for `ticks` ticks.
 fn walk_trace(ticks: usize) -> InputTrace {
     let mut trace = InputTrace::new(60.0);
-    trace.inputs = vec![InputFrame { stick: Vec2::X, buttons: 0 }; ticks];
+    trace.inputs = vec![
+        InputFrame {
+            stick: Vec2::X,
+            buttons: 0
+        };
+        ticks
+    ];
     trace
 }
 
@@ -60,22 +66,40 @@ fn replayed_trace_draws_a_walking_character_on_the_ground() {
     let (x0, y0, n0) = character_pixels(&first);
     let (x1, y1, n1) = character_pixels(&later);
     let (w, h) = (SIZE.0 as f32, SIZE.1 as f32);
-    assert!(n0 > 200 && n1 > 200, "character drawn: {n0} and {n1} pixels");
+    assert!(
+        n0 > 200 && n1 > 200,
+        "character drawn: {n0} and {n1} pixels"
+    );
     // The camera looks at the starting point: the character starts in the middle.
     assert!((x0 - w / 2.0).abs() < w / 6.0, "centred horizontally: {x0}");
     assert!(y0 > h * 0.2 && y0 < h * 0.8, "centred vertically: {y0}");
     // After a second of walking along +X it has moved across the screen.
-    assert!((x1 - x0).abs() > w / 20.0, "moved: {x0} -> {x1} (y {y0} -> {y1})");
+    assert!(
+        (x1 - x0).abs() > w / 20.0,
+        "moved: {x0} -> {x1} (y {y0} -> {y1})"
+    );
 
     // The ground: the bottom rows are neither sky nor character, and the grid
     // makes them vary.
     let sky = first.pixel(w as u32 / 2, 2);
     let bottom: Vec<[u8; 4]> = (0..SIZE.0).map(|x| first.pixel(x, SIZE.1 - 3)).collect();
-    let ground = bottom.iter().filter(|p| !is_character(**p) && **p != sky).count();
-    assert!(ground > bottom.len() * 9 / 10, "ground covers the bottom row");
+    let ground = bottom
+        .iter()
+        .filter(|p| !is_character(**p) && **p != sky)
+        .count();
+    assert!(
+        ground > bottom.len() * 9 / 10,
+        "ground covers the bottom row"
+    );
     let lightness = |p: &[u8; 4]| i32::from(p[0]) + i32::from(p[1]) + i32::from(p[2]);
-    let (lo, hi) = bottom.iter().map(lightness).fold((i32::MAX, 0), |(lo, hi), l| (lo.min(l), hi.max(l)));
-    assert!(hi - lo > 30, "grid lines visible on the ground ({lo}..{hi})");
+    let (lo, hi) = bottom
+        .iter()
+        .map(lightness)
+        .fold((i32::MAX, 0), |(lo, hi), l| (lo.min(l), hi.max(l)));
+    assert!(
+        hi - lo > 30,
+        "grid lines visible on the ground ({lo}..{hi})"
+    );
     assert!(sky[2] > sky[0], "sky is bluish: {sky:?}");
 }
 
@@ -93,5 +117,8 @@ fn many_characters_are_all_drawn() {
     let mut run = HeadlessRun::new(gpu, simulation, walk_trace(1), SIZE);
     run.camera_mut().zoom(3.0);
     let nine = character_pixels(&run.render().unwrap()).2;
-    assert!(nine > one * 4, "nine characters cover more than four times one: {one} vs {nine}");
+    assert!(
+        nine > one * 4,
+        "nine characters cover more than four times one: {one} vs {nine}"
+    );
 }

@@ -69,7 +69,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .map_err(|e| CliError::Input(format!("{}: {e}", output.display())));
     }
     let Some(dir) = &args.out else {
-        return Err(CliError::Usage("give --out DIR or --at TICK -o FILE".into()));
+        return Err(CliError::Usage(
+            "give --out DIR or --at TICK -o FILE".into(),
+        ));
     };
     std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
     let frames: Vec<u64> = (0..=ticks).step_by(args.every as usize).collect();

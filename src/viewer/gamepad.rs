@@ -60,9 +60,14 @@ impl Pads {
         let Some(gilrs) = &mut self.gilrs else { return };
         while let Some(event) = gilrs.next_event() {
             match event.event {
-                gilrs::EventType::Connected if self.active.is_none() => self.active = Some(event.id),
+                gilrs::EventType::Connected if self.active.is_none() => {
+                    self.active = Some(event.id)
+                }
                 gilrs::EventType::Disconnected if self.active == Some(event.id) => {
-                    self.active = gilrs.gamepads().map(|(id, _)| id).find(|id| *id != event.id);
+                    self.active = gilrs
+                        .gamepads()
+                        .map(|(id, _)| id)
+                        .find(|id| *id != event.id);
                 }
                 _ => {}
             }
@@ -70,7 +75,9 @@ impl Pads {
         if self.active.is_none() {
             self.active = gilrs.gamepads().map(|(id, _)| id).next();
         }
-        let Some(pad) = self.active.map(|id| gilrs.gamepad(id)) else { return };
+        let Some(pad) = self.active.map(|id| gilrs.gamepad(id)) else {
+            return;
+        };
         if !pad.is_connected() {
             self.active = None;
             return;

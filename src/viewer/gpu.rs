@@ -7,7 +7,9 @@
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
     /// No adapter matched (no GPU and no software rasteriser installed).
-    #[error("no graphics adapter found ({0}); install Mesa (llvmpipe/lavapipe) or use a machine with a GPU")]
+    #[error(
+        "no graphics adapter found ({0}); install Mesa (llvmpipe/lavapipe) or use a machine with a GPU"
+    )]
     NoAdapter(String),
     /// The adapter refused to open a device.
     #[error("could not open the graphics device: {0}")]
@@ -60,7 +62,8 @@ impl Gpu {
 
     /// Opens a device for offscreen rendering, with no window.
     pub fn headless() -> Result<Gpu, GpuError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         Gpu::open(&instance, None)
     }
 

@@ -4,13 +4,13 @@
 
 use super::follow::FollowCamera;
 use super::gpu::{Gpu, GpuError};
-use super::offscreen::{Image, Offscreen, OFFSCREEN_FORMAT};
+use super::input::InputFrame;
+use super::offscreen::{Image, OFFSCREEN_FORMAT, Offscreen};
+use super::overlay::{OverlayInfo, OverlayPainter};
 use super::renderer::Renderer;
 use super::scene::Scene;
 use super::simulation::Simulation;
 use super::trace::InputTrace;
-use super::input::InputFrame;
-use super::overlay::{OverlayInfo, OverlayPainter};
 use crate::fk::ModelPose;
 use std::time::Instant;
 
@@ -38,7 +38,12 @@ pub struct HeadlessRun {
 impl HeadlessRun {
     /// Prepares to replay `trace` with `simulation`, rendering `size` pictures.
     #[must_use]
-    pub fn new(gpu: Gpu, simulation: Simulation, trace: InputTrace, size: (u32, u32)) -> HeadlessRun {
+    pub fn new(
+        gpu: Gpu,
+        simulation: Simulation,
+        trace: InputTrace,
+        size: (u32, u32),
+    ) -> HeadlessRun {
         let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, SAMPLES);
         let offscreen = Offscreen::new(&gpu.device, size);
         let camera = FollowCamera::new(simulation.focus(1.0));

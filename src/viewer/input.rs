@@ -199,9 +199,15 @@ mod tests {
     fn axes_map_to_the_stick_beyond_the_dead_zone() {
         let bindings = Bindings::default();
         let (stick, _) = map_pad(Some(&pad(0.0, 1.0, &[])), &bindings);
-        assert!((stick - Vec2::Y).length() < 1e-6, "full tilt stays full: {stick}");
+        assert!(
+            (stick - Vec2::Y).length() < 1e-6,
+            "full tilt stays full: {stick}"
+        );
         let (half, _) = map_pad(Some(&pad(0.6, 0.0, &[])), &bindings);
-        assert!(half.x > 0.0 && half.x < 0.6, "rescaled past the dead zone: {half}");
+        assert!(
+            half.x > 0.0 && half.x < 0.6,
+            "rescaled past the dead zone: {half}"
+        );
         assert_eq!(half.y, 0.0);
     }
 
@@ -235,7 +241,13 @@ mod tests {
         let bindings = Bindings::default();
         let run = bindings.action("run").unwrap();
         let (_, mask) = map_pad(Some(&pad(0.0, 0.0, &["RightTrigger2"])), &bindings);
-        assert!(InputFrame { stick: Vec2::ZERO, buttons: mask }.held(run));
+        assert!(
+            InputFrame {
+                stick: Vec2::ZERO,
+                buttons: mask
+            }
+            .held(run)
+        );
         let (_, none) = map_pad(Some(&pad(0.0, 0.0, &["North"])), &bindings);
         assert_eq!(none, 0);
         assert_eq!(bindings.keys_mask(["shift"].into_iter()), 1 << run);
@@ -243,9 +255,17 @@ mod tests {
 
     #[test]
     fn keyboard_diagonals_are_unit_length_and_opposites_cancel() {
-        let keys = MoveKeys { forward: true, right: true, ..MoveKeys::default() };
+        let keys = MoveKeys {
+            forward: true,
+            right: true,
+            ..MoveKeys::default()
+        };
         assert!((keys.screen_stick().length() - 1.0).abs() < 1e-6);
-        let both = MoveKeys { forward: true, back: true, ..MoveKeys::default() };
+        let both = MoveKeys {
+            forward: true,
+            back: true,
+            ..MoveKeys::default()
+        };
         assert_eq!(both.screen_stick(), Vec2::ZERO);
     }
 

@@ -132,7 +132,14 @@ const DECAL_LIFT: f32 = 0.003;
 
 /// Appends one square decal centred on `centre` (on the ground).
 fn push_blob(centre: Vec3, radius: f32, color: [f32; 4], out: &mut Vec<DecalVertex>) {
-    let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+    let corners = [
+        (-1.0, -1.0),
+        (1.0, -1.0),
+        (1.0, 1.0),
+        (-1.0, -1.0),
+        (1.0, 1.0),
+        (-1.0, 1.0),
+    ];
     for (u, v) in corners {
         out.push(DecalVertex {
             position: [centre.x + u * radius, DECAL_LIFT, centre.z + v * radius],
@@ -209,9 +216,17 @@ mod tests {
 
     fn two_bone_character(height: f32) -> CharacterPose {
         CharacterPose {
-            points: vec![Vec3::ZERO, Vec3::new(0.0, height, 0.0), Vec3::new(0.0, height, 0.0)],
+            points: vec![
+                Vec3::ZERO,
+                Vec3::new(0.0, height, 0.0),
+                Vec3::new(0.0, height, 0.0),
+            ],
             bones: vec![[0, 1], [1, 2]],
-            trail: vec![Vec3::ZERO, Vec3::new(0.5, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0)],
+            trail: vec![
+                Vec3::ZERO,
+                Vec3::new(0.5, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+            ],
             bone_radius: 0.04,
             color: [0.5, 0.5, 0.5],
         }
@@ -235,7 +250,10 @@ mod tests {
         let min = |v: &[DecalVertex]| v.iter().map(|d| d.color[3]).fold(1.0, f32::min);
         assert!(min(&low) > min(&high) || high.len() < low.len());
         assert!(peak(&low) >= peak(&high));
-        assert!(low.iter().all(|d| d.position[1] > 0.0 && d.position[1] < 0.01));
+        assert!(
+            low.iter()
+                .all(|d| d.position[1] > 0.0 && d.position[1] < 0.01)
+        );
     }
 
     #[test]

@@ -31,7 +31,10 @@ pub fn show(ctx: &egui::Context, info: &OverlayInfo<'_>) {
         .default_pos([12.0, 12.0])
         .resizable(false)
         .show(ctx, |ui| {
-            ui.label(format!("state: {}   speed {:.2} m/s", info.status.state, info.status.speed));
+            ui.label(format!(
+                "state: {}   speed {:.2} m/s",
+                info.status.state, info.status.speed
+            ));
             ui.label("transition: none in flight");
             ui.horizontal(|ui| {
                 ui.label(format!(
@@ -46,9 +49,14 @@ pub fn show(ctx: &egui::Context, info: &OverlayInfo<'_>) {
             ));
             ui.label(format!("{} character(s)   {}", info.characters, info.mode));
             ui.small(info.adapter);
-            ui.small("WASD/arrows move, Shift run, P pause, N step, M slow, drag orbit, wheel zoom");
+            ui.small(
+                "WASD/arrows move, Shift run, P pause, N step, M slow, drag orbit, wheel zoom",
+            );
             if let Some(error) = info.error {
-                ui.colored_label(egui::Color32::from_rgb(220, 60, 50), format!("states file: {error}"));
+                ui.colored_label(
+                    egui::Color32::from_rgb(220, 60, 50),
+                    format!("states file: {error}"),
+                );
             }
         });
 }
@@ -76,7 +84,11 @@ impl OverlayPainter {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> OverlayPainter {
         OverlayPainter {
             ctx: egui::Context::default(),
-            renderer: egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::default()),
+            renderer: egui_wgpu::Renderer::new(
+                device,
+                format,
+                egui_wgpu::RendererOptions::default(),
+            ),
         }
     }
 

@@ -55,7 +55,11 @@ impl GrowingBuffer {
             usage,
             mapped_at_creation: false,
         });
-        GrowingBuffer { buffer, usage, label }
+        GrowingBuffer {
+            buffer,
+            usage,
+            label,
+        }
     }
 
     /// Uploads `bytes`, reallocating (to the next power of two) if they do not fit.
@@ -105,7 +109,11 @@ impl Renderer {
     /// Builds the pipelines for targets of `color_format`, drawn with
     /// `sample_count` samples per pixel (1 or 4).
     #[must_use]
-    pub fn new(device: &wgpu::Device, color_format: wgpu::TextureFormat, sample_count: u32) -> Renderer {
+    pub fn new(
+        device: &wgpu::Device,
+        color_format: wgpu::TextureFormat,
+        sample_count: u32,
+    ) -> Renderer {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("clipgraph viewer"),
             source: wgpu::ShaderSource::Wgsl(include_str!("shaders.wgsl").into()),
@@ -164,7 +172,13 @@ impl Renderer {
                 ],
             }),
         ];
-        let capsule = builder.build("capsule", "vs_capsule", "fs_capsule", &capsule_layouts, false);
+        let capsule = builder.build(
+            "capsule",
+            "vs_capsule",
+            "fs_capsule",
+            &capsule_layouts,
+            false,
+        );
         let decal_layout = [Some(wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<DecalVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,

@@ -126,11 +126,12 @@ impl Simulation {
             c.walker.write_pose(&self.skeleton, &mut self.pose);
             std::mem::swap(&mut c.previous, &mut c.current);
             local_to_model(&self.skeleton, &self.pose, &mut c.current);
-            if self.tick % TRAIL_EVERY == 0 {
+            if self.tick.is_multiple_of(TRAIL_EVERY) {
                 if c.trail.len() == TRAIL_LENGTH {
                     c.trail.pop_front();
                 }
-                c.trail.push_back(DVec3::new(c.current.root.x, 0.0, c.current.root.z));
+                c.trail
+                    .push_back(DVec3::new(c.current.root.x, 0.0, c.current.root.z));
             }
         }
         self.tick += 1;
@@ -213,7 +214,10 @@ mod tests {
                 assert!(start[i].distance(start[j]) > 1.0);
             }
         }
-        let input = InputFrame { stick: Vec2::Y, buttons: 0 };
+        let input = InputFrame {
+            stick: Vec2::Y,
+            buttons: 0,
+        };
         for _ in 0..60 {
             sim.step(&input);
         }
@@ -226,7 +230,10 @@ mod tests {
     #[test]
     fn interpolation_lies_between_the_last_two_steps() {
         let mut sim = Simulation::new(1, 60.0, Bindings::default());
-        let input = InputFrame { stick: Vec2::X, buttons: 0 };
+        let input = InputFrame {
+            stick: Vec2::X,
+            buttons: 0,
+        };
         for _ in 0..30 {
             sim.step(&input);
         }
@@ -241,7 +248,10 @@ mod tests {
             let mut sim = Simulation::new(2, 60.0, Bindings::default());
             for k in 0..n {
                 let stick = Vec2::from_angle(k as f32 * 0.05);
-                sim.step(&InputFrame { stick, buttons: (k / 50) as u32 & 1 });
+                sim.step(&InputFrame {
+                    stick,
+                    buttons: (k / 50) as u32 & 1,
+                });
             }
             let mut scene = Scene::default();
             let mut scratch = sim.model_buffer();

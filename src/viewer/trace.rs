@@ -97,7 +97,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("t.ron");
         let mut trace = InputTrace::new(60.0);
-        trace.inputs.push(InputFrame { stick: Vec2::new(0.5, -0.25), buttons: 1 });
+        trace.inputs.push(InputFrame {
+            stick: Vec2::new(0.5, -0.25),
+            buttons: 1,
+        });
         trace.save(&path).unwrap();
         let back = InputTrace::load(&path).unwrap();
         assert_eq!(back, trace);
@@ -109,8 +112,14 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("bad.ron");
         std::fs::write(&path, "(tick_rate: 0.0, inputs: [])").unwrap();
-        assert!(matches!(InputTrace::load(&path), Err(TraceError::Parse { .. })));
+        assert!(matches!(
+            InputTrace::load(&path),
+            Err(TraceError::Parse { .. })
+        ));
         std::fs::write(&path, "(tick_rate: ").unwrap();
-        assert!(matches!(InputTrace::load(&path), Err(TraceError::Parse { .. })));
+        assert!(matches!(
+            InputTrace::load(&path),
+            Err(TraceError::Parse { .. })
+        ));
     }
 }

@@ -123,7 +123,11 @@ impl Walker {
 
     /// Advances one fixed step of `dt` seconds.
     pub fn tick(&mut self, input: &InputFrame, dt: f32) {
-        let top = if input.held(self.run) { RUN_SPEED } else { WALK_SPEED };
+        let top = if input.held(self.run) {
+            RUN_SPEED
+        } else {
+            WALK_SPEED
+        };
         let target = input.stick.clamp_length_max(1.0) * top;
         self.velocity += (target - self.velocity) * (1.0 - (-RESPONSE * dt).exp());
         self.position[0] += f64::from(self.velocity.x * dt);
@@ -131,7 +135,8 @@ impl Walker {
         if self.speed() > 0.05 {
             let heading = self.velocity.x.atan2(self.velocity.y);
             let turn = crate::root_frame::wrap_angle(heading - self.yaw);
-            self.yaw = crate::root_frame::wrap_angle(self.yaw + turn * (1.0 - (-TURN_RATE * dt).exp()));
+            self.yaw =
+                crate::root_frame::wrap_angle(self.yaw + turn * (1.0 - (-TURN_RATE * dt).exp()));
         }
         // Stride frequency rises with speed: f = 0.9 + 0.45·|v| Hz.
         let frequency = 0.9 + 0.45 * self.speed();
@@ -155,13 +160,19 @@ impl Walker {
         let lean = Quat::from_rotation_x(0.05 * amount);
         pose.rotations[0] = Quat::from_rotation_y(self.yaw) * lean;
         pose.rotations[joint::SPINE] = Quat::from_rotation_y(-0.15 * swing * s);
-        let legs = [(joint::L_HIP, joint::L_KNEE, 0.0), (joint::R_HIP, joint::R_KNEE, PI)];
+        let legs = [
+            (joint::L_HIP, joint::L_KNEE, 0.0),
+            (joint::R_HIP, joint::R_KNEE, PI),
+        ];
         for (hip, knee, offset) in legs {
             let (ls, lc) = (self.phase + offset).sin_cos();
             pose.rotations[hip] = Quat::from_rotation_x(-swing * ls);
             pose.rotations[knee] = Quat::from_rotation_x(1.1 * swing * lc.max(0.0) + 0.05);
         }
-        let arms = [(joint::L_ARM, joint::L_ELBOW, 1.0), (joint::R_ARM, joint::R_ELBOW, -1.0)];
+        let arms = [
+            (joint::L_ARM, joint::L_ELBOW, 1.0),
+            (joint::R_ARM, joint::R_ELBOW, -1.0),
+        ];
         for (arm, elbow, side) in arms {
             pose.rotations[arm] =
                 Quat::from_rotation_z(side * 0.12) * Quat::from_rotation_x(0.8 * swing * s * side);
@@ -184,9 +195,17 @@ mod tests {
         for _ in 0..240 {
             walker.tick(&input, 1.0 / 60.0);
         }
-        assert!(walker.position[0] > 3.0, "moved along +X: {:?}", walker.position);
+        assert!(
+            walker.position[0] > 3.0,
+            "moved along +X: {:?}",
+            walker.position
+        );
         assert!(walker.position[1].abs() < 1e-6);
-        assert!((walker.yaw - PI / 2.0).abs() < 0.05, "faces +X: {}", walker.yaw);
+        assert!(
+            (walker.yaw - PI / 2.0).abs() < 0.05,
+            "faces +X: {}",
+            walker.yaw
+        );
         assert_eq!(walker.activity(), "walk");
     }
 

@@ -62,7 +62,9 @@ pub struct PlayOptions {
 #[derive(Debug, thiserror::Error)]
 pub enum PlayError {
     /// No display to open a window on.
-    #[error("cannot open a window ({0}); without a display, use `clipgraph render` to draw frames offscreen, or `clipgraph replay` to run a trace")]
+    #[error(
+        "cannot open a window ({0}); without a display, use `clipgraph render` to draw frames offscreen, or `clipgraph replay` to run a trace"
+    )]
     NoDisplay(String),
     /// No adapter or device.
     #[error("{0}; use `clipgraph render` (headless) or `clipgraph replay` instead")]
@@ -90,7 +92,11 @@ pub fn run(options: PlayOptions) -> Result<(), PlayError> {
     } else {
         input::Bindings::default()
     };
-    let replay = options.replay.as_deref().map(InputTrace::load).transpose()?;
+    let replay = options
+        .replay
+        .as_deref()
+        .map(InputTrace::load)
+        .transpose()?;
     let tick_rate = replay.as_ref().map_or(TICK_RATE, |t| t.tick_rate);
     let simulation = Simulation::new(options.characters, tick_rate, bindings);
     let event_loop = EventLoop::new().map_err(|e| PlayError::NoDisplay(e.to_string()))?;
@@ -148,7 +154,12 @@ struct App {
 }
 
 impl App {
-    fn new(options: PlayOptions, simulation: Simulation, replay: Option<InputTrace>, tick_rate: f64) -> App {
+    fn new(
+        options: PlayOptions,
+        simulation: Simulation,
+        replay: Option<InputTrace>,
+        tick_rate: f64,
+    ) -> App {
         let camera = FollowCamera::new(simulation.focus(1.0));
         let scratch = simulation.model_buffer();
         let reload = watch(&options.states);
@@ -204,7 +215,9 @@ impl App {
         let key_buttons = bindings.keys_mask(self.held.iter().map(String::as_str));
         let pad = input::map_pad(self.pads.state(), bindings);
         let lens = self.camera.lens;
-        input::combine(self.keys.screen_stick(), key_buttons, pad, |s| lens.screen_to_world_stick(s))
+        input::combine(self.keys.screen_stick(), key_buttons, pad, |s| {
+            lens.screen_to_world_stick(s)
+        })
     }
 
     /// Runs the ticks this frame owes; returns the interpolation fraction.
@@ -237,7 +250,9 @@ impl App {
 
     /// Picks up a saved states file: new bindings, or the error in the overlay.
     fn poll_reload(&mut self) {
-        let Some((_, changes)) = &self.reload else { return };
+        let Some((_, changes)) = &self.reload else {
+            return;
+        };
         if changes.try_iter().count() == 0 {
             return;
         }
@@ -299,15 +314,20 @@ impl App {
             adapter: "",
             error: self.reload_error.as_deref(),
         };
-        let Some(graphics) = &mut self.graphics else { return };
+        let Some(graphics) = &mut self.graphics else {
+            return;
+        };
         let adapter = graphics.gpu.describe();
-        let info = OverlayInfo { adapter: &adapter, ..info };
+        let info = OverlayInfo {
+            adapter: &adapter,
+            ..info
+        };
         if done {
-            if let Some(path) = self.options.screenshot.clone() {
-                if let Err(err) = graphics.screenshot(&self.scene, &info, &path) {
-                    self.fail(event_loop, err);
-                    return;
-                }
+            if let Some(path) = self.options.screenshot.clone()
+                && let Err(err) = graphics.screenshot(&self.scene, &info, &path)
+            {
+                self.fail(event_loop, err);
+                return;
             }
             event_loop.exit();
             return;
@@ -357,9 +377,10 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        let consumed = self.graphics.as_mut().is_some_and(|g| {
-            g.egui_state.on_window_event(&g.window, &event).consumed
-        });
+        let consumed = self
+            .graphics
+            .as_mut()
+            .is_some_and(|g| g.egui_state.on_window_event(&g.window, &event).consumed);
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {
@@ -369,24 +390,30 @@ impl ApplicationHandler for App {
             }
             WindowEvent::RedrawRequested => self.redraw(event_loop),
             WindowEvent::KeyboardInput { event, .. } if !consumed => {
-                self.on_key(event_loop, &event.logical_key, event.state == ElementState::Pressed);
+                self.on_key(
+                    event_loop,
+                    &event.logical_key,
+                    event.state == ElementState::Pressed,
+                );
             }
             WindowEvent::Focused(false) => {
                 self.keys = MoveKeys::default();
                 self.held.clear();
             }
-            WindowEvent::MouseInput { state, button: MouseButton::Left | MouseButton::Right, .. } => {
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left | MouseButton::Right,
+                ..
+            } => {
                 self.mouse.dragging = state == ElementState::Pressed && !consumed;
                 self.mouse.last = None;
             }
-            WindowEvent::CursorMoved { position, .. } => {
-                if self.mouse.dragging {
-                    if let Some((x, y)) = self.mouse.last {
-                        let (dx, dy) = ((position.x - x) as f32, (position.y - y) as f32);
-                        self.camera.orbit(-dx * 0.008, dy * 0.006);
-                    }
-                    self.mouse.last = Some((position.x, position.y));
+            WindowEvent::CursorMoved { position, .. } if self.mouse.dragging => {
+                if let Some((x, y)) = self.mouse.last {
+                    let (dx, dy) = ((position.x - x) as f32, (position.y - y) as f32);
+                    self.camera.orbit(-dx * 0.008, dy * 0.006);
                 }
+                self.mouse.last = Some((position.x, position.y));
             }
             WindowEvent::MouseWheel { delta, .. } if !consumed => {
                 let lines = match delta {
@@ -407,7 +434,10 @@ impl ApplicationHandler for App {
 }
 
 impl Graphics {
-    fn new(event_loop: &ActiveEventLoop, (width, height): (u32, u32)) -> Result<Graphics, PlayError> {
+    fn new(
+        event_loop: &ActiveEventLoop,
+        (width, height): (u32, u32),
+    ) -> Result<Graphics, PlayError> {
         let attributes = Window::default_attributes()
             .with_title("clipgraph")
             .with_inner_size(winit::dpi::PhysicalSize::new(width, height));
@@ -416,9 +446,10 @@ impl Graphics {
                 .create_window(attributes)
                 .map_err(|e| PlayError::NoDisplay(e.to_string()))?,
         );
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
-            Box::new(event_loop.owned_display_handle()),
-        ));
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
+                Box::new(event_loop.owned_display_handle()),
+            ));
         let surface = instance
             .create_surface(window.clone())
             .map_err(|e| GpuError::Surface(e.to_string()))?;
@@ -475,26 +506,32 @@ impl Graphics {
         let mut encoder = self
             .gpu
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
         self.renderer.encode(&mut encoder, view);
         let raw = self.egui_state.take_egui_input(&self.window);
         let platform = self
             .overlay
             .paint(&self.gpu, &mut encoder, (view, size), raw, info);
-        self.egui_state.handle_platform_output(&self.window, platform);
+        self.egui_state
+            .handle_platform_output(&self.window, platform);
         encoder.finish()
     }
 
     fn present(&mut self, scene: &Scene, info: &OverlayInfo<'_>) {
         let frame = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(frame) | wgpu::CurrentSurfaceTexture::Suboptimal(frame) => frame,
+            wgpu::CurrentSurfaceTexture::Success(frame)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(frame) => frame,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&self.gpu.device, &self.config);
                 return;
             }
             _ => return,
         };
-        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let view = frame
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor::default());
         let commands = self.draw(scene, info, &view, (self.config.width, self.config.height));
         self.gpu.queue.submit([commands]);
         self.window.pre_present_notify();
@@ -502,14 +539,21 @@ impl Graphics {
     }
 
     /// Draws the frame offscreen at the window's size and saves it as PNG.
-    fn screenshot(&mut self, scene: &Scene, info: &OverlayInfo<'_>, path: &std::path::Path) -> Result<(), PlayError> {
+    fn screenshot(
+        &mut self,
+        scene: &Scene,
+        info: &OverlayInfo<'_>,
+        path: &std::path::Path,
+    ) -> Result<(), PlayError> {
         let size = (self.config.width, self.config.height);
         let offscreen = Offscreen::with_format(&self.gpu.device, size, self.config.format);
         let commands = self.draw(scene, info, offscreen.view(), size);
         let mut encoder = self
             .gpu
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("screenshot") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("screenshot"),
+            });
         offscreen.encode_copy(&mut encoder);
         self.gpu.queue.submit([commands, encoder.finish()]);
         let image = offscreen.read(&self.gpu)?;
@@ -522,7 +566,11 @@ impl Graphics {
 
 /// Exponential smoothing for the overlay's timings: `s ← 0.9·s + 0.1·x`.
 fn smooth(previous: f32, sample: f32) -> f32 {
-    if previous == 0.0 { sample } else { previous * 0.9 + sample * 0.1 }
+    if previous == 0.0 {
+        sample
+    } else {
+        previous * 0.9 + sample * 0.1
+    }
 }
 
 /// A key's name as bindings spell it: `Shift`, `Space`, or the character.
@@ -541,17 +589,21 @@ fn watch(path: &std::path::Path) -> Option<(notify::RecommendedWatcher, Receiver
     let (sender, receiver) = channel();
     let name = path.file_name()?.to_owned();
     let mut watcher = notify::recommended_watcher(move |event: notify::Result<notify::Event>| {
-        if let Ok(event) = event {
-            if event.kind.is_modify() || event.kind.is_create() {
-                if event.paths.iter().any(|p| p.file_name() == Some(&name)) {
-                    // The receiver lives as long as the app; a failed send means it is gone.
-                    let _ = sender.send(());
-                }
-            }
+        if let Ok(event) = event
+            && (event.kind.is_modify() || event.kind.is_create())
+            && event.paths.iter().any(|p| p.file_name() == Some(&name))
+        {
+            // The receiver lives as long as the app; a failed send means it is gone.
+            let _ = sender.send(());
         }
     })
     .ok()?;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
-    watcher.watch(dir, notify::RecursiveMode::NonRecursive).ok()?;
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    watcher
+        .watch(dir, notify::RecursiveMode::NonRecursive)
+        .ok()?;
     Some((watcher, receiver))
 }
