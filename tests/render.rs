@@ -122,3 +122,27 @@ fn many_characters_are_all_drawn() {
         "nine characters cover more than four times one: {one} vs {nine}"
     );
 }
+
+/// The CI check for `play --screenshot`: set `CLIPGRAPH_SCREENSHOT` to the
+/// PNG and run with `--ignored`. Asserts the picture is not blank: it has the
+/// character, the ground and the overlay's dark panel.
+#[test]
+#[ignore = "checks the file named by CLIPGRAPH_SCREENSHOT (CI runs it after play under Xvfb)"]
+fn play_screenshot_is_not_blank() {
+    let path = std::env::var("CLIPGRAPH_SCREENSHOT").expect("set CLIPGRAPH_SCREENSHOT");
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut rgba = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut rgba).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgba, "{path}");
+    rgba.truncate(info.buffer_size());
+    let image = Image { width: info.width, height: info.height, rgba };
+    let (_, _, character) = character_pixels(&image);
+    let total = (image.width * image.height) as usize;
+    assert!(character > total / 1000, "{path}: character drawn ({character} pixels)");
+    let distinct: std::collections::BTreeSet<[u8; 4]> =
+        image.rgba.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect();
+    assert!(distinct.len() > 100, "{path}: not a flat picture ({} colours)", distinct.len());
+    let dark = image.rgba.chunks_exact(4).filter(|p| p[0] < 50 && p[1] < 50 && p[2] < 50).count();
+    assert!(dark > total / 200, "{path}: the overlay panel is drawn");
+}

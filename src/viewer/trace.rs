@@ -71,7 +71,7 @@ impl InputTrace {
             path: path.display().to_string(),
             source,
         };
-        let text = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+        let text = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::new().depth_limit(2))
             .map_err(|e| io(std::io::Error::other(e)))?;
         std::fs::write(path, text).map_err(io)
     }

@@ -151,6 +151,15 @@ struct App {
     reload_error: Option<String>,
     pads: super::gamepad::Pads,
     error: Option<PlayError>,
+    totals: Totals,
+}
+
+/// Running totals for the summary printed after `--exit-after-ticks`.
+#[derive(Default)]
+struct Totals {
+    frames: u64,
+    frame_time: Duration,
+    tick_time: Duration,
 }
 
 impl App {
@@ -187,6 +196,7 @@ impl App {
             reload_error: None,
             pads: super::gamepad::Pads::new(),
             error: None,
+            totals: Totals::default(),
         }
     }
 
@@ -197,6 +207,17 @@ impl App {
         }
         if let Some(path) = &self.options.record {
             self.recording.save(path)?;
+        }
+        if self.options.exit_after_ticks.is_some() {
+            let t = &self.totals;
+            let ticks = self.simulation.tick_count().max(1);
+            eprintln!(
+                "play: {} ticks in {} frames; mean frame {:.2} ms, mean simulation {:.4} ms per tick",
+                self.simulation.tick_count(),
+                t.frames,
+                t.frame_time.as_secs_f64() * 1e3 / t.frames.max(1) as f64,
+                t.tick_time.as_secs_f64() * 1e3 / ticks as f64,
+            );
         }
         Ok(())
     }
@@ -234,6 +255,7 @@ impl App {
             let input = self.next_input();
             let start = Instant::now();
             self.simulation.step(&input);
+            self.totals.tick_time += start.elapsed();
             let ms = start.elapsed().as_secs_f32() * 1e3;
             self.tick_ms = smooth(self.tick_ms, ms);
             self.camera.follow(self.simulation.focus(1.0), dt);
@@ -291,6 +313,10 @@ impl App {
         let elapsed = self.last_frame.map_or(Duration::ZERO, |t| now - t);
         self.last_frame = Some(now);
         self.frame_ms = smooth(self.frame_ms, elapsed.as_secs_f32() * 1e3);
+        if elapsed > Duration::ZERO {
+            self.totals.frames += 1;
+            self.totals.frame_time += elapsed;
+        }
         self.pads.poll();
         self.poll_reload();
         let alpha = self.advance(elapsed);
