@@ -3,10 +3,12 @@
 //! Exit codes: 0 for success, 1 for bad input (a file that does not parse, a
 //! clip that cannot be processed), 2 for a usage error (clap reports most).
 
+mod check;
 mod convert;
 mod fk;
 mod inspect;
 mod remap;
+mod replay;
 
 #[cfg(feature = "viewer")]
 mod play;
@@ -39,6 +41,10 @@ enum Command {
     Convert(convert::Args),
     /// Reorder a clip's joints to another skeleton's order, by name.
     Remap(remap::Args),
+    /// Validate a states file and print its states, transitions and costs.
+    Check(check::Args),
+    /// Run a controller headless over an input trace; print the pose hash.
+    Replay(replay::Args),
     /// Open a window and steer the character (the default command).
     #[cfg(feature = "viewer")]
     Play(play::Args),
@@ -75,6 +81,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Fk(args)) => fk::run(args),
         Some(Command::Convert(args)) => convert::run(args),
         Some(Command::Remap(args)) => remap::run(args),
+        Some(Command::Check(args)) => check::run(args),
+        Some(Command::Replay(args)) => replay::run(args),
         #[cfg(feature = "viewer")]
         Some(Command::Play(args)) => play::run(args),
         #[cfg(feature = "viewer")]

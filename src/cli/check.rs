@@ -1,0 +1,99 @@
+//! `clipgraph check STATES.ron`: validate a states file and print its graph.
+
+use super::CliError;
+use clipgraph::machine::load::load;
+use clipgraph::machine::{BlendSpec, Definition};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `check`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The states file.
+    pub states: PathBuf,
+}
+
+/// Loads the file (reporting every problem with its position) and prints
+/// the states, the transitions and the best cost each can reach.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let def = load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
+    print!("{}", describe(&def));
+    Ok(())
+}
+
+/// The report `check` prints.
+fn describe(def: &Definition) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{}: ok, {} joints, {} Hz, initial state \"{}\"",
+        def.path.display(),
+        def.skeleton.len(),
+        def.tick_rate,
+        def.states[def.initial].name
+    );
+    let _ = writeln!(out, "states:");
+    for s in &def.states {
+        let clip = &def.clips[s.clip];
+        let _ = writeln!(
+            out,
+            "  {:<12} clip {:<20} {:>4} frames{}, speed {}, root motion {}, steer {}",
+            s.name,
+            clip.name,
+            clip.frames(),
+            if clip.looping { ", looping" } else { "" },
+            s.speed,
+            on_off(s.root_motion),
+            on_off(s.steer)
+        );
+    }
+    let _ = writeln!(out, "transitions (in evaluation order):");
+    for t in &def.transitions {
+        let from = t.from.map_or("*", |f| def.states[f].name.as_str());
+        let to = &def.states[t.to];
+        let _ = writeln!(
+            out,
+            "  {from} -> {} priority {} blend {} look-ahead {} frames, entry {}..{}, wait penalty {}",
+            to.name,
+            t.priority,
+            blend_text(&t.blend),
+            t.look_ahead_frames,
+            t.entry.0,
+            t.entry.1,
+            t.wait_penalty
+        );
+        for (s, state) in def.states.iter().enumerate() {
+            if !t.from.map_or(s != t.to, |f| f == s) {
+                continue;
+            }
+            let Some(m) = def.matrix(state.clip, to.clip) else {
+                continue;
+            };
+            let best = m
+                .rows()
+                .flat_map(|i| (t.entry.0..t.entry.1).map(move |j| (i, j)))
+                .filter_map(|(i, j)| m.cost(i, j).map(|c| (c, i, j)))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((c, i, j)) = best {
+                let _ = writeln!(
+                    out,
+                    "      from {:<12} best cost {c:.4} at {} frame {i} -> {} frame {j}",
+                    state.name, def.clips[state.clip].name, def.clips[to.clip].name
+                );
+            }
+        }
+    }
+    out
+}
+
+fn on_off(b: bool) -> &'static str {
+    if b { "on" } else { "off" }
+}
+
+fn blend_text(b: &BlendSpec) -> String {
+    match b {
+        BlendSpec::Cut => "cut".into(),
+        BlendSpec::Crossfade { duration } => format!("crossfade {duration} s"),
+        BlendSpec::Inertialize(c) => format!("inertialize {:?}/{:?}", c.root, c.joints),
+    }
+}

@@ -1,0 +1,75 @@
+//! The state machine runtime: a character controller defined in RON, driven
+//! one fixed step at a time by input, jumping between clips at the frames
+//! the similarity matrices say match best.
+//!
+//! ```text
+//!                  stick > 0.1                 run held
+//!        ┌──────┐ ───────────▶ ┌──────┐ ───────────▶ ┌─────┐
+//!        │ idle │              │ walk │              │ run │
+//!        └──────┘ ◀─────────── └──────┘ ◀─────────── └─────┘
+//!            ▲     stick < 0.1   │   ▲   run released   │
+//!            │                   ▼   │ clip ended       │
+//!            │        ┌─────────────────────┐           │
+//!            │        │ walk_and_turn_left  │ (stick far│
+//!            │        └─────────────────────┘  to left) │
+//!            └──────────────── "*" (any) ───────────────┘
+//!                         stick < 0.1
+//! ```
+//!
+//! Glossary:
+//! * **Definition** — a states file, validated and prepared: clips on one
+//!   skeleton at one frame per tick, compiled states and transitions, and
+//!   the precomputed similarity matrices ([`Definition`]).
+//! * **Controller** — one character running a definition ([`Controller`]).
+//! * **Tick** — one fixed simulation step (1/60 s unless the file says
+//!   otherwise); [`Controller::tick`] advances exactly one.
+//! * **Parameter** — a number derived from input each tick (stick magnitude,
+//!   stick angle from the facing, a button) that conditions compare.
+//! * **Condition** — when a transition fires: comparisons, `Held`,
+//!   `StateTime`, `ClipEnded`, combined with `And`, `Or`, `Not`.
+//! * **Search** — picking the source frame (within the look-ahead) and the
+//!   target frame (within the entry range) that minimise matrix cost plus
+//!   wait penalty ([`search`]).
+//! * **Layer** — a clip playing under a placement on the floor; crossfades
+//!   stack layers ([`layer`]).
+//! * **Placement** — where a clip's root frame is put on the floor; root
+//!   motion and steering move it ([`placement`]).
+//! * **Event** — requested, started, finished or interrupted, with frames
+//!   and costs ([`events`]).
+//! * **Trace** — recorded input, replayed headless ([`trace`]).
+//!
+//! Modules, one concept each: [`schema`] (the file), [`source`] (positions),
+//! [`diagnostics`] (errors), [`paths`] (`${VAR}` and relative paths),
+//! [`load`] (validation), [`clips`] (clip preparation), [`matrices`],
+//! [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
+//! [`search`], [`placement`], [`layer`], [`controller`], [`events`],
+//! [`hash`], [`replay`].
+
+pub mod bindings;
+pub mod clips;
+pub mod condition;
+pub mod controller;
+pub mod definition;
+pub mod diagnostics;
+pub mod events;
+pub mod hash;
+pub mod input;
+pub mod layer;
+pub mod load;
+pub mod matrices;
+pub mod paths;
+pub mod placement;
+pub mod replay;
+pub mod schema;
+pub mod search;
+pub mod source;
+pub mod trace;
+
+pub use bindings::Bindings;
+pub use controller::{Controller, TransitionInFlight};
+pub use definition::{BlendSpec, Definition};
+pub use diagnostics::{Diagnostic, LoadErrors};
+pub use events::{Event, EventKind};
+pub use hash::PoseHash;
+pub use input::{Buttons, InputFrame};
+pub use trace::{Trace, TraceError, TracePlayer, TraceRecorder};
