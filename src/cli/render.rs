@@ -2,7 +2,8 @@
 
 use super::CliError;
 use clap::Args as ClapArgs;
-use clipgraph::viewer::{Gpu, HeadlessRun, InputTrace, Simulation, states_file};
+use clipgraph::machine::Trace;
+use clipgraph::viewer::{Gpu, HeadlessRun, Simulation};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -10,7 +11,7 @@ use std::path::PathBuf;
 /// Render a replayed trace to PNG frames, without a window.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// The states file (its bindings give the trace's buttons their meaning).
+    /// The states file of the controller to run.
     pub states: PathBuf,
     /// The input trace to replay (RON, as written by `play --record`).
     pub trace: PathBuf,
@@ -54,12 +55,17 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let bindings = states_file::load_bindings(&args.states).map_err(input)?;
-    let trace = InputTrace::load(&args.trace).map_err(input)?;
-    let gpu = Gpu::headless().map_err(input)?;
-    let simulation = Simulation::new(args.characters as usize, trace.tick_rate, bindings);
-    let ticks = trace.inputs.len() as u64;
-    let mut run = HeadlessRun::new(gpu, simulation, trace, args.size);
+    let simulation = Simulation::load(&args.states, args.characters as usize).map_err(input)?;
+    let trace = Trace::load(&args.trace).map_err(input)?;
+    let names = simulation.bindings().button_names();
+    let player = trace
+        .player(&names, simulation.definition().tick_rate)
+        .map_err(input)?;
+    let gpu = Gpu::headless().map_err(|e| {
+        CliError::Input(format!("{e}; `clipgraph replay` runs the trace without rendering"))
+    })?;
+    let ticks = trace.ticks;
+    let mut run = HeadlessRun::new(gpu, simulation, player, args.size);
     run.set_overlay(args.overlay);
     if let (Some(tick), Some(output)) = (args.at, &args.output) {
         run.advance_to(tick);

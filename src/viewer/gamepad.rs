@@ -5,6 +5,8 @@
 //! Without the feature, [`Pads`] never reports a pad.
 
 use super::input::PadState;
+#[cfg(feature = "gamepad")]
+use crate::machine::bindings::{GamepadAxis, GamepadButton};
 
 /// Trigger travel past which a trigger counts as a held button.
 #[cfg(feature = "gamepad")]
@@ -82,15 +84,17 @@ impl Pads {
             self.active = None;
             return;
         }
-        self.state.left_x = pad.value(gilrs::Axis::LeftStickX);
-        self.state.left_y = pad.value(gilrs::Axis::LeftStickY);
+        self.state.axes.clear();
+        self.state
+            .axes
+            .extend(AXES.iter().map(|(ours, theirs)| (*ours, pad.value(*theirs))));
         self.state.buttons.clear();
-        for button in ALL_BUTTONS {
+        for (ours, theirs) in BUTTONS {
             let pressed = pad
-                .button_data(button)
+                .button_data(theirs)
                 .is_some_and(|d| d.value() > TRIGGER_PRESS || d.is_pressed());
             if pressed {
-                self.state.buttons.push(format!("{button:?}"));
+                self.state.buttons.push(ours);
             }
         }
     }
@@ -102,21 +106,37 @@ impl Default for Pads {
     }
 }
 
-/// The buttons bindings can name, by their gilrs names.
+/// Bindings' axes and the gilrs axes they read.
 #[cfg(feature = "gamepad")]
-const ALL_BUTTONS: [gilrs::Button; 14] = [
-    gilrs::Button::South,
-    gilrs::Button::East,
-    gilrs::Button::North,
-    gilrs::Button::West,
-    gilrs::Button::LeftTrigger,
-    gilrs::Button::LeftTrigger2,
-    gilrs::Button::RightTrigger,
-    gilrs::Button::RightTrigger2,
-    gilrs::Button::Select,
-    gilrs::Button::Start,
-    gilrs::Button::DPadUp,
-    gilrs::Button::DPadDown,
-    gilrs::Button::DPadLeft,
-    gilrs::Button::DPadRight,
+const AXES: [(GamepadAxis, gilrs::Axis); 8] = [
+    (GamepadAxis::LeftStickX, gilrs::Axis::LeftStickX),
+    (GamepadAxis::LeftStickY, gilrs::Axis::LeftStickY),
+    (GamepadAxis::RightStickX, gilrs::Axis::RightStickX),
+    (GamepadAxis::RightStickY, gilrs::Axis::RightStickY),
+    (GamepadAxis::LeftZ, gilrs::Axis::LeftZ),
+    (GamepadAxis::RightZ, gilrs::Axis::RightZ),
+    (GamepadAxis::DPadX, gilrs::Axis::DPadX),
+    (GamepadAxis::DPadY, gilrs::Axis::DPadY),
+];
+
+/// Bindings' buttons and the gilrs buttons they read.
+#[cfg(feature = "gamepad")]
+const BUTTONS: [(GamepadButton, gilrs::Button); 17] = [
+    (GamepadButton::South, gilrs::Button::South),
+    (GamepadButton::East, gilrs::Button::East),
+    (GamepadButton::North, gilrs::Button::North),
+    (GamepadButton::West, gilrs::Button::West),
+    (GamepadButton::LeftTrigger, gilrs::Button::LeftTrigger),
+    (GamepadButton::LeftTrigger2, gilrs::Button::LeftTrigger2),
+    (GamepadButton::RightTrigger, gilrs::Button::RightTrigger),
+    (GamepadButton::RightTrigger2, gilrs::Button::RightTrigger2),
+    (GamepadButton::Select, gilrs::Button::Select),
+    (GamepadButton::Start, gilrs::Button::Start),
+    (GamepadButton::Mode, gilrs::Button::Mode),
+    (GamepadButton::LeftThumb, gilrs::Button::LeftThumb),
+    (GamepadButton::RightThumb, gilrs::Button::RightThumb),
+    (GamepadButton::DPadUp, gilrs::Button::DPadUp),
+    (GamepadButton::DPadDown, gilrs::Button::DPadDown),
+    (GamepadButton::DPadLeft, gilrs::Button::DPadLeft),
+    (GamepadButton::DPadRight, gilrs::Button::DPadRight),
 ];

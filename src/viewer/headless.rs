@@ -1,17 +1,16 @@
 //! Replaying a trace without a window: step the simulation, follow with the
-//! camera, and render chosen ticks to pictures. Used by `clipgraph render`
-//! and the rendering tests.
+//! camera, and render chosen ticks to pictures. Used by `clipgraph render`,
+//! the rendering tests and the benchmarks.
 
 use super::follow::FollowCamera;
 use super::gpu::{Gpu, GpuError};
-use super::input::InputFrame;
 use super::offscreen::{Image, OFFSCREEN_FORMAT, Offscreen};
-use super::overlay::{OverlayInfo, OverlayPainter};
+use super::overlay::{OverlayInfo, OverlayPainter, SimilarityPanel};
 use super::renderer::Renderer;
 use super::scene::Scene;
 use super::simulation::Simulation;
-use super::trace::InputTrace;
 use crate::fk::ModelPose;
+use crate::machine::{InputFrame, TracePlayer};
 use std::time::Instant;
 
 /// MSAA samples used offscreen.
@@ -24,11 +23,11 @@ pub struct HeadlessRun {
     offscreen: Offscreen,
     simulation: Simulation,
     camera: FollowCamera,
-    trace: InputTrace,
+    inputs: TracePlayer,
     scene: Scene,
     scratch: ModelPose,
     follow: bool,
-    overlay: Option<OverlayPainter>,
+    overlay: Option<(OverlayPainter, SimilarityPanel)>,
     last_input: InputFrame,
     tick_ms: f32,
     frame_ms: f32,
@@ -36,14 +35,10 @@ pub struct HeadlessRun {
 }
 
 impl HeadlessRun {
-    /// Prepares to replay `trace` with `simulation`, rendering `size` pictures.
+    /// Prepares to replay `inputs` with `simulation`, rendering `size` pictures.
+    /// Past the end of the trace the input is neutral.
     #[must_use]
-    pub fn new(
-        gpu: Gpu,
-        simulation: Simulation,
-        trace: InputTrace,
-        size: (u32, u32),
-    ) -> HeadlessRun {
+    pub fn new(gpu: Gpu, simulation: Simulation, inputs: TracePlayer, size: (u32, u32)) -> HeadlessRun {
         let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, SAMPLES);
         let offscreen = Offscreen::new(&gpu.device, size);
         let camera = FollowCamera::new(simulation.focus(1.0));
@@ -54,12 +49,12 @@ impl HeadlessRun {
             offscreen,
             simulation,
             camera,
-            trace,
+            inputs,
             scene: Scene::default(),
             scratch,
             follow: true,
             overlay: None,
-            last_input: InputFrame::default(),
+            last_input: InputFrame::NEUTRAL,
             tick_ms: 0.0,
             frame_ms: 0.0,
             overlay_time: 0.0,
@@ -74,9 +69,9 @@ impl HeadlessRun {
 
     /// Steps until `tick` ticks have run (no-op if already there).
     pub fn advance_to(&mut self, tick: u64) {
-        let dt = f64::from(self.simulation.dt());
+        let dt = self.simulation.dt();
         while self.simulation.tick_count() < tick {
-            let input = self.trace.input(self.simulation.tick_count());
+            let input = self.inputs.next().unwrap_or(InputFrame::NEUTRAL);
             let start = Instant::now();
             self.simulation.step(&input);
             self.tick_ms = start.elapsed().as_secs_f32() * 1e3;
@@ -100,7 +95,7 @@ impl HeadlessRun {
             label: Some("offscreen"),
         });
         self.renderer.encode(&mut encoder, self.offscreen.view());
-        if let Some(overlay) = &mut self.overlay {
+        if let Some((overlay, panel)) = &mut self.overlay {
             let adapter = self.gpu.describe();
             let info = OverlayInfo {
                 status: self.simulation.status(),
@@ -118,7 +113,7 @@ impl HeadlessRun {
             for _ in 0..2 {
                 self.overlay_time += 1.0;
                 let raw = OverlayPainter::headless_input(size, self.overlay_time);
-                overlay.paint(&self.gpu, &mut encoder, target, raw, &info);
+                overlay.paint(&self.gpu, &mut encoder, target, raw, &info, panel);
             }
         }
         self.offscreen.encode_copy(&mut encoder);
@@ -128,9 +123,15 @@ impl HeadlessRun {
         image
     }
 
-    /// Draws the egui overlay (state, timings) over the pictures, as the window does.
+    /// Draws the egui overlay (state, transition, timings) over the
+    /// pictures, as the window does.
     pub fn set_overlay(&mut self, overlay: bool) {
-        self.overlay = overlay.then(|| OverlayPainter::new(&self.gpu.device, OFFSCREEN_FORMAT));
+        self.overlay = overlay.then(|| {
+            (
+                OverlayPainter::new(&self.gpu.device, OFFSCREEN_FORMAT),
+                SimilarityPanel::default(),
+            )
+        });
     }
 
     /// Whether the camera follows the first character (the default) or stays put.

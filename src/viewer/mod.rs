@@ -2,13 +2,16 @@
 //! `render`, plus device-independent input mapping.
 //!
 //! ```text
-//!  InputFrame ─▶ Simulation (fixed step) ─▶ Scene ─▶ Renderer ─┬─▶ window (winit + egui)
-//!   ▲  keyboard / gamepad / trace                              └─▶ Offscreen ─▶ PNG
+//!  keyboard / gamepad ─▶ input ─▶ InputFrame ─┐
+//!  trace (TracePlayer) ───────────────────────┴▶ Simulation: N × Controller (fixed step)
+//!        ─▶ Scene (interpolated) ─▶ Renderer ─┬─▶ window (winit + egui overlay)
+//!                                             └─▶ Offscreen ─▶ PNG
 //! ```
 //!
 //! Nothing in the core library depends on this module; it sits behind the
-//! `viewer` cargo feature.
+//! `viewer` cargo feature (on by default), and gamepads behind `gamepad`.
 
+pub mod demo;
 pub mod follow;
 pub mod gamepad;
 pub mod gpu;
@@ -20,17 +23,12 @@ pub mod overlay;
 pub mod renderer;
 pub mod scene;
 pub mod simulation;
-pub mod states_file;
-pub mod trace;
-pub mod walker;
 pub mod window;
 
 pub use follow::FollowCamera;
 pub use gpu::{Gpu, GpuError};
 pub use headless::HeadlessRun;
-pub use input::{Bindings, InputFrame};
 pub use offscreen::{Image, Offscreen};
 pub use renderer::Renderer;
 pub use scene::{Camera, CharacterPose, Scene};
 pub use simulation::Simulation;
-pub use trace::InputTrace;

@@ -1,19 +1,21 @@
-//! The egui overlay: what the simulation is doing and how fast.
+//! The egui overlay: what the state machine is doing and how fast, and a
+//! heatmap of the similarity matrix behind the transition in flight.
 
-use super::input::InputFrame;
 use super::simulation::Status;
+use crate::machine::{InputFrame, TransitionInFlight};
+use crate::similarity::SimilarityMatrix;
 
 /// Everything the overlay shows for one frame.
 pub struct OverlayInfo<'a> {
     /// The first character's status.
-    pub status: Status,
+    pub status: Status<'a>,
     /// The input of the last tick, world terms.
     pub input: InputFrame,
     /// Ticks run so far.
     pub tick: u64,
     /// Smoothed frame time, ms.
     pub frame_ms: f32,
-    /// Smoothed simulation CPU time per tick, ms.
+    /// Smoothed simulation CPU time per tick (all characters), ms.
     pub tick_ms: f32,
     /// Number of characters.
     pub characters: usize,
@@ -25,40 +27,60 @@ pub struct OverlayInfo<'a> {
     pub error: Option<&'a str>,
 }
 
-/// Draws the overlay panel.
-pub fn show(ctx: &egui::Context, info: &OverlayInfo<'_>) {
+/// Draws the overlay: the status panel and, during a transition, the
+/// similarity panel.
+pub fn show(ctx: &egui::Context, info: &OverlayInfo<'_>, panel: &mut SimilarityPanel) {
     egui::Window::new("clipgraph")
         .default_pos([12.0, 12.0])
         .resizable(false)
-        .show(ctx, |ui| {
+        .show(ctx, |ui| status_panel(ui, info));
+    if let Some(transition) = &info.status.transition {
+        egui::Window::new("similarity")
+            .default_pos([12.0, 260.0])
+            .resizable(false)
+            .show(ctx, |ui| panel.show(ui, transition));
+    }
+}
+
+fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
+    let status = &info.status;
+    ui.label(format!("state: {}   speed {:.2} m/s", status.state, status.speed));
+    match &status.transition {
+        Some(t) => {
+            let states = &status.definition.states;
             ui.label(format!(
-                "state: {}   speed {:.2} m/s",
-                info.status.state, info.status.speed
+                "transition: {} -> {}  cost {:.3}  {} ({:.2} s in)",
+                states[t.event.from].name,
+                states[t.event.to].name,
+                t.event.cost,
+                t.event.blend.name(),
+                t.elapsed
             ));
+        }
+        None => {
             ui.label("transition: none in flight");
-            ui.horizontal(|ui| {
-                ui.label(format!(
-                    "stick ({:+.2}, {:+.2})  buttons {:#06b}",
-                    info.input.stick.x, info.input.stick.y, info.input.buttons
-                ));
-                stick_widget(ui, info.input.stick);
-            });
-            ui.label(format!(
-                "frame {:.1} ms   tick {:.3} ms   tick #{}",
-                info.frame_ms, info.tick_ms, info.tick
-            ));
-            ui.label(format!("{} character(s)   {}", info.characters, info.mode));
-            ui.small(info.adapter);
-            ui.small(
-                "WASD/arrows move, Shift run, P pause, N step, M slow, drag orbit, wheel zoom",
-            );
-            if let Some(error) = info.error {
-                ui.colored_label(
-                    egui::Color32::from_rgb(220, 60, 50),
-                    format!("states file: {error}"),
-                );
-            }
-        });
+        }
+    }
+    ui.horizontal(|ui| {
+        ui.label(format!(
+            "stick ({:+.2}, {:+.2})  buttons {:#06b}",
+            info.input.stick.x, info.input.stick.y, info.input.buttons.0
+        ));
+        stick_widget(ui, info.input.stick);
+    });
+    ui.label(format!(
+        "frame {:.1} ms   simulation {:.3} ms/tick   tick #{}",
+        info.frame_ms, info.tick_ms, info.tick
+    ));
+    ui.label(format!("{} character(s)   {}", info.characters, info.mode));
+    ui.small(info.adapter);
+    ui.small("WASD/arrows move, Shift run, P pause, N step, M slow, drag orbit, wheel zoom");
+    if let Some(error) = info.error {
+        ui.colored_label(
+            egui::Color32::from_rgb(220, 60, 50),
+            format!("states file not reloaded:\n{error}"),
+        );
+    }
 }
 
 /// A small circle with a dot where the stick points (world x right, z up).
@@ -69,6 +91,106 @@ fn stick_widget(ui: &mut egui::Ui, stick: glam::Vec2) {
     painter.circle_stroke(centre, 16.0, egui::Stroke::new(1.0, egui::Color32::GRAY));
     let dot = centre + egui::vec2(stick.x, -stick.y) * 16.0;
     painter.circle_filled(dot, 3.5, egui::Color32::from_rgb(240, 150, 60));
+}
+
+/// Largest side of the heatmap texture; bigger matrices are subsampled.
+const HEATMAP_MAX: usize = 256;
+/// Size of the heatmap on screen, points.
+const HEATMAP_SIZE: f32 = 200.0;
+
+/// The heatmap of a similarity matrix, kept as a texture until the matrix changes.
+#[derive(Default)]
+pub struct SimilarityPanel {
+    texture: Option<(MatrixKey, egui::TextureHandle)>,
+}
+
+/// Which matrix a texture shows: its address, shape and clips.
+type MatrixKey = (usize, usize, usize, usize, usize);
+
+impl SimilarityPanel {
+    /// Shows the heatmap of the transition's matrix with the chosen pair
+    /// marked and the searched window outlined.
+    pub fn show(&mut self, ui: &mut egui::Ui, transition: &TransitionInFlight<'_>) {
+        let matrix = transition.matrix;
+        let event = &transition.event;
+        let key = (
+            std::ptr::from_ref(matrix) as usize,
+            matrix.rows().len(),
+            matrix.cols().len(),
+            event.source_clip,
+            event.target_clip,
+        );
+        if self.texture.as_ref().is_none_or(|(k, _)| *k != key) {
+            let image = heatmap(matrix);
+            let handle = ui.ctx().load_texture("similarity", image, egui::TextureOptions::NEAREST);
+            self.texture = Some((key, handle));
+        }
+        let Some((_, texture)) = &self.texture else { return };
+        ui.label(format!(
+            "cost of source frame (down) -> target frame (across); bright = similar; chosen {} -> {}",
+            event.source_frame, event.target_frame
+        ));
+        let (rows, cols) = (matrix.rows(), matrix.cols());
+        let aspect = cols.len().max(1) as f32 / rows.len().max(1) as f32;
+        let size = if aspect >= 1.0 {
+            egui::vec2(HEATMAP_SIZE, HEATMAP_SIZE / aspect)
+        } else {
+            egui::vec2(HEATMAP_SIZE * aspect, HEATMAP_SIZE)
+        };
+        let response = ui.add(egui::Image::new((texture.id(), size)));
+        let rect = response.rect;
+        let at = |row: usize, col: usize| {
+            let u = (col.saturating_sub(cols.start) as f32 + 0.5) / cols.len().max(1) as f32;
+            let v = (row.saturating_sub(rows.start) as f32 + 0.5) / rows.len().max(1) as f32;
+            rect.min + egui::vec2(u * rect.width(), v * rect.height())
+        };
+        let painter = ui.painter();
+        let w = &event.window;
+        let last_source = (w.first_source + w.look_ahead).min(rows.end.saturating_sub(1));
+        let window = egui::Rect::from_two_pos(at(w.first_source, w.entry.0), at(last_source, w.entry.1.saturating_sub(1)));
+        painter.rect_stroke(
+            window.expand(1.0),
+            0.0,
+            egui::Stroke::new(1.0, egui::Color32::from_rgb(120, 200, 255)),
+            egui::StrokeKind::Outside,
+        );
+        let chosen = at(event.source_frame, event.target_frame);
+        let red = egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 60, 60));
+        painter.circle_stroke(chosen, 5.0, red);
+        painter.line_segment([egui::pos2(rect.left(), chosen.y), egui::pos2(chosen.x - 6.0, chosen.y)], red);
+        painter.line_segment([egui::pos2(chosen.x, rect.top()), egui::pos2(chosen.x, chosen.y - 6.0)], red);
+    }
+}
+
+/// Colours a matrix: low cost bright (yellow), high cost dark (blue), with
+/// costs normalised between the minimum and the 95th percentile.
+fn heatmap(matrix: &SimilarityMatrix) -> egui::ColorImage {
+    let (rows, cols) = (matrix.rows().len(), matrix.cols().len());
+    let step = rows.max(cols).div_ceil(HEATMAP_MAX).max(1);
+    let (h, w) = (rows.div_ceil(step).max(1), cols.div_ceil(step).max(1));
+    let costs = matrix.costs();
+    let mut finite: Vec<f32> = costs.iter().copied().filter(|c| c.is_finite()).collect();
+    finite.sort_by(f32::total_cmp);
+    let lo = finite.first().copied().unwrap_or(0.0);
+    let hi = finite.get(finite.len() * 95 / 100).copied().unwrap_or(1.0);
+    let span = (hi - lo).max(1e-6);
+    let mut pixels = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            let c = costs.get(y * step * cols + x * step).copied().unwrap_or(f32::INFINITY);
+            pixels.push(ramp(1.0 - ((c - lo) / span).clamp(0.0, 1.0)));
+        }
+    }
+    egui::ColorImage::new([w, h], pixels)
+}
+
+/// A dark-blue → teal → yellow colour ramp for `t` in 0..1.
+fn ramp(t: f32) -> egui::Color32 {
+    let t = if t.is_finite() { t } else { 0.0 };
+    let r = (255.0 * (1.6 * t - 0.6).clamp(0.0, 1.0)) as u8;
+    let g = (255.0 * (0.15 + 0.85 * t)) as u8;
+    let b = (255.0 * (0.45 + 0.3 * (1.0 - t) - 0.45 * t * t).clamp(0.0, 1.0)) as u8;
+    egui::Color32::from_rgb(r, g, b)
 }
 
 /// Runs the overlay's egui pass and paints it over a rendered frame; shared
@@ -121,10 +243,11 @@ impl OverlayPainter {
         target: (&wgpu::TextureView, (u32, u32)),
         raw: egui::RawInput,
         info: &OverlayInfo<'_>,
+        panel: &mut SimilarityPanel,
     ) -> egui::PlatformOutput {
         let (view, size) = target;
         let (device, queue) = (&gpu.device, &gpu.queue);
-        let output = self.ctx.run_pass(raw, |ctx| show(ctx, info));
+        let output = self.ctx.run_pass(raw, |ctx| show(ctx, info, panel));
         let primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [size.0, size.1],
@@ -166,5 +289,18 @@ impl OverlayPainter {
         }
         textures.clear();
         output.platform_output
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramp_runs_from_dark_to_bright() {
+        let lightness = |c: egui::Color32| u32::from(c.r()) + u32::from(c.g()) + u32::from(c.b());
+        assert!(lightness(ramp(0.0)) < lightness(ramp(0.5)));
+        assert!(lightness(ramp(0.5)) < lightness(ramp(1.0)));
+        assert_eq!(ramp(f32::NAN), ramp(0.0));
     }
 }

@@ -1,75 +1,89 @@
-//! The fixed-step simulation the viewer shows: N characters driven by the
-//! same input, with the last two steps kept so drawing can interpolate.
+//! The fixed-step simulation the viewer shows: N controllers on the same
+//! input, drawn side by side, with the last two steps kept so that drawing
+//! can interpolate between them.
 //!
 //! ```text
 //!  tick k−1 ──── tick k        draw at  k−1 + α,  α ∈ [0, 1)
 //!    previous     current      pose = lerp(previous, current, α)
 //! ```
+//!
+//! Every controller runs the same definition from the same start, so they
+//! move alike; each is drawn shifted by its own offset on a square grid.
 
-use super::input::{Bindings, InputFrame};
 use super::scene::{CharacterPose, Scene};
-use super::walker::{Walker, walker_skeleton};
 use crate::fk::{ModelPose, local_to_model};
-use crate::pose::Pose;
-use crate::skeleton::Skeleton;
+use crate::machine::load::load;
+use crate::machine::{Bindings, Controller, Definition, InputFrame, LoadErrors, TransitionInFlight};
 use glam::{DVec3, Vec3};
 use std::collections::VecDeque;
+use std::path::Path;
+use std::sync::Arc;
 
 /// Ticks between two trail points.
 const TRAIL_EVERY: u64 = 4;
 /// Trail points kept per character.
 const TRAIL_LENGTH: usize = 150;
-/// Spacing of the characters' starting positions, metres.
+/// Spacing of the characters on the grid, metres.
 const SPACING: f64 = 1.5;
+/// Bone radius as a fraction of the skeleton's standing height.
+const BONE_RADIUS: f32 = 0.026;
+/// Linear RGB of the bones.
+const BONE_COLOR: [f32; 3] = [0.86, 0.55, 0.30];
 
 /// One simulated character.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 struct Character {
-    walker: Walker,
+    controller: Controller,
+    offset: DVec3,
     previous: ModelPose,
     current: ModelPose,
     trail: VecDeque<DVec3>,
 }
 
 /// What the overlay reports about the first character.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Status {
+#[derive(Debug, Clone, Copy)]
+pub struct Status<'a> {
     /// The current state's name.
-    pub state: String,
-    /// Ground speed, m/s.
+    pub state: &'a str,
+    /// Ground speed over the last tick, m/s.
     pub speed: f32,
+    /// The transition whose blend is on screen.
+    pub transition: Option<TransitionInFlight<'a>>,
+    /// The definition, for state names.
+    pub definition: &'a Definition,
 }
 
-/// N characters stepped together at a fixed rate.
-#[derive(Debug, Clone)]
+/// N controllers stepped together at the definition's tick rate.
+#[derive(Debug)]
 pub struct Simulation {
-    skeleton: Skeleton,
-    bindings: Bindings,
     characters: Vec<Character>,
-    pose: Pose,
+    bone_radius: f32,
     tick: u64,
-    dt: f32,
 }
 
 impl Simulation {
-    /// `count` characters on a square grid around the origin, stepping at
-    /// `tick_rate` Hz.
+    /// Loads a states file and starts `count` controllers on it.
+    pub fn load(path: &Path, count: usize) -> Result<Simulation, LoadErrors> {
+        Ok(Simulation::new(Arc::new(load(path)?), count))
+    }
+
+    /// `count` controllers (at least one) on a definition, laid out on a square grid.
     #[must_use]
-    pub fn new(count: usize, tick_rate: f64, bindings: Bindings) -> Simulation {
-        let skeleton = walker_skeleton();
-        let run = bindings.action("run").unwrap_or(usize::MAX);
-        let side = (count as f64).sqrt().ceil().max(1.0) as usize;
-        let mut pose = Pose::identity(skeleton.len());
-        let characters = (0..count.max(1))
+    pub fn new(definition: Arc<Definition>, count: usize) -> Simulation {
+        let count = count.max(1);
+        let side = (count as f64).sqrt().ceil() as usize;
+        let centre = (side as f64 - 1.0) * 0.5;
+        let joints = definition.skeleton.len();
+        let characters = (0..count)
             .map(|i| {
                 let (col, row) = ((i % side) as f64, (i / side) as f64);
-                let centre = (side as f64 - 1.0) * 0.5;
-                let walker = Walker::new((col - centre) * SPACING, (row - centre) * SPACING, run);
-                walker.write_pose(&skeleton, &mut pose);
-                let mut current = ModelPose::new(skeleton.len());
-                local_to_model(&skeleton, &pose, &mut current);
+                let controller = Controller::new(Arc::clone(&definition));
+                let offset = DVec3::new((col - centre) * SPACING, 0.0, (row - centre) * SPACING);
+                let mut current = ModelPose::new(joints);
+                pose_of(&controller, offset, &mut current);
                 Character {
-                    walker,
+                    controller,
+                    offset,
                     previous: current.clone(),
                     current,
                     trail: VecDeque::with_capacity(TRAIL_LENGTH),
@@ -77,19 +91,32 @@ impl Simulation {
             })
             .collect();
         Simulation {
-            skeleton,
-            bindings,
+            bone_radius: BONE_RADIUS * standing_height(&definition),
             characters,
-            pose,
             tick: 0,
-            dt: (1.0 / tick_rate) as f32,
         }
     }
 
-    /// The number of ticks run so far.
+    /// Loads the states file again and swaps it into every controller. On
+    /// error the controllers keep running the old definition.
+    pub fn reload(&mut self, path: &Path) -> Result<(), LoadErrors> {
+        let definition = Arc::new(load(path)?);
+        for c in &mut self.characters {
+            c.controller.swap_definition(Arc::clone(&definition));
+        }
+        Ok(())
+    }
+
+    /// The definition being run.
     #[must_use]
-    pub fn tick_count(&self) -> u64 {
-        self.tick
+    pub fn definition(&self) -> &Arc<Definition> {
+        self.characters[0].controller.definition()
+    }
+
+    /// The input bindings of the states file.
+    #[must_use]
+    pub fn bindings(&self) -> &Bindings {
+        &self.definition().bindings
     }
 
     /// The number of characters.
@@ -98,34 +125,25 @@ impl Simulation {
         self.characters.len()
     }
 
+    /// The number of ticks run so far.
+    #[must_use]
+    pub fn tick_count(&self) -> u64 {
+        self.tick
+    }
+
     /// The fixed step, seconds.
     #[must_use]
-    pub fn dt(&self) -> f32 {
-        self.dt
+    pub fn dt(&self) -> f64 {
+        self.definition().dt()
     }
 
-    /// The bindings in use.
-    #[must_use]
-    pub fn bindings(&self) -> &Bindings {
-        &self.bindings
-    }
-
-    /// Replaces the bindings (after a hot reload).
-    pub fn set_bindings(&mut self, bindings: Bindings) {
-        let run = bindings.action("run").unwrap_or(usize::MAX);
-        for c in &mut self.characters {
-            c.walker.set_run_action(run);
-        }
-        self.bindings = bindings;
-    }
-
-    /// Advances every character by one step with the same input.
+    /// Advances every controller by one step with the same input.
     pub fn step(&mut self, input: &InputFrame) {
         for c in &mut self.characters {
-            c.walker.tick(input, self.dt);
-            c.walker.write_pose(&self.skeleton, &mut self.pose);
+            c.controller.tick(input);
+            c.controller.clear_events();
             std::mem::swap(&mut c.previous, &mut c.current);
-            local_to_model(&self.skeleton, &self.pose, &mut c.current);
+            pose_of(&c.controller, c.offset, &mut c.current);
             if self.tick.is_multiple_of(TRAIL_EVERY) {
                 if c.trail.len() == TRAIL_LENGTH {
                     c.trail.pop_front();
@@ -146,11 +164,14 @@ impl Simulation {
 
     /// The overlay's view of the first character.
     #[must_use]
-    pub fn status(&self) -> Status {
-        let w = &self.characters[0].walker;
+    pub fn status(&self) -> Status<'_> {
+        let c = &self.characters[0];
+        let step = c.current.root - c.previous.root;
         Status {
-            state: w.activity().to_string(),
-            speed: w.speed(),
+            state: c.controller.state_name(),
+            speed: (step.x.hypot(step.z) / self.dt()) as f32,
+            transition: c.controller.transition_in_flight(),
+            definition: c.controller.definition(),
         }
     }
 
@@ -162,26 +183,44 @@ impl Simulation {
             .characters
             .resize_with(self.characters.len(), CharacterPose::default);
         for (c, out) in self.characters.iter().zip(&mut scene.characters) {
+            let skeleton = c.controller.skeleton();
+            scratch.positions.resize(skeleton.len(), Vec3::ZERO);
+            scratch.rotations.resize(skeleton.len(), glam::Quat::IDENTITY);
             lerp_model(&c.previous, &c.current, alpha, scratch);
-            out.set_pose(&self.skeleton, scratch, scene.origin);
+            out.set_pose(skeleton, scratch, scene.origin);
             out.trail.clear();
             out.trail
                 .extend(c.trail.iter().map(|p| (*p - scene.origin).as_vec3()));
-            out.trail.push(Vec3::new(
-                (scratch.root.x - scene.origin.x) as f32,
-                0.0,
-                (scratch.root.z - scene.origin.z) as f32,
-            ));
-            out.bone_radius = 0.045;
-            out.color = [0.86, 0.55, 0.30];
+            let root = scratch.root - scene.origin;
+            out.trail.push(Vec3::new(root.x as f32, 0.0, root.z as f32));
+            out.bone_radius = self.bone_radius;
+            out.color = BONE_COLOR;
         }
     }
 
     /// A model pose buffer sized for this simulation's skeleton.
     #[must_use]
     pub fn model_buffer(&self) -> ModelPose {
-        ModelPose::new(self.skeleton.len())
+        ModelPose::new(self.definition().skeleton.len())
     }
+}
+
+/// A controller's pose as a model pose, shifted by `offset`.
+fn pose_of(controller: &Controller, offset: DVec3, out: &mut ModelPose) {
+    let skeleton = controller.skeleton();
+    if out.positions.len() != skeleton.len() {
+        *out = ModelPose::new(skeleton.len());
+    }
+    local_to_model(skeleton, controller.pose(), out);
+    out.root += offset;
+}
+
+/// The skeleton's rest height (highest minus lowest joint), at least 0.5 m.
+fn standing_height(definition: &Definition) -> f32 {
+    let rest = crate::fk::rest_pose(&definition.skeleton);
+    let ys = rest.positions.iter().map(|p| p.y);
+    let (lo, hi) = ys.fold((f32::MAX, f32::MIN), |(lo, hi), y| (lo.min(y), hi.max(y)));
+    (hi - lo).max(0.5)
 }
 
 /// Interpolates two model poses: roots and positions linearly, rotations by
@@ -193,71 +232,5 @@ pub fn lerp_model(a: &ModelPose, b: &ModelPose, t: f32, out: &mut ModelPose) {
     }
     for ((o, p), q) in out.rotations.iter_mut().zip(&a.rotations).zip(&b.rotations) {
         *o = p.lerp(*q, t);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use glam::Vec2;
-
-    #[test]
-    fn characters_start_apart_and_move_together() {
-        let mut sim = Simulation::new(4, 60.0, Bindings::default());
-        let mut scene = Scene::default();
-        let mut scratch = sim.model_buffer();
-        sim.write_scene(1.0, &mut scratch, &mut scene);
-        let start: Vec<Vec3> = scene.characters.iter().map(|c| c.points[0]).collect();
-        assert_eq!(start.len(), 4);
-        for i in 0..4 {
-            for j in i + 1..4 {
-                assert!(start[i].distance(start[j]) > 1.0);
-            }
-        }
-        let input = InputFrame {
-            stick: Vec2::Y,
-            buttons: 0,
-        };
-        for _ in 0..60 {
-            sim.step(&input);
-        }
-        sim.write_scene(1.0, &mut scratch, &mut scene);
-        for (c, s) in scene.characters.iter().zip(&start) {
-            assert!(c.points[0].z - s.z > 0.5, "each walked along +Z");
-        }
-    }
-
-    #[test]
-    fn interpolation_lies_between_the_last_two_steps() {
-        let mut sim = Simulation::new(1, 60.0, Bindings::default());
-        let input = InputFrame {
-            stick: Vec2::X,
-            buttons: 0,
-        };
-        for _ in 0..30 {
-            sim.step(&input);
-        }
-        let (a, b, mid) = (sim.focus(0.0), sim.focus(1.0), sim.focus(0.5));
-        assert!(b.x > a.x);
-        assert!((mid.x - (a.x + b.x) * 0.5).abs() < 1e-9);
-    }
-
-    #[test]
-    fn same_inputs_give_the_same_scene() {
-        let run = |n| {
-            let mut sim = Simulation::new(2, 60.0, Bindings::default());
-            for k in 0..n {
-                let stick = Vec2::from_angle(k as f32 * 0.05);
-                sim.step(&InputFrame {
-                    stick,
-                    buttons: (k / 50) as u32 & 1,
-                });
-            }
-            let mut scene = Scene::default();
-            let mut scratch = sim.model_buffer();
-            sim.write_scene(0.3, &mut scratch, &mut scene);
-            scene
-        };
-        assert_eq!(run(200), run(200));
     }
 }

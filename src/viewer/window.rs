@@ -11,15 +11,14 @@
 
 use super::follow::FollowCamera;
 use super::gpu::{Gpu, GpuError};
-use super::input::{self, InputFrame, MoveKeys};
+use super::input;
 use super::offscreen::Offscreen;
-use super::overlay::{OverlayInfo, OverlayPainter};
+use super::overlay::{OverlayInfo, OverlayPainter, SimilarityPanel};
 use super::renderer::Renderer;
 use super::scene::Scene;
 use super::simulation::Simulation;
-use super::states_file;
-use super::trace::{InputTrace, TraceError};
 use crate::fk::ModelPose;
+use crate::machine::{InputFrame, LoadErrors, Trace, TraceError, TracePlayer, TraceRecorder};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
@@ -27,11 +26,9 @@ use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
-use winit::keyboard::{Key, NamedKey};
+use winit::keyboard::{Key, NamedKey, PhysicalKey};
 use winit::window::{Window, WindowId};
 
-/// Simulation rate when not replaying, Hz.
-const TICK_RATE: f64 = 60.0;
 /// Most ticks run in one frame, so a slow frame cannot snowball.
 const MAX_TICKS_PER_FRAME: u32 = 8;
 /// Time scale in slow motion.
@@ -72,9 +69,9 @@ pub enum PlayError {
     /// A trace could not be read or written.
     #[error(transparent)]
     Trace(#[from] TraceError),
-    /// The states file could not be read at start.
-    #[error(transparent)]
-    States(#[from] states_file::StatesFileError),
+    /// The states file could not be loaded at start.
+    #[error("{0}")]
+    States(#[from] LoadErrors),
     /// The screenshot could not be written.
     #[error("{path}: {message}")]
     Screenshot {
@@ -87,21 +84,17 @@ pub enum PlayError {
 
 /// Opens the window and runs until it is closed (or the tick limit is hit).
 pub fn run(options: PlayOptions) -> Result<(), PlayError> {
-    let bindings = if options.states.exists() || options.replay.is_none() {
-        states_file::load_bindings(&options.states)?
-    } else {
-        input::Bindings::default()
+    let simulation = Simulation::load(&options.states, options.characters)?;
+    let names = simulation.bindings().button_names();
+    let tick_rate = simulation.definition().tick_rate;
+    let replay = match &options.replay {
+        Some(path) => Some(Trace::load(path)?.player(&names, tick_rate)?),
+        None => None,
     };
-    let replay = options
-        .replay
-        .as_deref()
-        .map(InputTrace::load)
-        .transpose()?;
-    let tick_rate = replay.as_ref().map_or(TICK_RATE, |t| t.tick_rate);
-    let simulation = Simulation::new(options.characters, tick_rate, bindings);
+    let recorder = TraceRecorder::new(&names, tick_rate.round() as u32);
     let event_loop = EventLoop::new().map_err(|e| PlayError::NoDisplay(e.to_string()))?;
     event_loop.set_control_flow(ControlFlow::Poll);
-    let mut app = App::new(options, simulation, replay, tick_rate);
+    let mut app = App::new(options, simulation, replay, recorder);
     event_loop
         .run_app(&mut app)
         .map_err(|e| PlayError::NoDisplay(e.to_string()))?;
@@ -116,6 +109,7 @@ struct Graphics {
     gpu: Gpu,
     renderer: Renderer,
     overlay: OverlayPainter,
+    panel: SimilarityPanel,
     egui_state: egui_winit::State,
 }
 
@@ -131,12 +125,11 @@ struct App {
     options: PlayOptions,
     graphics: Option<Graphics>,
     simulation: Simulation,
-    replay: Option<InputTrace>,
-    recording: InputTrace,
+    replay: Option<TracePlayer>,
+    recorder: TraceRecorder,
     camera: FollowCamera,
     scene: Scene,
     scratch: ModelPose,
-    keys: MoveKeys,
     held: Vec<String>,
     mouse: Mouse,
     last_frame: Option<Instant>,
@@ -166,8 +159,8 @@ impl App {
     fn new(
         options: PlayOptions,
         simulation: Simulation,
-        replay: Option<InputTrace>,
-        tick_rate: f64,
+        replay: Option<TracePlayer>,
+        recorder: TraceRecorder,
     ) -> App {
         let camera = FollowCamera::new(simulation.focus(1.0));
         let scratch = simulation.model_buffer();
@@ -179,9 +172,8 @@ impl App {
             scratch,
             simulation,
             replay,
-            recording: InputTrace::new(tick_rate),
+            recorder,
             scene: Scene::default(),
-            keys: MoveKeys::default(),
             held: Vec::new(),
             mouse: Mouse::default(),
             last_frame: None,
@@ -189,7 +181,7 @@ impl App {
             paused: false,
             slow: false,
             step_once: false,
-            last_input: InputFrame::default(),
+            last_input: InputFrame::NEUTRAL,
             frame_ms: 0.0,
             tick_ms: 0.0,
             reload,
@@ -206,7 +198,7 @@ impl App {
             return Err(err);
         }
         if let Some(path) = &self.options.record {
-            self.recording.save(path)?;
+            self.recorder.trace().save(path)?;
         }
         if self.options.exit_after_ticks.is_some() {
             let t = &self.totals;
@@ -229,21 +221,18 @@ impl App {
 
     /// The input for the next tick, from the trace or the devices.
     fn next_input(&mut self) -> InputFrame {
-        if let Some(trace) = &self.replay {
-            return trace.input(self.simulation.tick_count());
+        if let Some(trace) = &mut self.replay {
+            return trace.next().unwrap_or(InputFrame::NEUTRAL);
         }
-        let bindings = self.simulation.bindings();
-        let key_buttons = bindings.keys_mask(self.held.iter().map(String::as_str));
-        let pad = input::map_pad(self.pads.state(), bindings);
         let lens = self.camera.lens;
-        input::combine(self.keys.screen_stick(), key_buttons, pad, |s| {
+        input::input_frame(self.simulation.bindings(), &self.held, self.pads.state(), |s| {
             lens.screen_to_world_stick(s)
         })
     }
 
     /// Runs the ticks this frame owes; returns the interpolation fraction.
     fn advance(&mut self, elapsed: Duration) -> f32 {
-        let dt = f64::from(self.simulation.dt());
+        let dt = self.simulation.dt();
         let scale = if self.slow { SLOW_MOTION } else { 1.0 };
         if !self.paused {
             self.accumulator += elapsed.as_secs_f64() * scale;
@@ -259,7 +248,7 @@ impl App {
             let ms = start.elapsed().as_secs_f32() * 1e3;
             self.tick_ms = smooth(self.tick_ms, ms);
             self.camera.follow(self.simulation.focus(1.0), dt);
-            self.recording.inputs.push(input);
+            self.recorder.record(&input);
             self.last_input = input;
             self.accumulator -= dt;
             ran += 1;
@@ -278,11 +267,8 @@ impl App {
         if changes.try_iter().count() == 0 {
             return;
         }
-        match states_file::load_bindings(&self.options.states) {
-            Ok(bindings) => {
-                self.simulation.set_bindings(bindings);
-                self.reload_error = None;
-            }
+        match self.simulation.reload(&self.options.states) {
+            Ok(()) => self.reload_error = None,
             Err(err) => self.reload_error = Some(err.to_string()),
         }
     }
@@ -361,29 +347,28 @@ impl App {
         graphics.present(&self.scene, &info);
     }
 
-    fn on_key(&mut self, event_loop: &ActiveEventLoop, key: &Key, pressed: bool) {
-        let name = key_name(key);
-        self.held.retain(|k| *k != name);
-        if pressed {
-            self.held.push(name);
+    /// Tracks held key codes (for the bindings) and handles the viewer's own keys.
+    fn on_key(&mut self, event_loop: &ActiveEventLoop, event: &winit::event::KeyEvent) {
+        let pressed = event.state == ElementState::Pressed;
+        if let PhysicalKey::Code(code) = event.physical_key {
+            let name = format!("{code:?}");
+            self.held.retain(|k| *k != name);
+            if pressed {
+                self.held.push(name);
+            }
         }
-        match key {
-            Key::Named(NamedKey::ArrowUp) => self.keys.forward = pressed,
-            Key::Named(NamedKey::ArrowDown) => self.keys.back = pressed,
-            Key::Named(NamedKey::ArrowLeft) => self.keys.left = pressed,
-            Key::Named(NamedKey::ArrowRight) => self.keys.right = pressed,
-            Key::Named(NamedKey::Escape) if pressed => event_loop.exit(),
+        if !pressed {
+            return;
+        }
+        match &event.logical_key {
+            Key::Named(NamedKey::Escape) => event_loop.exit(),
             Key::Character(c) => match c.to_lowercase().as_str() {
-                "w" => self.keys.forward = pressed,
-                "s" => self.keys.back = pressed,
-                "a" => self.keys.left = pressed,
-                "d" => self.keys.right = pressed,
-                "p" if pressed => self.paused = !self.paused,
-                "n" if pressed => {
+                "p" => self.paused = !self.paused,
+                "n" => {
                     self.paused = true;
                     self.step_once = true;
                 }
-                "m" if pressed => self.slow = !self.slow,
+                "m" => self.slow = !self.slow,
                 _ => {}
             },
             _ => {}
@@ -415,17 +400,8 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::RedrawRequested => self.redraw(event_loop),
-            WindowEvent::KeyboardInput { event, .. } if !consumed => {
-                self.on_key(
-                    event_loop,
-                    &event.logical_key,
-                    event.state == ElementState::Pressed,
-                );
-            }
-            WindowEvent::Focused(false) => {
-                self.keys = MoveKeys::default();
-                self.held.clear();
-            }
+            WindowEvent::KeyboardInput { event, .. } if !consumed => self.on_key(event_loop, &event),
+            WindowEvent::Focused(false) => self.held.clear(),
             WindowEvent::MouseInput {
                 state,
                 button: MouseButton::Left | MouseButton::Right,
@@ -507,6 +483,7 @@ impl Graphics {
             gpu,
             renderer,
             overlay,
+            panel: SimilarityPanel::default(),
             egui_state,
         })
     }
@@ -539,7 +516,7 @@ impl Graphics {
         let raw = self.egui_state.take_egui_input(&self.window);
         let platform = self
             .overlay
-            .paint(&self.gpu, &mut encoder, (view, size), raw, info);
+            .paint(&self.gpu, &mut encoder, (view, size), raw, info, &mut self.panel);
         self.egui_state
             .handle_platform_output(&self.window, platform);
         encoder.finish()
@@ -596,15 +573,6 @@ fn smooth(previous: f32, sample: f32) -> f32 {
         sample
     } else {
         previous * 0.9 + sample * 0.1
-    }
-}
-
-/// A key's name as bindings spell it: `Shift`, `Space`, or the character.
-fn key_name(key: &Key) -> String {
-    match key {
-        Key::Named(named) => format!("{named:?}"),
-        Key::Character(c) => c.to_string(),
-        _ => String::new(),
     }
 }
 
