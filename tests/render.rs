@@ -3,8 +3,9 @@
 //! drawn. Skips (with a note) where no graphics adapter exists.
 #![cfg(feature = "viewer")]
 
-use clipgraph::viewer::{Bindings, Gpu, HeadlessRun, Image, InputFrame, InputTrace, Simulation};
-use glam::Vec2;
+use clipgraph::machine::trace::TraceEvent;
+use clipgraph::machine::{Trace, TracePlayer};
+use clipgraph::viewer::{Gpu, HeadlessRun, Image, Simulation, demo};
 
 const SIZE: (u32, u32) = (320, 180);
 
@@ -18,17 +19,20 @@ fn gpu_or_skip() -> Option<Gpu> {
     }
 }
 
-/// A trace that walks along world +X for `ticks` ticks.
-fn walk_trace(ticks: usize) -> InputTrace {
-    let mut trace = InputTrace::new(60.0);
-    trace.inputs = vec![
-        InputFrame {
-            stick: Vec2::X,
-            buttons: 0
-        };
-        ticks
-    ];
-    trace
+/// The demo controller with `count` characters, and a trace that walks
+/// along world +X for `ticks` ticks.
+fn demo_run(gpu: Gpu, count: usize, ticks: u64) -> (tempfile::TempDir, HeadlessRun) {
+    let dir = tempfile::tempdir().unwrap();
+    let states = demo::write_demo(dir.path()).unwrap();
+    let simulation = Simulation::load(&states, count).unwrap();
+    let trace = Trace {
+        tick_rate: 60,
+        ticks,
+        events: vec![TraceEvent { tick: 0, stick: (1.0, 0.0), buttons: vec![] }],
+    };
+    let names = simulation.bindings().button_names();
+    let player: TracePlayer = trace.player(&names, 60.0).unwrap();
+    (dir, HeadlessRun::new(gpu, simulation, player, SIZE))
 }
 
 /// Whether a pixel has the bones' warm orange-brown colour.
@@ -56,8 +60,7 @@ fn character_pixels(image: &Image) -> (f32, f32, usize) {
 fn replayed_trace_draws_a_walking_character_on_the_ground() {
     let Some(gpu) = gpu_or_skip() else { return };
     eprintln!("rendering on {}", gpu.describe());
-    let simulation = Simulation::new(1, 60.0, Bindings::default());
-    let mut run = HeadlessRun::new(gpu, simulation, walk_trace(120), SIZE);
+    let (_dir, mut run) = demo_run(gpu, 1, 120);
     run.set_follow(false);
     let first = run.render().unwrap();
     run.advance_to(60);
@@ -107,14 +110,12 @@ fn replayed_trace_draws_a_walking_character_on_the_ground() {
 fn many_characters_are_all_drawn() {
     let Some(gpu) = gpu_or_skip() else { return };
     let one = {
-        let simulation = Simulation::new(1, 60.0, Bindings::default());
-        let mut run = HeadlessRun::new(gpu, simulation, walk_trace(1), SIZE);
+        let (_dir, mut run) = demo_run(gpu, 1, 1);
         run.camera_mut().zoom(3.0);
         character_pixels(&run.render().unwrap()).2
     };
     let Some(gpu) = gpu_or_skip() else { return };
-    let simulation = Simulation::new(9, 60.0, Bindings::default());
-    let mut run = HeadlessRun::new(gpu, simulation, walk_trace(1), SIZE);
+    let (_dir, mut run) = demo_run(gpu, 9, 1);
     run.camera_mut().zoom(3.0);
     let nine = character_pixels(&run.render().unwrap()).2;
     assert!(

@@ -11,6 +11,8 @@ mod remap;
 mod replay;
 
 #[cfg(feature = "viewer")]
+mod demo;
+#[cfg(feature = "viewer")]
 mod play;
 #[cfg(feature = "viewer")]
 mod render;
@@ -45,6 +47,9 @@ enum Command {
     Check(check::Args),
     /// Run a controller headless over an input trace; print the pose hash.
     Replay(replay::Args),
+    /// Write a demo controller (procedural clips, states file, trace) to try without mocap.
+    #[cfg(feature = "viewer")]
+    Demo(demo::Args),
     /// Open a window and steer the character (the default command).
     #[cfg(feature = "viewer")]
     Play(play::Args),
@@ -83,6 +88,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Remap(args)) => remap::run(args),
         Some(Command::Check(args)) => check::run(args),
         Some(Command::Replay(args)) => replay::run(args),
+        #[cfg(feature = "viewer")]
+        Some(Command::Demo(args)) => demo::run(args),
         #[cfg(feature = "viewer")]
         Some(Command::Play(args)) => play::run(args),
         #[cfg(feature = "viewer")]

@@ -193,16 +193,35 @@ Controller(
 )
 "#;
 
-/// Writes `idle.bvh`, `walk.bvh` and `demo.ron` into `dir` and returns the
-/// states file's path.
+/// A ten-second trace for the demo: stand, walk ahead, turn right, walk
+/// back diagonally, stop.
+pub const TRACE: &str = r#"Trace(
+    tick_rate: 60,
+    ticks: 600,
+    events: [
+        (tick: 0, stick: (0.0, 0.0)),
+        (tick: 30, stick: (0.0, 1.0)),
+        (tick: 200, stick: (1.0, 0.0)),
+        (tick: 330, stick: (0.7, -0.7)),
+        (tick: 480, stick: (0.0, 0.0)),
+    ],
+)
+"#;
+
+/// Writes `idle.bvh`, `walk.bvh`, the states file `demo.ron` and the trace
+/// `demo_trace.ron` into `dir`; returns the states file's path.
 pub fn write_demo(dir: &Path) -> Result<PathBuf, DemoError> {
     let options = WriteOptions::default();
     write_file(&idle_clip()?, dir.join("idle.bvh"), &options)?;
     write_file(&walk_clip()?, dir.join("walk.bvh"), &options)?;
-    let states = dir.join("demo.ron");
-    std::fs::write(&states, STATES).map_err(|source| DemoError::Io {
-        path: states.display().to_string(),
-        source,
-    })?;
-    Ok(states)
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|source| DemoError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Ok::<_, DemoError>(path)
+    };
+    write("demo_trace.ron", TRACE)?;
+    write("demo.ron", STATES)
 }

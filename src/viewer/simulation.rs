@@ -234,3 +234,83 @@ pub fn lerp_model(a: &ModelPose, b: &ModelPose, t: f32, out: &mut ModelPose) {
         *o = p.lerp(*q, t);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+
+    fn demo(count: usize) -> (tempfile::TempDir, Simulation) {
+        let dir = tempfile::tempdir().unwrap();
+        let states = crate::viewer::demo::write_demo(dir.path()).unwrap();
+        let sim = Simulation::load(&states, count).unwrap();
+        (dir, sim)
+    }
+
+    fn forward() -> InputFrame {
+        InputFrame::new(Vec2::Y, crate::machine::Buttons::NONE)
+    }
+
+    #[test]
+    fn characters_start_apart_and_walk_together() {
+        let (_dir, mut sim) = demo(4);
+        let mut scene = Scene::default();
+        let mut scratch = sim.model_buffer();
+        sim.write_scene(1.0, &mut scratch, &mut scene);
+        let start: Vec<Vec3> = scene.characters.iter().map(|c| c.points[0]).collect();
+        assert_eq!(start.len(), 4);
+        for i in 0..4 {
+            for j in i + 1..4 {
+                assert!(start[i].distance(start[j]) > 1.0, "{i} and {j} overlap");
+            }
+        }
+        for _ in 0..120 {
+            sim.step(&forward());
+        }
+        assert_eq!(sim.status().state, "walk");
+        sim.write_scene(1.0, &mut scratch, &mut scene);
+        let moved: Vec<f32> = scene.characters.iter().zip(&start).map(|(c, s)| c.points[0].z - s.z).collect();
+        assert!(moved[0] > 0.5, "walked along +Z: {moved:?}");
+        assert!(moved.iter().all(|m| (m - moved[0]).abs() < 1e-4), "all alike: {moved:?}");
+        assert!(scene.characters[0].trail.len() > 10);
+    }
+
+    #[test]
+    fn interpolation_lies_between_the_last_two_steps() {
+        let (_dir, mut sim) = demo(1);
+        for _ in 0..90 {
+            sim.step(&forward());
+        }
+        let (a, b, mid) = (sim.focus(0.0), sim.focus(1.0), sim.focus(0.5));
+        assert!(b.z > a.z);
+        assert!((mid - (a + b) * 0.5).length() < 1e-9);
+    }
+
+    #[test]
+    fn the_same_inputs_give_the_same_scene() {
+        let run = || {
+            let (_dir, mut sim) = demo(2);
+            for k in 0..200 {
+                let stick = Vec2::from_angle(k as f32 * 0.02).perp();
+                sim.step(&InputFrame::new(stick, crate::machine::Buttons::NONE));
+            }
+            let mut scene = Scene::default();
+            let mut scratch = sim.model_buffer();
+            sim.write_scene(0.3, &mut scratch, &mut scene);
+            scene
+        };
+        assert_eq!(run(), run());
+    }
+
+    #[test]
+    fn a_broken_reload_keeps_the_old_definition() {
+        let (dir, mut sim) = demo(1);
+        let states = dir.path().join("demo.ron");
+        std::fs::write(&states, "Controller(tick_rate: ").unwrap();
+        assert!(sim.reload(&states).is_err());
+        sim.step(&forward());
+        assert_eq!(sim.tick_count(), 1);
+        std::fs::write(&states, crate::viewer::demo::STATES).unwrap();
+        sim.reload(&states).unwrap();
+    }
+}
