@@ -1,60 +1,98 @@
 //! Viewer costs: one offscreen frame at 1280×720 (draw + read back) for 1 and
-//! 100 characters, and the simulation's CPU time per tick.
+//! 100 characters, and the simulation's CPU time per tick (all characters).
 //!
 //! Run with `cargo bench --bench viewer -- --warm-up-time 1 --measurement-time 3`.
-//! Without a graphics adapter the frame benchmarks print a note and measure nothing.
+//! Controllers: the built-in demo, and `states/games105.ron` when the shared
+//! motion capture is there (`CLIPGRAPH_MOCAP_DIR`). Without a graphics
+//! adapter the frame benchmarks print a note and measure nothing.
 
-use clipgraph::viewer::{Bindings, Gpu, HeadlessRun, InputFrame, InputTrace, Simulation};
+use clipgraph::machine::trace::TraceEvent;
+use clipgraph::machine::{Buttons, InputFrame, Trace};
+use clipgraph::testdata::mocap_dir;
+use clipgraph::viewer::{Gpu, HeadlessRun, Simulation, demo};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::Vec2;
 use std::hint::black_box;
+use std::path::PathBuf;
 
 const COUNTS: [usize; 2] = [1, 100];
 
-fn walking(ticks: usize) -> InputTrace {
-    let mut trace = InputTrace::new(60.0);
-    trace.inputs = (0..ticks)
-        .map(|k| InputFrame {
-            stick: Vec2::from_angle(k as f32 * 0.01),
-            buttons: 0,
-        })
-        .collect();
-    trace
+/// The controllers to measure: (name, states file), keeping the demo's directory alive.
+fn controllers(demo_dir: &tempfile::TempDir) -> Vec<(&'static str, PathBuf)> {
+    let mut list = vec![("demo", demo::write_demo(demo_dir.path()).unwrap())];
+    let configured = std::env::var_os("CLIPGRAPH_MOCAP_DIR").is_some();
+    if configured && mocap_dir().join("games105").is_dir() {
+        // The states file finds its clips through ${CLIPGRAPH_MOCAP_DIR}.
+        list.push((
+            "games105",
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("states/games105.ron"),
+        ));
+    } else {
+        eprintln!("skipping games105: set CLIPGRAPH_MOCAP_DIR to the shared motion capture");
+    }
+    list
+}
+
+/// Walks forward, then turns, for two seconds.
+fn walking() -> Trace {
+    Trace {
+        tick_rate: 60,
+        ticks: 120,
+        events: vec![
+            TraceEvent {
+                tick: 0,
+                stick: (0.0, 1.0),
+                buttons: vec![],
+            },
+            TraceEvent {
+                tick: 80,
+                stick: (1.0, 0.0),
+                buttons: vec![],
+            },
+        ],
+    }
 }
 
 fn frame(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
     let mut group = c.benchmark_group("frame_1280x720");
     group.sample_size(10);
-    for count in COUNTS {
-        let gpu = match Gpu::headless() {
-            Ok(gpu) => gpu,
-            Err(err) => {
-                eprintln!("skipping frame benchmarks: {err}");
-                return;
-            }
-        };
-        eprintln!("adapter: {}", gpu.describe());
-        let simulation = Simulation::new(count, 60.0, Bindings::default());
-        let mut run = HeadlessRun::new(gpu, simulation, walking(120), (1280, 720));
-        run.camera_mut().zoom(if count > 1 { 4.0 } else { 1.0 });
-        run.advance_to(120);
-        group.bench_function(BenchmarkId::from_parameter(count), |b| {
-            b.iter(|| black_box(run.render().unwrap()));
-        });
+    for (name, states) in controllers(&dir) {
+        for count in COUNTS {
+            let gpu = match Gpu::headless() {
+                Ok(gpu) => gpu,
+                Err(err) => {
+                    eprintln!("skipping frame benchmarks: {err}");
+                    return;
+                }
+            };
+            eprintln!("adapter: {}", gpu.describe());
+            let simulation = Simulation::load(&states, count).unwrap();
+            let names = simulation.bindings().button_names();
+            let player = walking()
+                .player(&names, simulation.definition().tick_rate)
+                .unwrap();
+            let mut run = HeadlessRun::new(gpu, simulation, player, (1280, 720));
+            run.camera_mut().zoom(if count > 1 { 4.0 } else { 1.0 });
+            run.advance_to(120);
+            group.bench_function(BenchmarkId::new(name, count), |b| {
+                b.iter(|| black_box(run.render().unwrap()));
+            });
+        }
     }
 }
 
 fn tick(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
     let mut group = c.benchmark_group("simulation_tick");
-    let input = InputFrame {
-        stick: Vec2::new(0.6, 0.8),
-        buttons: 0,
-    };
-    for count in COUNTS {
-        let mut simulation = Simulation::new(count, 60.0, Bindings::default());
-        group.bench_function(BenchmarkId::from_parameter(count), |b| {
-            b.iter(|| simulation.step(black_box(&input)));
-        });
+    let input = InputFrame::new(Vec2::new(0.6, 0.8), Buttons::NONE);
+    for (name, states) in controllers(&dir) {
+        for count in COUNTS {
+            let mut simulation = Simulation::load(&states, count).unwrap();
+            group.bench_function(BenchmarkId::new(name, count), |b| {
+                b.iter(|| simulation.step(black_box(&input)));
+            });
+        }
     }
 }
 

@@ -28,7 +28,11 @@ fn demo_run(gpu: Gpu, count: usize, ticks: u64) -> (tempfile::TempDir, HeadlessR
     let trace = Trace {
         tick_rate: 60,
         ticks,
-        events: vec![TraceEvent { tick: 0, stick: (1.0, 0.0), buttons: vec![] }],
+        events: vec![TraceEvent {
+            tick: 0,
+            stick: (1.0, 0.0),
+            buttons: vec![],
+        }],
     };
     let names = simulation.bindings().button_names();
     let player: TracePlayer = trace.player(&names, 60.0).unwrap();
@@ -137,13 +141,31 @@ fn play_screenshot_is_not_blank() {
     let info = reader.next_frame(&mut rgba).unwrap();
     assert_eq!(info.color_type, png::ColorType::Rgba, "{path}");
     rgba.truncate(info.buffer_size());
-    let image = Image { width: info.width, height: info.height, rgba };
+    let image = Image {
+        width: info.width,
+        height: info.height,
+        rgba,
+    };
     let (_, _, character) = character_pixels(&image);
     let total = (image.width * image.height) as usize;
-    assert!(character > total / 1000, "{path}: character drawn ({character} pixels)");
-    let distinct: std::collections::BTreeSet<[u8; 4]> =
-        image.rgba.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect();
-    assert!(distinct.len() > 100, "{path}: not a flat picture ({} colours)", distinct.len());
-    let dark = image.rgba.chunks_exact(4).filter(|p| p[0] < 50 && p[1] < 50 && p[2] < 50).count();
+    assert!(
+        character > total / 1000,
+        "{path}: character drawn ({character} pixels)"
+    );
+    let distinct: std::collections::BTreeSet<[u8; 4]> = image
+        .rgba
+        .chunks_exact(4)
+        .map(|p| [p[0], p[1], p[2], p[3]])
+        .collect();
+    assert!(
+        distinct.len() > 100,
+        "{path}: not a flat picture ({} colours)",
+        distinct.len()
+    );
+    let dark = image
+        .rgba
+        .chunks_exact(4)
+        .filter(|p| p[0] < 50 && p[1] < 50 && p[2] < 50)
+        .count();
     assert!(dark > total / 200, "{path}: the overlay panel is drawn");
 }

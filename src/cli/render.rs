@@ -62,7 +62,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .player(&names, simulation.definition().tick_rate)
         .map_err(input)?;
     let gpu = Gpu::headless().map_err(|e| {
-        CliError::Input(format!("{e}; `clipgraph replay` runs the trace without rendering"))
+        CliError::Input(format!(
+            "{e}; `clipgraph replay` runs the trace without rendering"
+        ))
     })?;
     let ticks = trace.ticks;
     let mut run = HeadlessRun::new(gpu, simulation, player, args.size);

@@ -164,7 +164,12 @@ impl Controller {
         if self.pending.is_none() {
             self.evaluate_transitions(&def);
         }
-        advance_layers(&def, &mut self.layers[..self.layer_count], self.stick, &mut self.turning);
+        advance_layers(
+            &def,
+            &mut self.layers[..self.layer_count],
+            self.stick,
+            &mut self.turning,
+        );
         self.write_output(&def);
         let starts = self.pending.as_mut().is_some_and(|p| {
             let speed = f64::from(def.states[p.event.from].speed);
@@ -635,10 +640,20 @@ fn advance_layers(def: &Definition, layers: &mut [Layer], stick: Vec2, turning: 
     let top = layers.len() - 1;
     for (k, layer) in layers.iter_mut().enumerate() {
         let state = &def.states[layer.state];
-        layer.advance(&def.clips[layer.clip], f64::from(state.speed), state.root_motion);
+        layer.advance(
+            &def.clips[layer.clip],
+            f64::from(state.speed),
+            state.root_motion,
+        );
         if k == top {
             if state.steer {
-                steer(&mut layer.placement, turning, stick, def.turn_rate, def.dt() as f32);
+                steer(
+                    &mut layer.placement,
+                    turning,
+                    stick,
+                    def.turn_rate,
+                    def.dt() as f32,
+                );
             } else {
                 *turning = 0.0;
             }
@@ -680,7 +695,9 @@ pub fn stick_yaw(stick: Vec2) -> f32 {
 /// The shortest jump a clip may make into itself: 0.2 s or a quarter of
 /// the clip, whichever is less.
 fn self_jump_frames(def: &Definition, frames: usize) -> usize {
-    ((0.2 * def.tick_rate).round() as usize).min(frames / 4).max(1)
+    ((0.2 * def.tick_rate).round() as usize)
+        .min(frames / 4)
+        .max(1)
 }
 
 /// The first whole frame at or after a frame position, allowing for

@@ -420,7 +420,13 @@ fn compile_condition(
         ConditionDef::ClipEnded => Some(Condition::ClipEnded),
         ConditionDef::ClipRemaining(t) => {
             if !(t.value.is_finite() && t.value >= 0.0) {
-                r.error(t.offset, format!("remaining time must be 0 or more seconds, found {}", t.value));
+                r.error(
+                    t.offset,
+                    format!(
+                        "remaining time must be 0 or more seconds, found {}",
+                        t.value
+                    ),
+                );
                 return None;
             }
             Some(Condition::ClipRemaining(f64::from(t.value)))

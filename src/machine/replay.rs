@@ -126,11 +126,13 @@ pub fn replay(
             let entry = entry(controller, event);
             match event.kind {
                 EventKind::Started => last_started = event.tick,
-                EventKind::Finished | EventKind::Interrupted if options.seams => jobs.push(SeamJob {
-                    entry: timeline.len(),
-                    started: last_started,
-                    finished: event.tick,
-                }),
+                EventKind::Finished | EventKind::Interrupted if options.seams => {
+                    jobs.push(SeamJob {
+                        entry: timeline.len(),
+                        started: last_started,
+                        finished: event.tick,
+                    })
+                }
                 _ => {}
             }
             timeline.push(entry);

@@ -79,7 +79,11 @@ impl SearchWindow {
     #[must_use]
     pub fn too_close(&self, i: usize, j: usize) -> bool {
         let d = i.abs_diff(j);
-        let d = if self.source_looping { d.min(self.source_frames - d.min(self.source_frames)) } else { d };
+        let d = if self.source_looping {
+            d.min(self.source_frames - d.min(self.source_frames))
+        } else {
+            d
+        };
         d < self.min_jump
     }
 

@@ -110,12 +110,18 @@ fn gait_pose(skeleton: &Skeleton, phase: f32, amount: f32, root: DVec3) -> Pose 
     pose.root = root + DVec3::new(0.0, f64::from(HIP_HEIGHT - 0.03 * amount + bob), 0.0);
     pose.rotations[0] = Quat::from_rotation_x(0.05 * amount);
     pose.rotations[joint::SPINE] = Quat::from_rotation_y(-0.15 * swing * s);
-    for (hip, knee, offset) in [(joint::L_HIP, joint::L_KNEE, 0.0), (joint::R_HIP, joint::R_KNEE, PI)] {
+    for (hip, knee, offset) in [
+        (joint::L_HIP, joint::L_KNEE, 0.0),
+        (joint::R_HIP, joint::R_KNEE, PI),
+    ] {
         let (ls, lc) = (phase + offset).sin_cos();
         pose.rotations[hip] = Quat::from_rotation_x(-swing * ls);
         pose.rotations[knee] = Quat::from_rotation_x(1.1 * swing * lc.max(0.0) + 0.05);
     }
-    for (arm, elbow, side) in [(joint::L_ARM, joint::L_ELBOW, 1.0), (joint::R_ARM, joint::R_ELBOW, -1.0)] {
+    for (arm, elbow, side) in [
+        (joint::L_ARM, joint::L_ELBOW, 1.0),
+        (joint::R_ARM, joint::R_ELBOW, -1.0),
+    ] {
         pose.rotations[arm] =
             Quat::from_rotation_z(side * 0.12) * Quat::from_rotation_x(0.8 * swing * s * side);
         pose.rotations[elbow] = Quat::from_rotation_x(-0.3 - 0.4 * swing * (c * side).max(0.0));

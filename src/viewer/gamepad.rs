@@ -85,9 +85,10 @@ impl Pads {
             return;
         }
         self.state.axes.clear();
-        self.state
-            .axes
-            .extend(AXES.iter().map(|(ours, theirs)| (*ours, pad.value(*theirs))));
+        self.state.axes.extend(
+            AXES.iter()
+                .map(|(ours, theirs)| (*ours, pad.value(*theirs))),
+        );
         self.state.buttons.clear();
         for (ours, theirs) in BUTTONS {
             let pressed = pad

@@ -38,7 +38,12 @@ impl HeadlessRun {
     /// Prepares to replay `inputs` with `simulation`, rendering `size` pictures.
     /// Past the end of the trace the input is neutral.
     #[must_use]
-    pub fn new(gpu: Gpu, simulation: Simulation, inputs: TracePlayer, size: (u32, u32)) -> HeadlessRun {
+    pub fn new(
+        gpu: Gpu,
+        simulation: Simulation,
+        inputs: TracePlayer,
+        size: (u32, u32),
+    ) -> HeadlessRun {
         let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, SAMPLES);
         let offscreen = Offscreen::new(&gpu.device, size);
         let camera = FollowCamera::new(simulation.focus(1.0));

@@ -118,7 +118,10 @@ mod tests {
         assert_eq!(frame.stick, Vec2::Y);
         let half = input_frame(&b, &[], Some(&pad(-0.5, 0.0, &[])), |v| v);
         assert_eq!(half.stick, Vec2::new(-0.5, 0.0));
-        assert!(steered(&half, &b).x < -0.3, "outside the dead zone it steers");
+        assert!(
+            steered(&half, &b).x < -0.3,
+            "outside the dead zone it steers"
+        );
     }
 
     #[test]
@@ -133,7 +136,12 @@ mod tests {
     #[test]
     fn an_unplugged_pad_is_neutral_input() {
         let b = bindings();
-        let held = input_frame(&b, &[], Some(&pad(0.9, 0.4, &[GamepadButton::RightTrigger2])), |v| v);
+        let held = input_frame(
+            &b,
+            &[],
+            Some(&pad(0.9, 0.4, &[GamepadButton::RightTrigger2])),
+            |v| v,
+        );
         assert!(held.buttons.is_held(0) && held.stick != Vec2::ZERO);
         let unplugged = input_frame(&b, &[], None, |v| v);
         assert_eq!(unplugged, InputFrame::NEUTRAL);
@@ -141,7 +149,12 @@ mod tests {
 
     #[test]
     fn garbage_axes_read_as_rest() {
-        let frame = input_frame(&bindings(), &[], Some(&pad(f32::NAN, f32::INFINITY, &[])), |v| v);
+        let frame = input_frame(
+            &bindings(),
+            &[],
+            Some(&pad(f32::NAN, f32::INFINITY, &[])),
+            |v| v,
+        );
         assert_eq!(frame.stick, Vec2::ZERO);
     }
 

@@ -44,7 +44,10 @@ pub fn show(ctx: &egui::Context, info: &OverlayInfo<'_>, panel: &mut SimilarityP
 
 fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
     let status = &info.status;
-    ui.label(format!("state: {}   speed {:.2} m/s", status.state, status.speed));
+    ui.label(format!(
+        "state: {}   speed {:.2} m/s",
+        status.state, status.speed
+    ));
     match &status.transition {
         Some(t) => {
             let states = &status.definition.states;
@@ -122,10 +125,14 @@ impl SimilarityPanel {
         );
         if self.texture.as_ref().is_none_or(|(k, _)| *k != key) {
             let image = heatmap(matrix);
-            let handle = ui.ctx().load_texture("similarity", image, egui::TextureOptions::NEAREST);
+            let handle = ui
+                .ctx()
+                .load_texture("similarity", image, egui::TextureOptions::NEAREST);
             self.texture = Some((key, handle));
         }
-        let Some((_, texture)) = &self.texture else { return };
+        let Some((_, texture)) = &self.texture else {
+            return;
+        };
         ui.label(format!(
             "cost of source frame (down) -> target frame (across); bright = similar; chosen {} -> {}",
             event.source_frame, event.target_frame
@@ -147,7 +154,10 @@ impl SimilarityPanel {
         let painter = ui.painter();
         let w = &event.window;
         let last_source = (w.first_source + w.look_ahead).min(rows.end.saturating_sub(1));
-        let window = egui::Rect::from_two_pos(at(w.first_source, w.entry.0), at(last_source, w.entry.1.saturating_sub(1)));
+        let window = egui::Rect::from_two_pos(
+            at(w.first_source, w.entry.0),
+            at(last_source, w.entry.1.saturating_sub(1)),
+        );
         painter.rect_stroke(
             window.expand(1.0),
             0.0,
@@ -157,8 +167,20 @@ impl SimilarityPanel {
         let chosen = at(event.source_frame, event.target_frame);
         let red = egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 60, 60));
         painter.circle_stroke(chosen, 5.0, red);
-        painter.line_segment([egui::pos2(rect.left(), chosen.y), egui::pos2(chosen.x - 6.0, chosen.y)], red);
-        painter.line_segment([egui::pos2(chosen.x, rect.top()), egui::pos2(chosen.x, chosen.y - 6.0)], red);
+        painter.line_segment(
+            [
+                egui::pos2(rect.left(), chosen.y),
+                egui::pos2(chosen.x - 6.0, chosen.y),
+            ],
+            red,
+        );
+        painter.line_segment(
+            [
+                egui::pos2(chosen.x, rect.top()),
+                egui::pos2(chosen.x, chosen.y - 6.0),
+            ],
+            red,
+        );
     }
 }
 
@@ -177,7 +199,10 @@ fn heatmap(matrix: &SimilarityMatrix) -> egui::ColorImage {
     let mut pixels = Vec::with_capacity(w * h);
     for y in 0..h {
         for x in 0..w {
-            let c = costs.get(y * step * cols + x * step).copied().unwrap_or(f32::INFINITY);
+            let c = costs
+                .get(y * step * cols + x * step)
+                .copied()
+                .unwrap_or(f32::INFINITY);
             pixels.push(ramp(1.0 - ((c - lo) / span).clamp(0.0, 1.0)));
         }
     }

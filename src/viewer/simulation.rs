@@ -13,7 +13,9 @@
 use super::scene::{CharacterPose, Scene};
 use crate::fk::{ModelPose, local_to_model};
 use crate::machine::load::load;
-use crate::machine::{Bindings, Controller, Definition, InputFrame, LoadErrors, TransitionInFlight};
+use crate::machine::{
+    Bindings, Controller, Definition, InputFrame, LoadErrors, TransitionInFlight,
+};
 use glam::{DVec3, Vec3};
 use std::collections::VecDeque;
 use std::path::Path;
@@ -185,7 +187,9 @@ impl Simulation {
         for (c, out) in self.characters.iter().zip(&mut scene.characters) {
             let skeleton = c.controller.skeleton();
             scratch.positions.resize(skeleton.len(), Vec3::ZERO);
-            scratch.rotations.resize(skeleton.len(), glam::Quat::IDENTITY);
+            scratch
+                .rotations
+                .resize(skeleton.len(), glam::Quat::IDENTITY);
             lerp_model(&c.previous, &c.current, alpha, scratch);
             out.set_pose(skeleton, scratch, scene.origin);
             out.trail.clear();
@@ -269,9 +273,17 @@ mod tests {
         }
         assert_eq!(sim.status().state, "walk");
         sim.write_scene(1.0, &mut scratch, &mut scene);
-        let moved: Vec<f32> = scene.characters.iter().zip(&start).map(|(c, s)| c.points[0].z - s.z).collect();
+        let moved: Vec<f32> = scene
+            .characters
+            .iter()
+            .zip(&start)
+            .map(|(c, s)| c.points[0].z - s.z)
+            .collect();
         assert!(moved[0] > 0.5, "walked along +Z: {moved:?}");
-        assert!(moved.iter().all(|m| (m - moved[0]).abs() < 1e-4), "all alike: {moved:?}");
+        assert!(
+            moved.iter().all(|m| (m - moved[0]).abs() < 1e-4),
+            "all alike: {moved:?}"
+        );
         assert!(scene.characters[0].trail.len() > 10);
     }
 

@@ -225,9 +225,12 @@ impl App {
             return trace.next().unwrap_or(InputFrame::NEUTRAL);
         }
         let lens = self.camera.lens;
-        input::input_frame(self.simulation.bindings(), &self.held, self.pads.state(), |s| {
-            lens.screen_to_world_stick(s)
-        })
+        input::input_frame(
+            self.simulation.bindings(),
+            &self.held,
+            self.pads.state(),
+            |s| lens.screen_to_world_stick(s),
+        )
     }
 
     /// Runs the ticks this frame owes; returns the interpolation fraction.
@@ -400,7 +403,9 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::RedrawRequested => self.redraw(event_loop),
-            WindowEvent::KeyboardInput { event, .. } if !consumed => self.on_key(event_loop, &event),
+            WindowEvent::KeyboardInput { event, .. } if !consumed => {
+                self.on_key(event_loop, &event)
+            }
             WindowEvent::Focused(false) => self.held.clear(),
             WindowEvent::MouseInput {
                 state,
@@ -514,9 +519,14 @@ impl Graphics {
             });
         self.renderer.encode(&mut encoder, view);
         let raw = self.egui_state.take_egui_input(&self.window);
-        let platform = self
-            .overlay
-            .paint(&self.gpu, &mut encoder, (view, size), raw, info, &mut self.panel);
+        let platform = self.overlay.paint(
+            &self.gpu,
+            &mut encoder,
+            (view, size),
+            raw,
+            info,
+            &mut self.panel,
+        );
         self.egui_state
             .handle_platform_output(&self.window, platform);
         encoder.finish()
