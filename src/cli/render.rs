@@ -36,6 +36,26 @@ pub struct Args {
     /// Draw the window's overlay (state, input, timings) over the frames.
     #[arg(long)]
     pub overlay: bool,
+    /// The camera's orbit: YAW,PITCH in degrees and DISTANCE in metres
+    /// (default 34,15,3.8; yaw 0 looks along +Z).
+    #[arg(long, value_parser = parse_camera)]
+    pub camera: Option<(f32, f32, f32)>,
+}
+
+/// Parses `YAW,PITCH,DISTANCE`.
+fn parse_camera(text: &str) -> Result<(f32, f32, f32), String> {
+    let parts: Vec<f32> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f32>().map_err(|e| format!("{p:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    match parts[..] {
+        [yaw, pitch, distance] if distance > 0.0 && pitch.abs() < 90.0 => {
+            Ok((yaw, pitch, distance))
+        }
+        _ => Err(format!(
+            "expected YAW,PITCH,DISTANCE (pitch within ±90°, distance > 0), got {text:?}"
+        )),
+    }
 }
 
 /// Parses `WIDTHxHEIGHT`, each 16..=8192.
@@ -69,6 +89,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let ticks = trace.ticks;
     let mut run = HeadlessRun::new(gpu, simulation, player, args.size);
     run.set_overlay(args.overlay);
+    if let Some((yaw, pitch, distance)) = args.camera {
+        let lens = &mut run.camera_mut().lens;
+        lens.yaw = yaw.to_radians();
+        lens.pitch = pitch.to_radians();
+        lens.distance = distance;
+    }
     if let (Some(tick), Some(output)) = (args.at, &args.output) {
         run.advance_to(tick);
         let image = run.render().map_err(input)?;

@@ -2,7 +2,7 @@
 //! heatmap of the similarity matrix behind the transition in flight.
 
 use super::simulation::Status;
-use crate::machine::{InputFrame, TransitionInFlight};
+use crate::machine::{Definition, InputFrame, TransitionInFlight};
 use crate::similarity::SimilarityMatrix;
 
 /// Everything the overlay shows for one frame.
@@ -38,7 +38,7 @@ pub fn show(ctx: &egui::Context, info: &OverlayInfo<'_>, panel: &mut SimilarityP
         egui::Window::new("similarity")
             .default_pos([12.0, 260.0])
             .resizable(false)
-            .show(ctx, |ui| panel.show(ui, transition));
+            .show(ctx, |ui| panel.show(ui, transition, info.status.definition));
     }
 }
 
@@ -98,8 +98,8 @@ fn stick_widget(ui: &mut egui::Ui, stick: glam::Vec2) {
 
 /// Largest side of the heatmap texture; bigger matrices are subsampled.
 const HEATMAP_MAX: usize = 256;
-/// Size of the heatmap on screen, points.
-const HEATMAP_SIZE: f32 = 200.0;
+/// Side of the (square, stretched) heatmap on screen, points.
+const HEATMAP_SIZE: f32 = 220.0;
 
 /// The heatmap of a similarity matrix, kept as a texture until the matrix changes.
 #[derive(Default)]
@@ -113,7 +113,12 @@ type MatrixKey = (usize, usize, usize, usize, usize);
 impl SimilarityPanel {
     /// Shows the heatmap of the transition's matrix with the chosen pair
     /// marked and the searched window outlined.
-    pub fn show(&mut self, ui: &mut egui::Ui, transition: &TransitionInFlight<'_>) {
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        transition: &TransitionInFlight<'_>,
+        definition: &Definition,
+    ) {
         let matrix = transition.matrix;
         let event = &transition.event;
         let key = (
@@ -134,16 +139,19 @@ impl SimilarityPanel {
             return;
         };
         ui.label(format!(
-            "cost of source frame (down) -> target frame (across); bright = similar; chosen {} -> {}",
-            event.source_frame, event.target_frame
+            "clip {} (down) -> {} (across), bright = similar\nchosen frames {} -> {}",
+            definition.clips[event.source_clip].name,
+            definition.clips[event.target_clip].name,
+            event.source_frame,
+            event.target_frame
         ));
         let (rows, cols) = (matrix.rows(), matrix.cols());
-        let aspect = cols.len().max(1) as f32 / rows.len().max(1) as f32;
-        let size = if aspect >= 1.0 {
-            egui::vec2(HEATMAP_SIZE, HEATMAP_SIZE / aspect)
-        } else {
-            egui::vec2(HEATMAP_SIZE * aspect, HEATMAP_SIZE)
-        };
+        ui.small(format!(
+            "{} source frames x {} target frames",
+            rows.len(),
+            cols.len()
+        ));
+        let size = egui::vec2(HEATMAP_SIZE, HEATMAP_SIZE);
         let response = ui.add(egui::Image::new((texture.id(), size)));
         let rect = response.rect;
         let at = |row: usize, col: usize| {
