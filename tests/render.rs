@@ -128,18 +128,16 @@ fn many_characters_are_all_drawn() {
     );
 }
 
-/// The CI check for `play --screenshot`: set `CLIPGRAPH_SCREENSHOT` to the
-/// PNG and run with `--ignored`. Asserts the picture is not blank: it has the
-/// character, the ground and the overlay's dark panel.
-#[test]
-#[ignore = "checks the file named by CLIPGRAPH_SCREENSHOT (CI runs it after play under Xvfb)"]
-fn play_screenshot_is_not_blank() {
-    let path = std::env::var("CLIPGRAPH_SCREENSHOT").expect("set CLIPGRAPH_SCREENSHOT");
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+/// Asserts a `play --screenshot` picture is not blank: it has the
+/// character, varied colours, and the overlay's dark panel.
+fn assert_screenshot_not_blank(path: &std::path::Path) {
+    let shown = path.display();
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{shown}: {e}"));
+    let decoder = png::Decoder::new(std::io::BufReader::new(file));
     let mut reader = decoder.read_info().unwrap();
     let mut rgba = vec![0; reader.output_buffer_size().unwrap()];
     let info = reader.next_frame(&mut rgba).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Rgba, "{path}");
+    assert_eq!(info.color_type, png::ColorType::Rgba, "{shown}");
     rgba.truncate(info.buffer_size());
     let image = Image {
         width: info.width,
@@ -150,7 +148,7 @@ fn play_screenshot_is_not_blank() {
     let total = (image.width * image.height) as usize;
     assert!(
         character > total / 1000,
-        "{path}: character drawn ({character} pixels)"
+        "{shown}: character drawn ({character} pixels)"
     );
     let distinct: std::collections::BTreeSet<[u8; 4]> = image
         .rgba
@@ -159,7 +157,7 @@ fn play_screenshot_is_not_blank() {
         .collect();
     assert!(
         distinct.len() > 100,
-        "{path}: not a flat picture ({} colours)",
+        "{shown}: not a flat picture ({} colours)",
         distinct.len()
     );
     let dark = image
@@ -167,5 +165,63 @@ fn play_screenshot_is_not_blank() {
         .chunks_exact(4)
         .filter(|p| p[0] < 50 && p[1] < 50 && p[2] < 50)
         .count();
-    assert!(dark > total / 200, "{path}: the overlay panel is drawn");
+    assert!(dark > total / 200, "{shown}: the overlay panel is drawn");
+}
+
+/// Checks a screenshot made elsewhere: set `CLIPGRAPH_SCREENSHOT` to the PNG.
+#[test]
+#[ignore = "checks the PNG named by CLIPGRAPH_SCREENSHOT"]
+fn given_screenshot_is_not_blank() {
+    match std::env::var_os("CLIPGRAPH_SCREENSHOT") {
+        Some(path) => assert_screenshot_not_blank(std::path::Path::new(&path)),
+        None => eprintln!("note: CLIPGRAPH_SCREENSHOT not set; nothing to check"),
+    }
+}
+
+/// Starts Xvfb, runs `clipgraph play` on the demo with a replayed trace,
+/// and checks its screenshot. Skips with a note where Xvfb is not installed.
+#[test]
+#[ignore = "starts Xvfb and a window (needs xvfb and Mesa)"]
+fn play_under_xvfb_exits_after_ticks_with_a_screenshot() {
+    use std::io::BufRead;
+    use std::process::{Command, Stdio};
+    let xvfb = Command::new("Xvfb")
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            "1280x800x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn();
+    let Ok(mut xvfb) = xvfb else {
+        eprintln!("note: skipping: Xvfb is not installed");
+        return;
+    };
+    let mut display = String::new();
+    let stdout = xvfb.stdout.take().unwrap();
+    std::io::BufReader::new(stdout)
+        .read_line(&mut display)
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let states = demo::write_demo(dir.path()).unwrap();
+    let shot = dir.path().join("play.png");
+    let status = Command::new(env!("CARGO_BIN_EXE_clipgraph"))
+        .arg("play")
+        .arg(&states)
+        .arg("--replay")
+        .arg(dir.path().join("demo_trace.ron"))
+        .args(["--exit-after-ticks", "120", "--screenshot"])
+        .arg(&shot)
+        .env("DISPLAY", format!(":{}", display.trim()))
+        .env("XDG_RUNTIME_DIR", dir.path())
+        .status();
+    xvfb.kill().unwrap();
+    xvfb.wait().unwrap();
+    assert!(status.unwrap().success(), "clipgraph play failed");
+    assert_screenshot_not_blank(&shot);
 }
