@@ -29,6 +29,9 @@ pub struct Args {
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = super::render::parse_size)]
     pub size: (u32, u32),
+    /// MSAA samples per pixel, 1 or 4 (default: 1 on a CPU rasteriser, else 4).
+    #[arg(long, value_parser = super::render::parse_msaa)]
+    pub msaa: Option<u32>,
 }
 
 impl Default for Args {
@@ -41,6 +44,7 @@ impl Default for Args {
             screenshot: None,
             characters: 1,
             size: (1280, 720),
+            msaa: None,
         }
     }
 }
@@ -55,6 +59,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         screenshot: args.screenshot,
         characters: args.characters as usize,
         size: args.size,
+        msaa: args.msaa,
     })
     .map_err(|e| CliError::Input(e.to_string()))
 }

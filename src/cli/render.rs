@@ -40,6 +40,18 @@ pub struct Args {
     /// (default 34,15,3.8; yaw 0 looks along +Z).
     #[arg(long, value_parser = parse_camera)]
     pub camera: Option<(f32, f32, f32)>,
+    /// MSAA samples per pixel, 1 or 4 (default: 1 on a CPU rasteriser, else 4).
+    #[arg(long, value_parser = parse_msaa)]
+    pub msaa: Option<u32>,
+}
+
+/// Parses an MSAA sample count: 1 or 4, the counts every adapter supports.
+pub fn parse_msaa(text: &str) -> Result<u32, String> {
+    match text.trim() {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("MSAA samples must be 1 or 4, got {text:?}")),
+    }
 }
 
 /// Parses `YAW,PITCH,DISTANCE`.
@@ -89,6 +101,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let ticks = trace.ticks;
     let mut run = HeadlessRun::new(gpu, simulation, player, args.size);
     run.set_overlay(args.overlay);
+    if let Some(samples) = args.msaa {
+        run.set_samples(samples);
+    }
     if let Some((yaw, pitch, distance)) = args.camera {
         let lens = &mut run.camera_mut().lens;
         lens.yaw = yaw.to_radians();

@@ -67,6 +67,18 @@ impl Gpu {
         Gpu::open(&instance, None)
     }
 
+    /// The MSAA sample count to draw with by default: 4, or 1 on a CPU
+    /// rasteriser (llvmpipe/lavapipe), where 4× multisampling costs up to 8×
+    /// the frame time.
+    #[must_use]
+    pub fn default_samples(&self) -> u32 {
+        if self.adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+            1
+        } else {
+            4
+        }
+    }
+
     /// A one-line description of the adapter, e.g. `llvmpipe (LLVM 15) via Gl`.
     #[must_use]
     pub fn describe(&self) -> String {

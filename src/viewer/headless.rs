@@ -13,9 +13,6 @@ use crate::fk::ModelPose;
 use crate::machine::{InputFrame, TracePlayer};
 use std::time::Instant;
 
-/// MSAA samples used offscreen.
-const SAMPLES: u32 = 4;
-
 /// A simulation, its camera and an offscreen target, advanced tick by tick.
 pub struct HeadlessRun {
     gpu: Gpu,
@@ -44,7 +41,7 @@ impl HeadlessRun {
         inputs: TracePlayer,
         size: (u32, u32),
     ) -> HeadlessRun {
-        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, SAMPLES);
+        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT, gpu.default_samples());
         let offscreen = Offscreen::new(&gpu.device, size);
         let camera = FollowCamera::new(simulation.focus(1.0));
         let scratch = simulation.model_buffer();
@@ -137,6 +134,12 @@ impl HeadlessRun {
                 SimilarityPanel::default(),
             )
         });
+    }
+
+    /// Draws with `samples` MSAA samples per pixel (1 or 4) instead of the
+    /// adapter's default.
+    pub fn set_samples(&mut self, samples: u32) {
+        self.renderer = Renderer::new(&self.gpu.device, OFFSCREEN_FORMAT, samples);
     }
 
     /// Whether the camera follows the first character (the default) or stays put.

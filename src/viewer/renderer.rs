@@ -10,7 +10,9 @@
 //!
 //! [`Renderer::prepare`] turns a [`Scene`] into instance and vertex data and
 //! uploads it; [`Renderer::encode`] records the pass. Buffers grow as needed
-//! and are reused from frame to frame.
+//! and are reused from frame to frame. Characters whose bones would be only
+//! a few pixels thick are drawn with a coarser capsule (two draw calls in
+//! all, however many characters).
 
 use super::mesh::{self, CapsuleInstance, CapsuleVertex, DecalVertex};
 use super::scene::Scene;
@@ -79,6 +81,45 @@ impl GrowingBuffer {
     }
 }
 
+/// Bones thinner than this many pixels are drawn with the coarse capsule.
+const COARSE_BELOW_PX: f32 = 4.0;
+
+/// A unit capsule mesh on the GPU, at one level of detail.
+struct CapsuleMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+}
+
+impl CapsuleMesh {
+    fn new(device: &wgpu::Device, segments: u32, rings: u32) -> CapsuleMesh {
+        let (vertices, indices) = mesh::unit_capsule(segments, rings);
+        CapsuleMesh {
+            vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("capsule vertices"),
+                contents: bytemuck::cast_slice(&vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            }),
+            indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("capsule indices"),
+                contents: bytemuck::cast_slice(&indices),
+                usage: wgpu::BufferUsages::INDEX,
+            }),
+            index_count: indices.len() as u32,
+        }
+    }
+
+    /// Draws `instances` of this mesh (the instance buffer is bound at slot 1).
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, instances: std::ops::Range<u32>) {
+        if instances.is_empty() {
+            return;
+        }
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint16);
+        pass.draw_indexed(0..self.index_count, 0, instances);
+    }
+}
+
 /// The multisampled colour and depth textures for one target size.
 struct FrameTextures {
     size: (u32, u32),
@@ -95,12 +136,14 @@ pub struct Renderer {
     ground: wgpu::RenderPipeline,
     capsule: wgpu::RenderPipeline,
     decal: wgpu::RenderPipeline,
-    capsule_vertices: wgpu::Buffer,
-    capsule_indices: wgpu::Buffer,
-    capsule_index_count: u32,
+    fine: CapsuleMesh,
+    coarse: CapsuleMesh,
     instances: GrowingBuffer,
     decals: GrowingBuffer,
+    /// This frame's capsules: the first `fine_count` drawn with the fine mesh.
     instance_data: Vec<CapsuleInstance>,
+    coarse_data: Vec<CapsuleInstance>,
+    fine_count: u32,
     decal_data: Vec<DecalVertex>,
     frame: Option<FrameTextures>,
 }
@@ -185,17 +228,8 @@ impl Renderer {
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x2, 2 => Float32x4],
         })];
         let decal = builder.build("decal", "vs_decal", "fs_decal", &decal_layout, true);
-        let (vertices, indices) = mesh::unit_capsule(14, 4);
-        let capsule_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("capsule vertices"),
-            contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let capsule_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("capsule indices"),
-            contents: bytemuck::cast_slice(&indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+        let fine = CapsuleMesh::new(device, 14, 4);
+        let coarse = CapsuleMesh::new(device, 7, 2);
         Renderer {
             color_format,
             sample_count,
@@ -204,12 +238,13 @@ impl Renderer {
             ground,
             capsule,
             decal,
-            capsule_vertices,
-            capsule_indices,
-            capsule_index_count: indices.len() as u32,
+            fine,
+            coarse,
             instances: GrowingBuffer::new(device, "capsule instances", wgpu::BufferUsages::VERTEX),
             decals: GrowingBuffer::new(device, "decals", wgpu::BufferUsages::VERTEX),
             instance_data: Vec::new(),
+            coarse_data: Vec::new(),
+            fine_count: 0,
             decal_data: Vec::new(),
             frame: None,
         }
@@ -250,12 +285,28 @@ impl Renderer {
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         self.instance_data.clear();
+        self.coarse_data.clear();
         self.decal_data.clear();
+        // Pixels per metre at unit distance: h / (2·tan(fov/2)).
+        let focal = height as f32 / (2.0 * (camera.fov_y * 0.5).tan());
+        let eye = camera.eye();
         for character in &scene.characters {
-            mesh::push_capsules(character, &mut self.instance_data);
+            let distance = character
+                .points
+                .first()
+                .map_or(1.0, |p| p.distance(eye).max(0.1));
+            let radius_px = character.bone_radius * focal / distance;
+            let out = if radius_px >= COARSE_BELOW_PX {
+                &mut self.instance_data
+            } else {
+                &mut self.coarse_data
+            };
+            mesh::push_capsules(character, out);
             mesh::push_shadow(character, &mut self.decal_data);
             mesh::push_trail(character, &mut self.decal_data);
         }
+        self.fine_count = self.instance_data.len() as u32;
+        self.instance_data.extend_from_slice(&self.coarse_data);
         self.instances
             .write(device, queue, bytemuck::cast_slice(&self.instance_data));
         self.decals
@@ -304,14 +355,10 @@ impl Renderer {
         pass.draw(0..6, 0..1);
         if !self.instance_data.is_empty() {
             pass.set_pipeline(&self.capsule);
-            pass.set_vertex_buffer(0, self.capsule_vertices.slice(..));
             pass.set_vertex_buffer(1, self.instances.buffer.slice(..));
-            pass.set_index_buffer(self.capsule_indices.slice(..), wgpu::IndexFormat::Uint16);
-            pass.draw_indexed(
-                0..self.capsule_index_count,
-                0,
-                0..self.instance_data.len() as u32,
-            );
+            let total = self.instance_data.len() as u32;
+            self.fine.draw(&mut pass, 0..self.fine_count);
+            self.coarse.draw(&mut pass, self.fine_count..total);
         }
         if !self.decal_data.is_empty() {
             pass.set_pipeline(&self.decal);

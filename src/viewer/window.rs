@@ -33,8 +33,6 @@ use winit::window::{Window, WindowId};
 const MAX_TICKS_PER_FRAME: u32 = 8;
 /// Time scale in slow motion.
 const SLOW_MOTION: f64 = 0.25;
-/// MSAA samples in the window.
-const SAMPLES: u32 = 4;
 
 /// What `play` was asked to do.
 #[derive(Debug, Clone)]
@@ -53,6 +51,8 @@ pub struct PlayOptions {
     pub characters: usize,
     /// Initial window size.
     pub size: (u32, u32),
+    /// MSAA samples (1 or 4); `None` for the adapter's default.
+    pub msaa: Option<u32>,
 }
 
 /// Why `play` could not run.
@@ -384,7 +384,7 @@ impl ApplicationHandler for App {
         if self.graphics.is_some() {
             return;
         }
-        match Graphics::new(event_loop, self.options.size) {
+        match Graphics::new(event_loop, self.options.size, self.options.msaa) {
             Ok(graphics) => self.graphics = Some(graphics),
             Err(err) => self.fail(event_loop, err),
         }
@@ -444,6 +444,7 @@ impl Graphics {
     fn new(
         event_loop: &ActiveEventLoop,
         (width, height): (u32, u32),
+        msaa: Option<u32>,
     ) -> Result<Graphics, PlayError> {
         let attributes = Window::default_attributes()
             .with_title("clipgraph")
@@ -471,7 +472,8 @@ impl Graphics {
         }
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&gpu.device, &config);
-        let renderer = Renderer::new(&gpu.device, config.format, SAMPLES);
+        let samples = msaa.unwrap_or_else(|| gpu.default_samples());
+        let renderer = Renderer::new(&gpu.device, config.format, samples);
         let overlay = OverlayPainter::new(&gpu.device, config.format);
         let egui_state = egui_winit::State::new(
             overlay.context().clone(),
