@@ -157,11 +157,13 @@ impl Simulation {
         self.tick += 1;
     }
 
-    /// The first character's root, interpolated, for the camera to follow.
+    /// The centre of the group, interpolated, for the camera to follow: the
+    /// first character's root less its offset (all move alike, and the
+    /// offsets are centred on the origin).
     #[must_use]
     pub fn focus(&self, alpha: f32) -> DVec3 {
         let c = &self.characters[0];
-        c.previous.root.lerp(c.current.root, f64::from(alpha))
+        c.previous.root.lerp(c.current.root, f64::from(alpha)) - c.offset
     }
 
     /// The overlay's view of the first character.
