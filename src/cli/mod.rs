@@ -5,10 +5,15 @@
 
 mod check;
 mod convert;
+mod features;
 mod fk;
 mod inspect;
+mod keyframe;
 mod remap;
 mod replay;
+mod resample;
+mod retime;
+mod synth;
 
 #[cfg(feature = "viewer")]
 mod demo;
@@ -39,7 +44,7 @@ enum Command {
     Inspect(inspect::Args),
     /// Print world joint positions as CSV.
     Fk(fk::Args),
-    /// Rewrite a clip with another scale, up axis or rotation order.
+    /// Rewrite a clip with another scale, up axis, rotation order or frame rate.
     Convert(convert::Args),
     /// Reorder a clip's joints to another skeleton's order, by name.
     Remap(remap::Args),
@@ -56,6 +61,16 @@ enum Command {
     /// Render a replayed trace to PNG frames, without a window.
     #[cfg(feature = "viewer")]
     Render(render::Args),
+    /// Change a clip's frame rate, keeping its duration.
+    Resample(resample::Args),
+    /// Play a clip's poses faster or slower.
+    Retime(retime::Args),
+    /// Rebuild a clip from every K-th frame, optionally reporting the error.
+    Keyframe(keyframe::Args),
+    /// Print a clip's motion features (velocities, root motion, contacts).
+    Features(features::Args),
+    /// Generate a procedural idle, walk or run clip as BVH.
+    Synth(synth::Args),
 }
 
 /// An error a subcommand reports to the user.
@@ -88,6 +103,11 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Remap(args)) => remap::run(args),
         Some(Command::Check(args)) => check::run(args),
         Some(Command::Replay(args)) => replay::run(args),
+        Some(Command::Resample(args)) => resample::run(args),
+        Some(Command::Retime(args)) => retime::run(args),
+        Some(Command::Keyframe(args)) => keyframe::run(args),
+        Some(Command::Features(args)) => features::run(args),
+        Some(Command::Synth(args)) => synth::run(args),
         #[cfg(feature = "viewer")]
         Some(Command::Demo(args)) => demo::run(args),
         #[cfg(feature = "viewer")]
