@@ -4,6 +4,7 @@
 //! clip that cannot be processed), 2 for a usage error (clap reports most).
 
 mod check;
+mod concat;
 mod convert;
 mod features;
 mod fk;
@@ -13,6 +14,7 @@ mod remap;
 mod replay;
 mod resample;
 mod retime;
+mod similarity;
 mod synth;
 
 #[cfg(feature = "viewer")]
@@ -40,6 +42,10 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Compare two clips frame by frame: best pair, local minima, heatmap.
+    Similarity(similarity::Args),
+    /// Join two clips at their best-matching frames through a blend.
+    Concat(concat::Args),
     /// Print a BVH file's joint tree, timing, size and unit/axis guesses.
     Inspect(inspect::Args),
     /// Print world joint positions as CSV.
@@ -52,15 +58,6 @@ enum Command {
     Check(check::Args),
     /// Run a controller headless over an input trace; print the pose hash.
     Replay(replay::Args),
-    /// Write a demo controller (procedural clips, states file, trace) to try without mocap.
-    #[cfg(feature = "viewer")]
-    Demo(demo::Args),
-    /// Open a window and steer the character (the default command).
-    #[cfg(feature = "viewer")]
-    Play(play::Args),
-    /// Render a replayed trace to PNG frames, without a window.
-    #[cfg(feature = "viewer")]
-    Render(render::Args),
     /// Change a clip's frame rate, keeping its duration.
     Resample(resample::Args),
     /// Play a clip's poses faster or slower.
@@ -71,6 +68,15 @@ enum Command {
     Features(features::Args),
     /// Generate a procedural idle, walk or run clip as BVH.
     Synth(synth::Args),
+    /// Write a demo controller (procedural clips, states file, trace) to try without mocap.
+    #[cfg(feature = "viewer")]
+    Demo(demo::Args),
+    /// Open a window and steer the character (the default command).
+    #[cfg(feature = "viewer")]
+    Play(play::Args),
+    /// Render a replayed trace to PNG frames, without a window.
+    #[cfg(feature = "viewer")]
+    Render(render::Args),
 }
 
 /// An error a subcommand reports to the user.
@@ -97,6 +103,8 @@ impl CliError {
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
+        Some(Command::Similarity(args)) => similarity::run(args),
+        Some(Command::Concat(args)) => concat::run(args),
         Some(Command::Inspect(args)) => inspect::run(args),
         Some(Command::Fk(args)) => fk::run(args),
         Some(Command::Convert(args)) => convert::run(args),
@@ -126,6 +134,27 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
 /// Reads a BVH clip, reporting a parse error as bad input.
 pub fn read_clip(path: &Path) -> Result<Clip, CliError> {
     clipgraph::bvh::read_file(path).map_err(|e| CliError::Input(e.to_string()))
+}
+
+/// Reads a BVH clip and converts it to metres, Y-up (by the unit and up
+/// axis [`clipgraph::units::guess`] finds); returns the clip and the metres
+/// per file unit.
+pub fn read_clip_metres(path: &Path) -> Result<(Clip, f64), CliError> {
+    let clip = read_clip(path)?;
+    let guess = clipgraph::units::guess(&clip);
+    let unit = guess.unit.ok_or_else(|| {
+        CliError::Input(format!(
+            "{}: cannot tell the length unit (posed height {:.3} file units)",
+            path.display(),
+            guess.height
+        ))
+    })?;
+    let scale = unit.metres();
+    let conversion = clipgraph::units::Conversion {
+        scale,
+        up: guess.up,
+    };
+    Ok((clipgraph::units::convert(clip, conversion), scale))
 }
 
 /// A half-open frame range `A..B` from the command line; either end may be

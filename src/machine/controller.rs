@@ -45,8 +45,8 @@ use super::diagnostics::LoadErrors;
 use super::events::{Event, EventKind};
 use super::input::{InputFrame, apply_dead_zone};
 use super::layer::{Layer, write_neighbour_pose};
-use super::search::{Choice, SearchWindow};
-use crate::blend::{Crossfade, InertializeConfig, Inertializer, MotionState};
+use super::search::{Choice, SearchWindow, min_self_jump};
+use crate::blend::{Crossfade, InertializeConfig, Inertializer, MotionState, copy_pose};
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::similarity::SimilarityMatrix;
@@ -288,44 +288,63 @@ impl Controller {
     /// Swaps in a new definition between ticks, keeping the character where
     /// it is: it stays in the state of the same name (at the same clip time,
     /// clamped) or goes to the new initial state, placed under the root frame
-    /// on screen, and the change is hidden by a short inertialization.
+    /// on screen, and the change is hidden by a short inertialization. A
+    /// definition on another skeleton cannot be blended into, so it cuts.
     pub fn swap_definition(&mut self, def: Arc<Definition>) {
         let old = Arc::clone(&self.def);
-        let next = self.speculate_next(&old);
-        self.source_motion.set_from_samples(
-            &self.previous,
-            &self.pose,
-            &self.scratch[next],
-            old.dt() as f32,
-        );
+        let same_skeleton = old.skeleton.names == def.skeleton.names;
+        if same_skeleton {
+            let next = self.speculate_next(&old);
+            self.source_motion.set_from_samples(
+                &self.previous,
+                &self.pose,
+                &self.scratch[next],
+                old.dt() as f32,
+            );
+        }
         let state = def
             .state_index(&old.states[self.state].name)
             .unwrap_or(def.initial);
         let clip = def.states[state].clip;
-        let time = self
-            .top()
-            .time
-            .min((def.clips[clip].frames() - 1) as f64)
-            .floor();
-        let placement = self.top().placement;
-        self.inertializers = make_inertializers(&def);
-        self.parameters = vec![0.0; def.parameters.len()];
-        self.def = def;
-        self.pending = None;
-        self.in_flight = None;
+        let data = &def.clips[clip];
+        let last = (data.frames() - 1) as f64;
+        let time = if data.looping && last > 0.0 {
+            self.top().time.floor() % last
+        } else {
+            self.top().time.floor().min(last)
+        };
+        let layer = Layer::new(state, clip, time, self.top().placement);
+        let keep = Controller {
+            tick: self.tick,
+            turning: self.turning,
+            ..Controller::new(Arc::clone(&def))
+        };
+        let (source_motion, pose, previous) = (
+            std::mem::replace(&mut self.source_motion, MotionState::new(0)),
+            std::mem::replace(&mut self.pose, Pose::identity(0)),
+            std::mem::replace(&mut self.previous, Pose::identity(0)),
+        );
+        let events = std::mem::take(&mut self.events);
+        *self = keep;
+        self.events = events;
         self.state = state;
-        self.state_time = 0.0;
-        let layer = Layer::new(state, clip, time, placement);
         self.layers[0] = layer;
-        self.layer_count = 1;
         self.fill_target_motion(&layer);
-        self.reload_inertializer
-            .start(&self.source_motion, &self.target_motion);
-        self.active_inertializer = Some(usize::MAX);
-        let mut out = std::mem::replace(&mut self.pose, Pose::identity(0));
-        self.reload_inertializer
-            .write(&self.target_motion.pose, &mut out);
-        self.pose = out;
+        if same_skeleton {
+            self.source_motion = source_motion;
+            self.previous = previous;
+            self.pose = pose;
+            self.reload_inertializer
+                .start(&self.source_motion, &self.target_motion);
+            self.active_inertializer = Some(usize::MAX);
+            let mut out = std::mem::replace(&mut self.pose, Pose::identity(0));
+            self.reload_inertializer
+                .write(&self.target_motion.pose, &mut out);
+            self.pose = out;
+        } else {
+            layer.write_pose(&def.clips[clip], &mut self.pose);
+            copy_pose(&self.pose, &mut self.previous);
+        }
     }
 
     fn top(&self) -> &Layer {
@@ -376,25 +395,23 @@ impl Controller {
         let target_clip = def.states[t.to].clip;
         let last = source.frames() - 1;
         let first = first_frame_shown(top.time + f64::from(speed));
+        // A clip that does not loop is not left from its last frame, where it
+        // stops: its velocity there is not its motion's.
         let first_source = if source.looping && last > 0 {
             (first as usize) % last
         } else {
-            (first as usize).min(last)
+            (first as usize).min(last.saturating_sub(1))
         };
         let window = SearchWindow {
             first_source,
             look_ahead: t.look_ahead_frames,
-            source_frames: if source.looping {
-                last.max(1)
-            } else {
-                source.frames()
-            },
+            source_frames: last.max(1),
             source_looping: source.looping,
             entry: t.entry,
             seconds_per_frame: def.dt() / f64::from(speed),
             wait_penalty: t.wait_penalty,
             min_jump: if target_clip == top.clip {
-                self_jump_frames(def, source.frames())
+                min_self_jump(def.tick_rate, source.frames())
             } else {
                 0
             },
@@ -438,7 +455,7 @@ impl Controller {
                     self.active_inertializer = None;
                 }
             }
-            None => self.pose.clone_from(&stack),
+            None => copy_pose(&stack, &mut self.pose),
         }
         self.scratch[0] = stack;
     }
@@ -489,7 +506,7 @@ impl Controller {
             write_neighbour_pose(data, 1, 1, root_motion, &next.placement, after);
             self.target_motion
                 .set_from_samples(before, current, after, dt);
-            self.target_motion.pose.clone_from(before);
+            copy_pose(before, &mut self.target_motion.pose);
         } else {
             layer.write_pose(data, current);
             write_neighbour_pose(data, frame, -1, root_motion, &layer.placement, before);
@@ -690,14 +707,6 @@ pub fn steer(placement: &mut RootFrame, turning: &mut f32, stick: Vec2, max_rate
 #[must_use]
 pub fn stick_yaw(stick: Vec2) -> f32 {
     stick.x.atan2(stick.y)
-}
-
-/// The shortest jump a clip may make into itself: 0.2 s or a quarter of
-/// the clip, whichever is less.
-fn self_jump_frames(def: &Definition, frames: usize) -> usize {
-    ((0.2 * def.tick_rate).round() as usize)
-        .min(frames / 4)
-        .max(1)
 }
 
 /// The first whole frame at or after a frame position, allowing for

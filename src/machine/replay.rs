@@ -15,12 +15,14 @@
 //! frame on): ordinary motion is not perfectly smooth either.
 
 use super::controller::Controller;
+use super::definition::ClipData;
 use super::events::{Event, EventKind};
 use super::hash::PoseHash;
 use super::input::InputFrame;
 use crate::clip::Clip;
 use crate::pose::Pose;
 use crate::quality::{SeamFigures, seam_figures, seam_raw, source_percentiles};
+use crate::sampling::{Interp, Wrap, sample_frame};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -90,6 +92,8 @@ struct SeamJob {
     entry: usize,
     started: u64,
     finished: u64,
+    /// Ticks measured after `finished`.
+    trailing: u64,
 }
 
 /// Runs `controller` over `inputs`, one tick per input.
@@ -120,18 +124,27 @@ pub fn replay(
             poses.push(pose.clone());
         }
         if options.seams {
-            ring[(tick as usize) % RING].clone_from(pose);
+            crate::blend::copy_pose(pose, &mut ring[(tick as usize) % RING]);
         }
         for event in controller.events() {
             let entry = entry(controller, event);
             match event.kind {
                 EventKind::Started => last_started = event.tick,
-                EventKind::Finished | EventKind::Interrupted if options.seams => {
+                EventKind::Finished if options.seams => jobs.push(SeamJob {
+                    entry: timeline.len(),
+                    started: last_started,
+                    finished: event.tick,
+                    trailing: MARGIN,
+                }),
+                // An interrupted blend is measured up to the tick before the
+                // next one starts, so that none of the next one counts.
+                EventKind::Interrupted if options.seams && event.tick > last_started => {
                     jobs.push(SeamJob {
                         entry: timeline.len(),
                         started: last_started,
-                        finished: event.tick,
-                    })
+                        finished: event.tick - 1,
+                        trailing: 0,
+                    });
                 }
                 _ => {}
             }
@@ -140,7 +153,7 @@ pub fn replay(
         controller.clear_events();
         let done = tick;
         jobs.retain(|job| {
-            if job.finished + MARGIN > done {
+            if job.finished + job.trailing > done {
                 return true;
             }
             measure(
@@ -184,6 +197,25 @@ fn entry(controller: &Controller, e: &Event) -> TimelineEntry {
     }
 }
 
+/// Frames `from..=to` of a clip as it plays: a looping clip wraps (its root
+/// carried on by whole cycles), one that does not loop holds its ends.
+fn clip_window(data: &ClipData, from: isize, to: isize) -> Clip {
+    let wrap = if data.looping {
+        Wrap::Loop
+    } else {
+        Wrap::Clamp
+    };
+    let mut pose = Pose::identity(data.clip.joint_count());
+    let poses: Vec<Pose> = (from..=to)
+        .map(|f| {
+            sample_frame(&data.clip, f, 0.0, Interp::Slerp, wrap, &mut pose);
+            pose.clone()
+        })
+        .collect();
+    Clip::from_poses(data.clip.skeleton().clone(), data.clip.frame_time(), &poses)
+        .expect("poses of the clip's own skeleton")
+}
+
 /// Fills in the seam figures of a finished transition from the recent
 /// output, if it is all still in the ring.
 fn measure(
@@ -195,7 +227,7 @@ fn measure(
     references: &mut BTreeMap<(usize, usize), SeamFigures>,
 ) {
     let first = job.started.saturating_sub(MARGIN);
-    let last = (job.finished + MARGIN).min(last_tick);
+    let last = (job.finished + job.trailing).min(last_tick);
     if last_tick - first >= RING as u64 || last <= first {
         return;
     }
@@ -218,15 +250,22 @@ fn measure(
         (job.started - first) as usize,
         (job.finished - first) as usize,
     ];
-    let seam = seam_figures(&output, span, &reference);
+    let seam = if job.trailing == 0 {
+        // No ticks after: measure only the stencils inside the window.
+        seam_raw(&output, span[0].saturating_sub(2), span[1]).relative_to(&reference)
+    } else {
+        seam_figures(&output, span, &reference)
+    };
     let length = job.finished - job.started;
     let before = job.started - first;
-    let on = |clip: &Clip, frame: usize| {
-        let from = frame.saturating_sub(before as usize + 2);
-        seam_raw(clip, from, frame + (length + MARGIN) as usize + 2)
+    let on = |data: &ClipData, frame: usize| {
+        let from = frame as isize - before as isize - 2;
+        let to = (frame + (length + job.trailing) as usize + 2) as isize;
+        let window = clip_window(data, from, to);
+        seam_raw(&window, 0, window.frame_count() - 1)
     };
-    let floor = on(source, raw.source_frame)
-        .max(&on(target, raw.target_frame))
+    let floor = on(&def.clips[raw.source_clip], raw.source_frame)
+        .max(&on(&def.clips[raw.target_clip], raw.target_frame))
         .relative_to(&reference);
     timeline[job.entry].seam = Some(seam);
     timeline[job.entry].floor = Some(floor);

@@ -26,7 +26,9 @@ pub struct SearchWindow {
     pub first_source: usize,
     /// How many further source frames it may wait for.
     pub look_ahead: usize,
-    /// Frames in the source clip.
+    /// Source frames the search may leave from: a looping clip's period
+    /// (`n − 1`), or for a clip that does not loop every frame but its last
+    /// (`n − 1` as well).
     pub source_frames: usize,
     /// Whether the source clip loops (wrapping the look-ahead).
     pub source_looping: bool,
@@ -40,6 +42,13 @@ pub struct SearchWindow {
     /// frames (around the loop, for a looping clip) are left out, so that
     /// the jump really goes somewhere. 0 for other transitions.
     pub min_jump: usize,
+}
+
+/// The shortest jump a clip of `frames` frames may make into itself: 0.2 s
+/// or a quarter of the clip, whichever is less (at least one frame).
+#[must_use]
+pub fn min_self_jump(tick_rate: f64, frames: usize) -> usize {
+    ((0.2 * tick_rate).round() as usize).min(frames / 4).max(1)
 }
 
 /// The search's answer.
