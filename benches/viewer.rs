@@ -2,13 +2,12 @@
 //! 100 characters, and the simulation's CPU time per tick (all characters).
 //!
 //! Run with `cargo bench --bench viewer -- --warm-up-time 1 --measurement-time 3`.
-//! Controllers: the built-in demo, and `states/games105.ron` when the shared
-//! motion capture is there (`CLIPGRAPH_MOCAP_DIR`). Without a graphics
-//! adapter the frame benchmarks print a note and measure nothing.
+//! Controllers: the built-in demo (17 joints) and `states/locomotion.ron`
+//! (the project's own clips, 22 joints). Without a graphics adapter the
+//! frame benchmarks print a note and measure nothing.
 
 use clipgraph::machine::trace::TraceEvent;
 use clipgraph::machine::{Buttons, InputFrame, Trace};
-use clipgraph::testdata::mocap_dir;
 use clipgraph::viewer::{Gpu, HeadlessRun, Simulation, demo};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::Vec2;
@@ -19,18 +18,11 @@ const COUNTS: [usize; 2] = [1, 100];
 
 /// The controllers to measure: (name, states file), keeping the demo's directory alive.
 fn controllers(demo_dir: &tempfile::TempDir) -> Vec<(&'static str, PathBuf)> {
-    let mut list = vec![("demo", demo::write_demo(demo_dir.path()).unwrap())];
-    let configured = std::env::var_os("CLIPGRAPH_MOCAP_DIR").is_some();
-    if configured && mocap_dir().join("games105").is_dir() {
-        // The states file finds its clips through ${CLIPGRAPH_MOCAP_DIR}.
-        list.push((
-            "games105",
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("states/games105.ron"),
-        ));
-    } else {
-        eprintln!("skipping games105: set CLIPGRAPH_MOCAP_DIR to the shared motion capture");
-    }
-    list
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    vec![
+        ("demo", demo::write_demo(demo_dir.path()).unwrap()),
+        ("locomotion", root.join("states/locomotion.ron")),
+    ]
 }
 
 /// Walks forward, then turns, for two seconds.
