@@ -18,6 +18,7 @@ pub struct Pads {
     gilrs: Option<gilrs::Gilrs>,
     #[cfg(feature = "gamepad")]
     active: Option<gilrs::GamepadId>,
+    #[cfg(feature = "gamepad")]
     state: PadState,
 }
 
@@ -30,6 +31,7 @@ impl Pads {
             gilrs: gilrs::Gilrs::new().ok(),
             #[cfg(feature = "gamepad")]
             active: None,
+            #[cfg(feature = "gamepad")]
             state: PadState::default(),
         }
     }
@@ -44,10 +46,8 @@ impl Pads {
     #[must_use]
     pub fn state(&self) -> Option<&PadState> {
         #[cfg(feature = "gamepad")]
-        if self.active.is_some() {
-            return Some(&self.state);
-        }
-        let _ = &self.state;
+        return self.active.map(|_| &self.state);
+        #[cfg(not(feature = "gamepad"))]
         None
     }
 

@@ -63,12 +63,6 @@ impl HeadlessRun {
         }
     }
 
-    /// The tick the simulation has reached.
-    #[must_use]
-    pub fn tick(&self) -> u64 {
-        self.simulation.tick_count()
-    }
-
     /// Steps until `tick` ticks have run (no-op if already there).
     pub fn advance_to(&mut self, tick: u64) {
         let dt = self.simulation.dt();

@@ -250,12 +250,6 @@ impl Renderer {
         }
     }
 
-    /// The colour format the renderer draws into.
-    #[must_use]
-    pub fn color_format(&self) -> wgpu::TextureFormat {
-        self.color_format
-    }
-
     /// Converts the scene to GPU data and uploads it for a target of
     /// `width` × `height` pixels.
     pub fn prepare(

@@ -50,20 +50,6 @@ impl CharacterPose {
             self.bones.push([site.parent as u16, (joints + e) as u16]);
         }
     }
-
-    /// Linear interpolation of the points towards `next`, for drawing between
-    /// two simulation steps: `p = a + (b − a)·t`. Both poses must have the
-    /// same topology.
-    pub fn lerp_points_from(&mut self, previous: &CharacterPose, next: &CharacterPose, t: f32) {
-        self.points.clear();
-        self.points.extend(
-            previous
-                .points
-                .iter()
-                .zip(&next.points)
-                .map(|(a, b)| a.lerp(*b, t)),
-        );
-    }
 }
 
 /// An orbit camera around a target point.
