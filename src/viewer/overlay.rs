@@ -328,6 +328,33 @@ impl OverlayPainter {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::machine::Buttons;
+    use crate::viewer::simulation::Simulation;
+
+    #[test]
+    fn heatmap_has_a_pixel_per_frame_pair_and_the_cheapest_is_brightest() {
+        let dir = tempfile::tempdir().unwrap();
+        let states = crate::viewer::demo::write_demo(dir.path()).unwrap();
+        let mut sim = Simulation::load(&states, 1).unwrap();
+        let forward = InputFrame::new(glam::Vec2::Y, Buttons::NONE);
+        let mut ticks = 0;
+        while sim.status().transition.is_none() {
+            sim.step(&forward);
+            ticks += 1;
+            assert!(ticks < 300, "the demo starts walking");
+        }
+        let matrix = sim.status().transition.unwrap().matrix;
+        let image = heatmap(matrix);
+        assert_eq!(image.size, [matrix.cols().len(), matrix.rows().len()]);
+        let best = matrix.argmin();
+        let at = |i: usize, j: usize| {
+            let (r, c) = (i - matrix.rows().start, j - matrix.cols().start);
+            image.pixels[r * image.size[0] + c]
+        };
+        let lightness = |c: egui::Color32| u32::from(c.r()) + u32::from(c.g()) + u32::from(c.b());
+        let brightest = image.pixels.iter().map(|c| lightness(*c)).max().unwrap();
+        assert_eq!(lightness(at(best.i, best.j)), brightest);
+    }
 
     #[test]
     fn ramp_runs_from_dark_to_bright() {
