@@ -36,3 +36,6 @@ pub mod units;
 pub use clip::Clip;
 pub use pose::Pose;
 pub use skeleton::Skeleton;
+
+#[cfg(feature = "viewer")]
+pub mod viewer;

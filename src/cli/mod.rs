@@ -17,6 +17,13 @@ mod retime;
 mod similarity;
 mod synth;
 
+#[cfg(feature = "viewer")]
+mod demo;
+#[cfg(feature = "viewer")]
+mod play;
+#[cfg(feature = "viewer")]
+mod render;
+
 use clap::{Parser, Subcommand};
 use clipgraph::Clip;
 use std::ops::Range;
@@ -24,11 +31,13 @@ use std::path::Path;
 use std::str::FromStr;
 
 /// Data-driven character animation: inspect, edit and play motion clips.
+///
+/// With no subcommand, runs `play` with its defaults.
 #[derive(Debug, Parser)]
 #[command(name = "clipgraph", version, about)]
 pub struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -59,6 +68,15 @@ enum Command {
     Features(features::Args),
     /// Generate a procedural idle, walk or run clip as BVH.
     Synth(synth::Args),
+    /// Write a demo controller (procedural clips, states file, trace) to try without mocap.
+    #[cfg(feature = "viewer")]
+    Demo(demo::Args),
+    /// Open a window and steer the character (the default command).
+    #[cfg(feature = "viewer")]
+    Play(play::Args),
+    /// Render a replayed trace to PNG frames, without a window.
+    #[cfg(feature = "viewer")]
+    Render(render::Args),
 }
 
 /// An error a subcommand reports to the user.
@@ -85,19 +103,31 @@ impl CliError {
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
-        Command::Similarity(args) => similarity::run(args),
-        Command::Concat(args) => concat::run(args),
-        Command::Inspect(args) => inspect::run(args),
-        Command::Fk(args) => fk::run(args),
-        Command::Convert(args) => convert::run(args),
-        Command::Remap(args) => remap::run(args),
-        Command::Check(args) => check::run(args),
-        Command::Replay(args) => replay::run(args),
-        Command::Resample(args) => resample::run(args),
-        Command::Retime(args) => retime::run(args),
-        Command::Keyframe(args) => keyframe::run(args),
-        Command::Features(args) => features::run(args),
-        Command::Synth(args) => synth::run(args),
+        Some(Command::Similarity(args)) => similarity::run(args),
+        Some(Command::Concat(args)) => concat::run(args),
+        Some(Command::Inspect(args)) => inspect::run(args),
+        Some(Command::Fk(args)) => fk::run(args),
+        Some(Command::Convert(args)) => convert::run(args),
+        Some(Command::Remap(args)) => remap::run(args),
+        Some(Command::Check(args)) => check::run(args),
+        Some(Command::Replay(args)) => replay::run(args),
+        Some(Command::Resample(args)) => resample::run(args),
+        Some(Command::Retime(args)) => retime::run(args),
+        Some(Command::Keyframe(args)) => keyframe::run(args),
+        Some(Command::Features(args)) => features::run(args),
+        Some(Command::Synth(args)) => synth::run(args),
+        #[cfg(feature = "viewer")]
+        Some(Command::Demo(args)) => demo::run(args),
+        #[cfg(feature = "viewer")]
+        Some(Command::Play(args)) => play::run(args),
+        #[cfg(feature = "viewer")]
+        Some(Command::Render(args)) => render::run(args),
+        #[cfg(feature = "viewer")]
+        None => play::run(play::Args::default()),
+        #[cfg(not(feature = "viewer"))]
+        None => Err(CliError::Usage(
+            "no subcommand given (build with the `viewer` feature for `play`)".into(),
+        )),
     }
 }
 

@@ -1,0 +1,330 @@
+//! The fixed-step simulation the viewer shows: N controllers on the same
+//! input, drawn side by side, with the last two steps kept so that drawing
+//! can interpolate between them.
+//!
+//! ```text
+//!  tick k−1 ──── tick k        draw at  k−1 + α,  α ∈ [0, 1)
+//!    previous     current      pose = lerp(previous, current, α)
+//! ```
+//!
+//! Every controller runs the same definition from the same start, so they
+//! move alike; each is drawn shifted by its own offset on a square grid.
+
+use super::scene::{CharacterPose, Scene};
+use crate::fk::{ModelPose, local_to_model};
+use crate::machine::load::load;
+use crate::machine::{
+    Bindings, Controller, Definition, InputFrame, LoadErrors, TransitionInFlight,
+};
+use glam::{DVec3, Vec3};
+use std::collections::VecDeque;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Ticks between two trail points.
+const TRAIL_EVERY: u64 = 4;
+/// Trail points kept per character.
+const TRAIL_LENGTH: usize = 150;
+/// Spacing of the characters on the grid, metres.
+const SPACING: f64 = 1.5;
+/// Bone radius as a fraction of the skeleton's standing height.
+const BONE_RADIUS: f32 = 0.026;
+/// Linear RGB of the bones.
+const BONE_COLOR: [f32; 3] = [0.86, 0.55, 0.30];
+
+/// One simulated character.
+#[derive(Debug)]
+struct Character {
+    controller: Controller,
+    offset: DVec3,
+    previous: ModelPose,
+    current: ModelPose,
+    trail: VecDeque<DVec3>,
+}
+
+/// What the overlay reports about the first character.
+#[derive(Debug, Clone, Copy)]
+pub struct Status<'a> {
+    /// The current state's name.
+    pub state: &'a str,
+    /// Ground speed over the last tick, m/s.
+    pub speed: f32,
+    /// The transition whose blend is on screen.
+    pub transition: Option<TransitionInFlight<'a>>,
+    /// The definition, for state names.
+    pub definition: &'a Definition,
+}
+
+/// N controllers stepped together at the definition's tick rate.
+#[derive(Debug)]
+pub struct Simulation {
+    characters: Vec<Character>,
+    bone_radius: f32,
+    tick: u64,
+}
+
+impl Simulation {
+    /// Loads a states file and starts `count` controllers on it.
+    pub fn load(path: &Path, count: usize) -> Result<Simulation, LoadErrors> {
+        Ok(Simulation::new(Arc::new(load(path)?), count))
+    }
+
+    /// `count` controllers (at least one) on a definition, laid out on a square grid.
+    #[must_use]
+    pub fn new(definition: Arc<Definition>, count: usize) -> Simulation {
+        let count = count.max(1);
+        let side = (count as f64).sqrt().ceil() as usize;
+        let centre = (side as f64 - 1.0) * 0.5;
+        let joints = definition.skeleton.len();
+        let characters = (0..count)
+            .map(|i| {
+                let (col, row) = ((i % side) as f64, (i / side) as f64);
+                let controller = Controller::new(Arc::clone(&definition));
+                let offset = DVec3::new((col - centre) * SPACING, 0.0, (row - centre) * SPACING);
+                let mut current = ModelPose::new(joints);
+                pose_of(&controller, offset, &mut current);
+                Character {
+                    controller,
+                    offset,
+                    previous: current.clone(),
+                    current,
+                    trail: VecDeque::with_capacity(TRAIL_LENGTH),
+                }
+            })
+            .collect();
+        Simulation {
+            bone_radius: BONE_RADIUS * standing_height(&definition),
+            characters,
+            tick: 0,
+        }
+    }
+
+    /// Loads the states file again and swaps it into every controller. On
+    /// error the controllers keep running the old definition.
+    pub fn reload(&mut self, path: &Path) -> Result<(), LoadErrors> {
+        let definition = Arc::new(load(path)?);
+        for c in &mut self.characters {
+            c.controller.swap_definition(Arc::clone(&definition));
+        }
+        Ok(())
+    }
+
+    /// The definition being run.
+    #[must_use]
+    pub fn definition(&self) -> &Arc<Definition> {
+        self.characters[0].controller.definition()
+    }
+
+    /// The input bindings of the states file.
+    #[must_use]
+    pub fn bindings(&self) -> &Bindings {
+        &self.definition().bindings
+    }
+
+    /// The number of characters.
+    #[must_use]
+    pub fn character_count(&self) -> usize {
+        self.characters.len()
+    }
+
+    /// The number of ticks run so far.
+    #[must_use]
+    pub fn tick_count(&self) -> u64 {
+        self.tick
+    }
+
+    /// The fixed step, seconds.
+    #[must_use]
+    pub fn dt(&self) -> f64 {
+        self.definition().dt()
+    }
+
+    /// Advances every controller by one step with the same input.
+    pub fn step(&mut self, input: &InputFrame) {
+        for c in &mut self.characters {
+            c.controller.tick(input);
+            c.controller.clear_events();
+            std::mem::swap(&mut c.previous, &mut c.current);
+            pose_of(&c.controller, c.offset, &mut c.current);
+            if self.tick.is_multiple_of(TRAIL_EVERY) {
+                if c.trail.len() == TRAIL_LENGTH {
+                    c.trail.pop_front();
+                }
+                c.trail
+                    .push_back(DVec3::new(c.current.root.x, 0.0, c.current.root.z));
+            }
+        }
+        self.tick += 1;
+    }
+
+    /// The centre of the group, interpolated, for the camera to follow: the
+    /// first character's root less its offset (all move alike, and the
+    /// offsets are centred on the origin).
+    #[must_use]
+    pub fn focus(&self, alpha: f32) -> DVec3 {
+        let c = &self.characters[0];
+        c.previous.root.lerp(c.current.root, f64::from(alpha)) - c.offset
+    }
+
+    /// The overlay's view of the first character.
+    #[must_use]
+    pub fn status(&self) -> Status<'_> {
+        let c = &self.characters[0];
+        let step = c.current.root - c.previous.root;
+        Status {
+            state: c.controller.state_name(),
+            speed: (step.x.hypot(step.z) / self.dt()) as f32,
+            transition: c.controller.transition_in_flight(),
+            definition: c.controller.definition(),
+        }
+    }
+
+    /// Writes every character into `scene.characters`, interpolated `alpha`
+    /// of the way from the previous step to the current one, relative to
+    /// `scene.origin`. Reuses the scene's buffers.
+    pub fn write_scene(&self, alpha: f32, scratch: &mut ModelPose, scene: &mut Scene) {
+        scene
+            .characters
+            .resize_with(self.characters.len(), CharacterPose::default);
+        for (c, out) in self.characters.iter().zip(&mut scene.characters) {
+            let skeleton = c.controller.skeleton();
+            scratch.positions.resize(skeleton.len(), Vec3::ZERO);
+            scratch
+                .rotations
+                .resize(skeleton.len(), glam::Quat::IDENTITY);
+            lerp_model(&c.previous, &c.current, alpha, scratch);
+            out.set_pose(skeleton, scratch, scene.origin);
+            out.trail.clear();
+            out.trail
+                .extend(c.trail.iter().map(|p| (*p - scene.origin).as_vec3()));
+            let root = scratch.root - scene.origin;
+            out.trail.push(Vec3::new(root.x as f32, 0.0, root.z as f32));
+            out.bone_radius = self.bone_radius;
+            out.color = BONE_COLOR;
+        }
+    }
+
+    /// A model pose buffer sized for this simulation's skeleton.
+    #[must_use]
+    pub fn model_buffer(&self) -> ModelPose {
+        ModelPose::new(self.definition().skeleton.len())
+    }
+}
+
+/// A controller's pose as a model pose, shifted by `offset`.
+fn pose_of(controller: &Controller, offset: DVec3, out: &mut ModelPose) {
+    let skeleton = controller.skeleton();
+    if out.positions.len() != skeleton.len() {
+        *out = ModelPose::new(skeleton.len());
+    }
+    local_to_model(skeleton, controller.pose(), out);
+    out.root += offset;
+}
+
+/// The skeleton's rest height (highest minus lowest joint), at least 0.5 m.
+fn standing_height(definition: &Definition) -> f32 {
+    let rest = crate::fk::rest_pose(&definition.skeleton);
+    let ys = rest.positions.iter().map(|p| p.y);
+    let (lo, hi) = ys.fold((f32::MAX, f32::MIN), |(lo, hi), y| (lo.min(y), hi.max(y)));
+    (hi - lo).max(0.5)
+}
+
+/// Interpolates two model poses: roots and positions linearly, rotations by
+/// normalised lerp (`nlerp`, enough between adjacent steps).
+pub fn lerp_model(a: &ModelPose, b: &ModelPose, t: f32, out: &mut ModelPose) {
+    out.root = a.root.lerp(b.root, f64::from(t));
+    for ((o, p), q) in out.positions.iter_mut().zip(&a.positions).zip(&b.positions) {
+        *o = p.lerp(*q, t);
+    }
+    for ((o, p), q) in out.rotations.iter_mut().zip(&a.rotations).zip(&b.rotations) {
+        *o = p.lerp(*q, t);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+
+    fn demo(count: usize) -> (tempfile::TempDir, Simulation) {
+        let dir = tempfile::tempdir().unwrap();
+        let states = crate::viewer::demo::write_demo(dir.path()).unwrap();
+        let sim = Simulation::load(&states, count).unwrap();
+        (dir, sim)
+    }
+
+    fn forward() -> InputFrame {
+        InputFrame::new(Vec2::Y, crate::machine::Buttons::NONE)
+    }
+
+    #[test]
+    fn characters_start_apart_and_walk_together() {
+        let (_dir, mut sim) = demo(4);
+        let mut scene = Scene::default();
+        let mut scratch = sim.model_buffer();
+        sim.write_scene(1.0, &mut scratch, &mut scene);
+        let start: Vec<Vec3> = scene.characters.iter().map(|c| c.points[0]).collect();
+        assert_eq!(start.len(), 4);
+        for i in 0..4 {
+            for j in i + 1..4 {
+                assert!(start[i].distance(start[j]) > 1.0, "{i} and {j} overlap");
+            }
+        }
+        for _ in 0..120 {
+            sim.step(&forward());
+        }
+        assert_eq!(sim.status().state, "walk");
+        sim.write_scene(1.0, &mut scratch, &mut scene);
+        let moved: Vec<f32> = scene
+            .characters
+            .iter()
+            .zip(&start)
+            .map(|(c, s)| c.points[0].z - s.z)
+            .collect();
+        assert!(moved[0] > 0.5, "walked along +Z: {moved:?}");
+        assert!(
+            moved.iter().all(|m| (m - moved[0]).abs() < 1e-4),
+            "all alike: {moved:?}"
+        );
+        assert!(scene.characters[0].trail.len() > 10);
+    }
+
+    #[test]
+    fn interpolation_lies_between_the_last_two_steps() {
+        let (_dir, mut sim) = demo(1);
+        for _ in 0..90 {
+            sim.step(&forward());
+        }
+        let (a, b, mid) = (sim.focus(0.0), sim.focus(1.0), sim.focus(0.5));
+        assert!(b.z > a.z);
+        assert!((mid - (a + b) * 0.5).length() < 1e-9);
+    }
+
+    #[test]
+    fn the_same_inputs_give_the_same_scene() {
+        let run = || {
+            let (_dir, mut sim) = demo(2);
+            for k in 0..200 {
+                let stick = Vec2::from_angle(k as f32 * 0.02).perp();
+                sim.step(&InputFrame::new(stick, crate::machine::Buttons::NONE));
+            }
+            let mut scene = Scene::default();
+            let mut scratch = sim.model_buffer();
+            sim.write_scene(0.3, &mut scratch, &mut scene);
+            scene
+        };
+        assert_eq!(run(), run());
+    }
+
+    #[test]
+    fn a_broken_reload_keeps_the_old_definition() {
+        let (dir, mut sim) = demo(1);
+        let states = dir.path().join("demo.ron");
+        std::fs::write(&states, "Controller(tick_rate: ").unwrap();
+        assert!(sim.reload(&states).is_err());
+        sim.step(&forward());
+        assert_eq!(sim.tick_count(), 1);
+        std::fs::write(&states, crate::viewer::demo::STATES).unwrap();
+        sim.reload(&states).unwrap();
+    }
+}
