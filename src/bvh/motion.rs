@@ -171,17 +171,7 @@ pub(super) fn parse_number(token: &[u8]) -> Option<f64> {
 /// motion row is scanned in one pass.
 fn parse_number_at(bytes: &[u8], start: usize) -> (Option<f64>, usize) {
     let mut i = start;
-    let negative = match bytes.get(i) {
-        Some(b'-') => {
-            i += 1;
-            true
-        }
-        Some(b'+') => {
-            i += 1;
-            false
-        }
-        _ => false,
-    };
+    let negative = sign(bytes, &mut i);
     let body_start = i;
     let mut mantissa: u64 = 0;
     while let Some(d) = digit(bytes, i) {
@@ -205,17 +195,7 @@ fn parse_number_at(bytes: &[u8], start: usize) -> (Option<f64>, usize) {
     let mut exponent: i64 = 0;
     if matches!(bytes.get(i), Some(b'e' | b'E')) {
         i += 1;
-        let exp_negative = match bytes.get(i) {
-            Some(b'-') => {
-                i += 1;
-                true
-            }
-            Some(b'+') => {
-                i += 1;
-                false
-            }
-            _ => false,
-        };
+        let exp_negative = sign(bytes, &mut i);
         let exp_start = i;
         while let Some(d) = digit(bytes, i) {
             exponent = (exponent * 10 + d as i64).min(100_000);
@@ -246,6 +226,21 @@ fn parse_number_at(bytes: &[u8], start: usize) -> (Option<f64>, usize) {
         }
     };
     (Some(if negative { -value } else { value }), i)
+}
+
+/// Consumes an optional `+` or `-` at `bytes[*i]`; returns whether it was `-`.
+fn sign(bytes: &[u8], i: &mut usize) -> bool {
+    match bytes.get(*i) {
+        Some(b'-') => {
+            *i += 1;
+            true
+        }
+        Some(b'+') => {
+            *i += 1;
+            false
+        }
+        _ => false,
+    }
 }
 
 /// The value of the ASCII digit at `bytes[i]`, if there is one.
