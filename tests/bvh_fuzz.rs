@@ -91,7 +91,20 @@ fn apply(bytes: &mut Vec<u8>, m: &Mutation) {
 fn check(bytes: &[u8]) {
     match bvh::parse_bytes(bytes, "fuzz.bvh") {
         Ok(clip) => {
-            assert!(clip.all_rotations().iter().all(|q| q.is_finite()));
+            assert!(
+                clip.all_rotations()
+                    .iter()
+                    .all(|q| q.is_finite() && q.is_normalized())
+            );
+            assert!(clip.root_positions().iter().all(|p| p.is_finite()));
+            let skeleton = clip.skeleton();
+            assert!(skeleton.offsets.iter().all(|o| o.is_finite()));
+            assert!(skeleton.end_sites.iter().all(|e| e.offset.is_finite()));
+            for f in 0..clip.frame_count() {
+                if let Some(t) = clip.translations(f) {
+                    assert!(t.iter().all(|v| v.is_finite()));
+                }
+            }
         }
         Err(BvhError::Syntax { pos, message, .. }) => {
             let lines = bytes.iter().filter(|&&b| b == b'\n').count() + 1;

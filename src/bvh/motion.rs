@@ -69,6 +69,12 @@ pub(super) fn scan_rows(
     Ok(())
 }
 
+/// Whether a value is finite and small enough for the f32 storage that
+/// joint offsets and translations use.
+pub(super) fn fits_f32(v: f64) -> bool {
+    v.is_finite() && v.abs() <= f64::from(f32::MAX)
+}
+
 /// Skips spaces, tabs and carriage returns, but not newlines.
 fn skip_blanks(bytes: &[u8], mut pos: usize) -> usize {
     while pos < bytes.len() && matches!(bytes[pos], b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c') {
@@ -116,14 +122,14 @@ fn scan_row(
         pos = end;
         let whole = pos == bytes.len() || bytes[pos].is_ascii_whitespace();
         match value {
-            Some(v) if whole && v.is_finite() => values[count] = v,
+            Some(v) if whole && fits_f32(v) => values[count] = v,
             _ => {
                 while pos < bytes.len() && !bytes[pos].is_ascii_whitespace() {
                     pos += 1;
                 }
                 let token = &bytes[token_start..pos];
                 let expected_what = if whole && value.is_some() {
-                    "a finite number"
+                    "a finite number within the f32 range (±3.4e38)"
                 } else {
                     "a number"
                 };

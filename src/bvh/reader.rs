@@ -1,6 +1,6 @@
 //! The BVH reader: the HIERARCHY section by tokens, then the MOTION rows.
 
-use super::motion::{parse_number, scan_rows};
+use super::motion::{fits_f32, parse_number, scan_rows};
 use super::{BvhError, TextPos};
 use crate::clip::Clip;
 use crate::rotation::Axis;
@@ -172,7 +172,7 @@ impl<'a> Lexer<'a> {
     fn number(&mut self, what: &str) -> Result<f64, (TextPos, String)> {
         match self.next() {
             Some((t, pos)) => match parse_number(t.as_bytes()) {
-                Some(v) if v.is_finite() => Ok(v),
+                Some(v) if fits_f32(v) => Ok(v),
                 Some(_) => Err((
                     pos,
                     format!("expected a finite number for {what}, found `{t}`"),
@@ -550,7 +550,17 @@ fn half_angle_sin_cos(degrees: f64) -> (f64, f64) {
     let d = if degrees.abs() <= 180.0 {
         degrees
     } else {
-        degrees - (degrees / 360.0).round() * 360.0
+        // `%` is exact in IEEE arithmetic, however large the angle; a
+        // subtraction of rounded turns would leave an error of one ulp of
+        // the input, which for 1e300 overflows the polynomial.
+        let r = degrees % 360.0;
+        if r > 180.0 {
+            r - 360.0
+        } else if r < -180.0 {
+            r + 360.0
+        } else {
+            r
+        }
     };
     let x = d * (std::f64::consts::PI / 360.0);
     let x2 = x * x;
@@ -586,6 +596,10 @@ mod tests {
             };
             assert!((sign * s - half.sin()).abs() < 1e-7, "{degrees}");
             assert!((sign * c - half.cos()).abs() < 1e-7, "{degrees}");
+        }
+        for degrees in [1e17, -3.3e150, 1e300, f64::MAX, -f64::MAX] {
+            let (s, c) = half_angle_sin_cos(degrees);
+            assert!((s * s + c * c - 1.0).abs() < 1e-6, "{degrees}");
         }
     }
 }
