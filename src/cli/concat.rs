@@ -1,7 +1,7 @@
 //! `clipgraph concat`: the course's concatenation. Search the best pair of
 //! frames, align B under A, blend, and write `A[..i] + transition + B[j..]`.
 
-use super::{CliError, FrameRange, read_clip_metres};
+use super::{CliError, SearchArgs, read_clip_metres};
 use clipgraph::blend::{BlendKind, InertializeConfig};
 use clipgraph::bvh::{WriteOptions, write_file};
 use clipgraph::matching::MatchConfig;
@@ -34,15 +34,8 @@ pub struct Args {
     /// extrapolated velocity (dead; default 0.1).
     #[arg(long)]
     halflife: Option<f32>,
-    /// Frames of A to search, such as 20..60.
-    #[arg(long, default_value = "..")]
-    window_a: FrameRange,
-    /// Frames of B to search (at A's frame rate).
-    #[arg(long, default_value = "..")]
-    window_b: FrameRange,
-    /// The search metric: features, rotations, point-cloud or point-cloud:K.
-    #[arg(long, default_value = "features")]
-    metric: String,
+    #[command(flatten)]
+    search: SearchArgs,
     /// Write a JSON report (i, j, cost, transition, quality) here.
     #[arg(long)]
     report: Option<PathBuf>,
@@ -108,12 +101,13 @@ fn blend_kind(args: &Args) -> Result<BlendKind, CliError> {
 /// Runs `concat`.
 pub fn run(args: Args) -> Result<(), CliError> {
     let kind = blend_kind(&args)?;
-    let metric = MatchConfig::named(&args.metric).map_err(|e| CliError::Usage(e.to_string()))?;
+    let metric =
+        MatchConfig::named(&args.search.metric).map_err(|e| CliError::Usage(e.to_string()))?;
     let (a, scale) = read_clip_metres(&args.a)?;
     let (b, _) = read_clip_metres(&args.b)?;
     let b = conform(&a, &b).map_err(|e| CliError::Input(e.to_string()))?;
-    let window_a = args.window_a.resolve(a.frame_count())?;
-    let window_b = args.window_b.resolve(b.frame_count())?;
+    let window_a = args.search.window_a.resolve(a.frame_count())?;
+    let window_b = args.search.window_b.resolve(b.frame_count())?;
     let (cat, report) = concatenate(&a, window_a, &b, window_b, &metric, &kind)
         .map_err(|e| CliError::Usage(e.to_string()))?;
     // Back to A's file unit (the output stays Y-up).

@@ -157,6 +157,20 @@ pub fn read_clip_metres(path: &Path) -> Result<(Clip, f64), CliError> {
     Ok((clipgraph::units::convert(clip, conversion), scale))
 }
 
+/// The search settings that `similarity` and `concat` share.
+#[derive(Debug, clap::Args)]
+pub struct SearchArgs {
+    /// Frames of A to search, such as 20..60.
+    #[arg(long, default_value = "..")]
+    pub window_a: FrameRange,
+    /// Frames of B to search, counted at A's frame rate (B is resampled to it).
+    #[arg(long, default_value = "..")]
+    pub window_b: FrameRange,
+    /// The metric: features, rotations, point-cloud or point-cloud:K.
+    #[arg(long, default_value = "features")]
+    pub metric: String,
+}
+
 /// A half-open frame range `A..B` from the command line; either end may be
 /// left out (`..B`, `A..`).
 #[derive(Debug, Clone, Copy, Default)]

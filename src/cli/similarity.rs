@@ -1,7 +1,7 @@
 //! `clipgraph similarity`: the pose-similarity matrix between two clips, its
 //! best pair and next-best local minima, as text, a heatmap PNG and CSV.
 
-use super::{CliError, FrameRange, read_clip_metres};
+use super::{CliError, SearchArgs, read_clip_metres};
 use clipgraph::heatmap::heatmap_png;
 use clipgraph::matching::MatchConfig;
 use clipgraph::similarity::SimilarityMatrix;
@@ -19,15 +19,8 @@ pub struct Args {
     /// Clip B (the one to enter); remapped to A's joints by name and
     /// resampled to A's frame rate, so its frames count at A's rate.
     b: PathBuf,
-    /// Frames of A to search, such as 20..60.
-    #[arg(long, default_value = "..")]
-    window_a: FrameRange,
-    /// Frames of B to search.
-    #[arg(long, default_value = "..")]
-    window_b: FrameRange,
-    /// The metric: features, rotations, point-cloud or point-cloud:K.
-    #[arg(long, default_value = "features")]
-    metric: String,
+    #[command(flatten)]
+    search: SearchArgs,
     /// Write a heatmap PNG here.
     #[arg(short, long)]
     output: Option<PathBuf>,
@@ -41,12 +34,13 @@ const NEXT_BEST: usize = 5;
 
 /// Runs `similarity`.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let metric = MatchConfig::named(&args.metric).map_err(|e| CliError::Usage(e.to_string()))?;
+    let metric =
+        MatchConfig::named(&args.search.metric).map_err(|e| CliError::Usage(e.to_string()))?;
     let (a, _) = read_clip_metres(&args.a)?;
     let (b, _) = read_clip_metres(&args.b)?;
     let b = conform(&a, &b).map_err(|e| CliError::Input(e.to_string()))?;
-    let window_a = args.window_a.resolve(a.frame_count())?;
-    let window_b = args.window_b.resolve(b.frame_count())?;
+    let window_a = args.search.window_a.resolve(a.frame_count())?;
+    let window_b = args.search.window_b.resolve(b.frame_count())?;
     let matrix = SimilarityMatrix::between(&a, window_a, &b, window_b, &metric)
         .map_err(|e| CliError::Usage(e.to_string()))?;
     let best = matrix.argmin();
@@ -67,7 +61,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "{} × {} ({})",
             file_name(&args.a),
             file_name(&args.b),
-            args.metric
+            args.search.metric
         );
         let png = heatmap_png(&matrix, best, &next, &title)
             .map_err(|e| CliError::Input(e.to_string()))?;
