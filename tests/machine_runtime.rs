@@ -306,3 +306,24 @@ fn dead_blending_starts_from_the_pose_on_screen() {
             .any(|t| t.blend.name() == "dead" && (t.blend.duration() - 0.3).abs() < 1e-6)
     );
 }
+
+#[test]
+fn a_self_transition_with_no_far_enough_pair_waits_instead_of_panicking() {
+    // From the first ticks of idle, a jump back to idle's first frames is
+    // never far enough to count, so the search finds no pair: the
+    // transition must wait (and the controller keep running), not panic.
+    let states = STATES.replace(
+        "    transitions: [",
+        "    transitions: [\n        (from: \"idle\", to: \"idle\", when: Always, priority: 5,\n         search: (look_ahead: 0.0, entry: (0.0, 0.0))),",
+    );
+    let (_dir, path) = controller_dir(&states);
+    let mut c = Controller::load(&path).unwrap();
+    for _ in 0..5 {
+        c.tick(&InputFrame::default());
+    }
+    assert_eq!(c.state_name(), "idle");
+    assert!(
+        c.events().iter().all(|e| e.kind != EventKind::Requested),
+        "no pair is far enough apart, so nothing is requested"
+    );
+}

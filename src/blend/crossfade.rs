@@ -78,6 +78,10 @@ impl Crossfade {
 /// # Panics
 /// If the joint counts differ.
 pub fn blend_poses(a: &Pose, b: &Pose, w: f32, out: &mut Pose) {
+    assert!(
+        a.len() == b.len() && a.len() == out.len(),
+        "crossfaded poses must have the same joints"
+    );
     if w >= 1.0 {
         super::copy_pose(b, out);
         return;

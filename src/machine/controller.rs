@@ -46,7 +46,7 @@ use super::diagnostics::LoadErrors;
 use super::events::{Event, EventKind};
 use super::input::{InputFrame, apply_dead_zone};
 use super::layer::{Layer, write_neighbour_pose};
-use super::search::{Choice, SearchWindow, min_self_jump};
+use super::search::{SearchWindow, min_self_jump};
 use super::settle::Settle;
 use crate::blend::{Crossfade, DeadBlend, InertializeConfig, Inertializer, MotionState, copy_pose};
 use crate::pose::Pose;
@@ -184,7 +184,7 @@ impl Controller {
             let pending = self.pending.take().expect("checked above");
             self.start_transition(&def, pending.event);
         }
-        self.check_finished(&def);
+        self.check_finished();
         self.state_time += def.dt();
         self.tick += 1;
     }
@@ -422,9 +422,12 @@ impl Controller {
         let matrix = def
             .matrix(top.clip, target_clip)
             .expect("a matrix exists for every pair a transition can use");
-        let choice: Choice = window
-            .best(|i, j| matrix.cost(i, j).unwrap_or(f32::INFINITY))
-            .expect("validated windows are never empty");
+        // A self-transition (or two states on one clip) skips pairs that are
+        // too close to be a jump; when that leaves no pair this tick, the
+        // transition waits and is tried again next tick.
+        let Some(choice) = window.best(|i, j| matrix.cost(i, j).unwrap_or(f32::INFINITY)) else {
+            return;
+        };
         let event = Event {
             tick: self.tick,
             kind: EventKind::Requested,
@@ -593,7 +596,7 @@ impl Controller {
 
     /// Ends finished crossfades (dropping the layers under them) and reports
     /// the transition in flight once its blend is over.
-    fn check_finished(&mut self, def: &Definition) {
+    fn check_finished(&mut self) {
         if let Some(done) = (1..self.layer_count)
             .rev()
             .find(|&k| self.layers[k].fade.is_some_and(|f| !f.is_active()))
@@ -612,7 +615,6 @@ impl Controller {
                 self.active_inertializer.is_none()
             }
         };
-        let _ = def;
         if over {
             self.in_flight = None;
             self.push_event(Event {

@@ -96,8 +96,8 @@ impl SearchWindow {
         d < self.min_jump
     }
 
-    /// The best pair under `cost(i, j)`. Returns `None` only if the window
-    /// is empty.
+    /// The best pair under `cost(i, j)`. Returns `None` if the window holds
+    /// no pair, or only pairs too close to be a jump (self-transitions).
     pub fn best(&self, cost: impl Fn(usize, usize) -> f32) -> Option<Choice> {
         let mut best: Option<Choice> = None;
         for w in 0..=self.look_ahead {
