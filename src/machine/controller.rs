@@ -407,7 +407,10 @@ impl Controller {
         };
         let window = SearchWindow {
             first_source,
-            look_ahead: t.look_ahead_frames,
+            // Waiting longer than one pass of the source revisits the same
+            // frames at a higher penalty, so it can never win: capping the
+            // look-ahead there keeps any `look_ahead` cheap.
+            look_ahead: t.look_ahead_frames.min(last.max(1)),
             source_frames: last.max(1),
             source_looping: source.looping,
             entry: t.entry,
