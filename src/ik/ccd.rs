@@ -73,29 +73,21 @@ impl CcdSolver {
         let target = (target - pose.root).as_vec3();
         let joints = chain.joints();
         let effector = chain.effector();
-        let tolerance = self.tolerance * chain.length(pose).max(EPSILON);
+        let length = chain.length(pose);
+        let tolerance = self.tolerance * length.max(EPSILON);
+        if model.positions[joints[0]].distance(target) >= length - tolerance {
+            // At or beyond full reach CCD only creeps towards the straight
+            // chain, so straighten it towards the target directly.
+            stretch_towards(skeleton, chain, target, pose, model);
+        }
         let mut error = model.positions[effector].distance(target);
         let mut iterations = 0;
         while error > tolerance && iterations < self.max_iterations {
             iterations += 1;
             let mut moved = false;
             for k in (0..joints.len() - 1).rev() {
-                let joint = joints[k];
-                let p = model.positions[joint];
-                let Some(delta) = step_rotation(model.positions[effector] - p, target - p) else {
-                    continue;
-                };
-                let parent = skeleton.parents[joint].map_or(Quat::IDENTITY, |q| model.rotations[q]);
-                let mut local = (parent.inverse() * delta * model.rotations[joint]).normalize();
-                if let Some(limit) = chain.limit(k) {
-                    local = limit.apply(local);
-                }
-                if !local.is_finite() {
-                    continue;
-                }
-                moved = true;
-                pose.rotations[joint] = local;
-                refresh_chain(skeleton, pose, &joints[k..], model);
+                let tip = model.positions[effector];
+                moved |= aim_joint(skeleton, chain, k, tip, target, pose, model);
             }
             error = model.positions[effector].distance(target);
             if !moved {
@@ -109,6 +101,54 @@ impl CcdSolver {
             converged: error <= tolerance,
         }
     }
+}
+
+/// Points every bone of the chain, from the base outwards, at `target`:
+/// the straight chain that gets closest to a target at or beyond reach.
+/// Joint limits still apply.
+fn stretch_towards(
+    skeleton: &Skeleton,
+    chain: &IkChain,
+    target: Vec3,
+    pose: &mut Pose,
+    model: &mut ModelPose,
+) {
+    let joints = chain.joints();
+    for k in 0..joints.len() - 1 {
+        let next = model.positions[joints[k + 1]];
+        aim_joint(skeleton, chain, k, next, target, pose, model);
+    }
+}
+
+/// Turns the chain's `k`-th joint so that `tip` (a point it carries) points
+/// at `target`, within the joint's limit, and refreshes the chain below it.
+/// Returns false, changing nothing, when the turn is undefined.
+fn aim_joint(
+    skeleton: &Skeleton,
+    chain: &IkChain,
+    k: usize,
+    tip: Vec3,
+    target: Vec3,
+    pose: &mut Pose,
+    model: &mut ModelPose,
+) -> bool {
+    let joints = chain.joints();
+    let joint = joints[k];
+    let p = model.positions[joint];
+    let Some(delta) = step_rotation(tip - p, target - p) else {
+        return false;
+    };
+    let parent = skeleton.parents[joint].map_or(Quat::IDENTITY, |q| model.rotations[q]);
+    let mut local = (parent.inverse() * delta * model.rotations[joint]).normalize();
+    if let Some(limit) = chain.limit(k) {
+        local = limit.apply(local);
+    }
+    if !local.is_finite() {
+        return false;
+    }
+    pose.rotations[joint] = local;
+    refresh_chain(skeleton, pose, &joints[k..], model);
+    true
 }
 
 /// The world rotation that turns direction `from` onto direction `to`, or
