@@ -5,7 +5,7 @@ mod common;
 
 use clipgraph::machine::replay::{ReplayOptions, replay};
 use clipgraph::machine::{Controller, EventKind, InputFrame, Trace};
-use common::{STATES, TOGGLE_TRACE, controller_dir};
+use common::{STATES, TOGGLE_TRACE, assert_costs_are_window_minima, controller_dir};
 use glam::Vec2;
 
 /// The pose-stream hash of the toggle trace on the test controller. The
@@ -112,36 +112,7 @@ fn each_chosen_transition_is_the_window_minimum_plus_wait_penalty() {
     let mut c = Controller::load(&path).unwrap();
     let frames = inputs(&c, TOGGLE_TRACE);
     let out = replay(&mut c, frames, ReplayOptions::default());
-    let def = c.definition();
-    let mut checked = 0;
-    for e in out
-        .timeline
-        .iter()
-        .filter(|e| e.event == "requested")
-        .map(|e| e.raw)
-    {
-        let m = def.matrix(e.source_clip, e.target_clip).unwrap();
-        let w = e.window;
-        let frames = def.clips[e.source_clip].frames();
-        let mut best = f32::INFINITY;
-        for wait in 0..=w.look_ahead {
-            let i = w.first_source + wait;
-            let i = if def.clips[e.source_clip].looping {
-                i % (frames - 1)
-            } else if i < frames - 1 {
-                i
-            } else {
-                break;
-            };
-            let penalty = (f64::from(w.wait_penalty) * wait as f64 * w.seconds_per_frame) as f32;
-            for j in w.entry.0..w.entry.1 {
-                best = best.min(m.cost(i, j).unwrap() + penalty);
-            }
-        }
-        assert_eq!(e.cost, best, "transition at tick {}", e.tick);
-        assert_eq!(m.cost(e.source_frame, e.target_frame), Some(e.matrix_cost));
-        checked += 1;
-    }
+    let checked = assert_costs_are_window_minima(&c, &out);
     assert!(checked >= 5, "only {checked} transitions");
 }
 

@@ -13,11 +13,13 @@
 //! checks the locomotion ones in debug, and `.ci/run` checks them again with
 //! `cargo test --release` (the games105 ones run there with `--ignored`).
 
+mod common;
+
 use clipgraph::fk::{ModelPose, local_to_model};
 use clipgraph::machine::replay::{ReplayOptions, ReplayOutput, TimelineEntry, replay};
-use clipgraph::machine::search::min_self_jump;
 use clipgraph::machine::{Controller, InputFrame, PoseHash, Trace};
 use clipgraph::root_frame::wrap_angle;
+use common::assert_costs_are_window_minima;
 use glam::{Quat, Vec3};
 use std::path::{Path, PathBuf};
 
@@ -79,63 +81,6 @@ fn blends(out: &ReplayOutput) -> Vec<&'static str> {
     kinds.sort_unstable();
     kinds.dedup();
     kinds
-}
-
-/// Recomputes, from the matrix alone, the cheapest pair in each requested
-/// transition's window (wait penalty included, self-jumps shorter than the
-/// minimum left out) and checks that it is what the controller chose.
-fn assert_costs_are_window_minima(c: &Controller, out: &ReplayOutput) {
-    let def = c.definition();
-    let mut checked = 0;
-    for e in out
-        .timeline
-        .iter()
-        .filter(|e| e.event == "requested")
-        .map(|e| e.raw)
-    {
-        let m = def.matrix(e.source_clip, e.target_clip).unwrap();
-        let w = e.window;
-        let source = &def.clips[e.source_clip];
-        let period = source.frames() - 1;
-        let min_jump = if e.source_clip == e.target_clip {
-            min_self_jump(def.tick_rate, source.frames())
-        } else {
-            0
-        };
-        let mut best = (f32::INFINITY, 0, 0);
-        for wait in 0..=w.look_ahead {
-            let i = w.first_source + wait;
-            let i = match source.looping {
-                true => i % period,
-                false if i < period => i,
-                false => break,
-            };
-            let penalty = (f64::from(w.wait_penalty) * wait as f64 * w.seconds_per_frame) as f32;
-            for j in w.entry.0..w.entry.1 {
-                let gap = i.abs_diff(j);
-                let gap = if source.looping {
-                    gap.min(period - gap.min(period))
-                } else {
-                    gap
-                };
-                if gap < min_jump {
-                    continue;
-                }
-                let cost = m.cost(i, j).unwrap() + penalty;
-                if cost < best.0 {
-                    best = (cost, i, j);
-                }
-            }
-        }
-        assert_eq!(
-            e.cost, best.0,
-            "tick {}: chose ({}, {}), the minimum is at {:?}",
-            e.tick, e.source_frame, e.target_frame, best
-        );
-        assert_eq!(m.cost(e.source_frame, e.target_frame), Some(e.matrix_cost));
-        checked += 1;
-    }
-    assert!(checked > 0);
 }
 
 /// Every inertialized transition's seam acceleration change is within 10%
@@ -274,7 +219,7 @@ mod locomotion {
             15,
         );
         assert_eq!(blends(&out), ["inertialize"]);
-        assert_costs_are_window_minima(&c, &out);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert_eq!(out.hash.hex(), "753647ed075b80c9");
     }
 
@@ -283,7 +228,7 @@ mod locomotion {
         let (c, out) = run(STATES, "circles.ron");
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
-        assert_costs_are_window_minima(&c, &out);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert_eq!(out.hash.hex(), "2247f81bae9ccf99");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
@@ -303,7 +248,7 @@ mod locomotion {
         );
         assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
         assert_eq!(blends(&out), ["inertialize"]);
-        assert_costs_are_window_minima(&c, &out);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert_eq!(out.hash.hex(), "6327017b6b01b6d0");
     }
 
@@ -311,7 +256,7 @@ mod locomotion {
     fn one_hour_keeps_its_shape() {
         let (c, out) = run(STATES, "one_hour.ron");
         assert_eq!(out.hash.poses(), 216_000);
-        assert_costs_are_window_minima(&c, &out);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert_eq!(out.hash.hex(), HOUR_LOCOMOTION);
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
@@ -342,7 +287,7 @@ mod games105 {
             15,
         );
         assert_eq!(blends(&out), ["inertialize"]);
-        assert_costs_are_window_minima(&c, &out);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 8);
         assert_eq!(out.hash.hex(), "986d051ca2cdc265");
     }
@@ -353,7 +298,7 @@ mod games105 {
         let (c, out) = run(STATES, "circles.ron");
         assert_visits(&out, &[("walk", 66), ("idle", 1506)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
-        assert_costs_are_window_minima(&c, &out);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert_seams_near_floor(&out);
         assert_eq!(out.hash.hex(), "d0985cf89feedf59");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
@@ -374,7 +319,7 @@ mod games105 {
         );
         assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
         assert_eq!(blends(&out), ["inertialize"]);
-        assert_costs_are_window_minima(&c, &out);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 30);
         assert_eq!(out.hash.hex(), "2808feb24c7471b4");
     }
@@ -384,7 +329,7 @@ mod games105 {
     fn one_hour_keeps_its_shape() {
         let (c, out) = run(STATES, "one_hour.ron");
         assert_eq!(out.hash.poses(), 216_000);
-        assert_costs_are_window_minima(&c, &out);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) > 1000);
         // Both turn clips play.
         let found = visits(&out);

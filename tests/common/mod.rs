@@ -3,6 +3,9 @@
 #![allow(dead_code)]
 
 use clipgraph::Clip;
+use clipgraph::machine::Controller;
+use clipgraph::machine::replay::ReplayOutput;
+use clipgraph::machine::search::min_self_jump;
 use clipgraph::rotation::{Axis, RotationOrder};
 use clipgraph::skeleton::{ChannelLayout, Skeleton};
 use glam::{DVec3, Quat, Vec3};
@@ -147,3 +150,61 @@ pub const TOGGLE_TRACE: &str = r#"Trace(
     ],
 )
 "#;
+
+/// Recomputes, from the matrix alone, the cheapest pair in each requested
+/// transition's window (wait penalty included, self-jumps shorter than the
+/// minimum left out) and checks that it is what the controller chose.
+/// Returns how many transitions it checked.
+pub fn assert_costs_are_window_minima(c: &Controller, out: &ReplayOutput) -> usize {
+    let def = c.definition();
+    let mut checked = 0;
+    for e in out
+        .timeline
+        .iter()
+        .filter(|e| e.event == "requested")
+        .map(|e| e.raw)
+    {
+        let m = def.matrix(e.source_clip, e.target_clip).unwrap();
+        let w = e.window;
+        let source = &def.clips[e.source_clip];
+        let period = source.frames() - 1;
+        let min_jump = if e.source_clip == e.target_clip {
+            min_self_jump(def.tick_rate, source.frames())
+        } else {
+            0
+        };
+        let mut best = (f32::INFINITY, 0, 0);
+        for wait in 0..=w.look_ahead {
+            let i = w.first_source + wait;
+            let i = match source.looping {
+                true => i % period,
+                false if i < period => i,
+                false => break,
+            };
+            let penalty = (f64::from(w.wait_penalty) * wait as f64 * w.seconds_per_frame) as f32;
+            for j in w.entry.0..w.entry.1 {
+                let gap = i.abs_diff(j);
+                let gap = if source.looping {
+                    gap.min(period - gap.min(period))
+                } else {
+                    gap
+                };
+                if gap < min_jump {
+                    continue;
+                }
+                let cost = m.cost(i, j).unwrap() + penalty;
+                if cost < best.0 {
+                    best = (cost, i, j);
+                }
+            }
+        }
+        assert_eq!(
+            e.cost, best.0,
+            "tick {}: chose ({}, {}), the minimum is at {:?}",
+            e.tick, e.source_frame, e.target_frame, best
+        );
+        assert_eq!(m.cost(e.source_frame, e.target_frame), Some(e.matrix_cost));
+        checked += 1;
+    }
+    checked
+}
