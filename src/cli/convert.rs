@@ -1,23 +1,19 @@
 //! `clipgraph convert`: rewrite a clip with another scale, up axis, rotation
 //! order or frame rate.
 
-use super::CliError;
+use super::{CliError, ClipIo};
 use clipgraph::bvh::{WriteOptions, write_file};
 use clipgraph::editing::resample;
 use clipgraph::rotation::{Axis, RotationOrder};
 use clipgraph::sampling::Interp;
 use clipgraph::units::{Conversion, convert};
-use std::path::PathBuf;
 
 /// Rewrite a BVH clip: scale it, turn a Z-up clip Y-up, change the rotation
 /// order, or resample it.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The input BVH file.
-    input: PathBuf,
-    /// The output BVH file.
-    #[arg(short, long)]
-    output: PathBuf,
+    #[command(flatten)]
+    io: ClipIo,
     /// Multiply every length by this (for example 0.01 for centimetres to metres).
     #[arg(long, default_value_t = 1.0)]
     scale: f64,
@@ -54,7 +50,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.scale
         )));
     }
-    let clip = super::read_clip(&args.input)?;
+    let clip = super::read_clip(&args.io.input)?;
     let up = match args.up {
         UpAxis::Y => Axis::Y,
         UpAxis::Z => Axis::Z,
@@ -76,5 +72,5 @@ pub fn run(args: Args) -> Result<(), CliError> {
         order: args.order,
         ..WriteOptions::default()
     };
-    write_file(&clip, &args.output, &options).map_err(|e| CliError::Input(e.to_string()))
+    write_file(&clip, &args.io.output, &options).map_err(|e| CliError::Input(e.to_string()))
 }

@@ -1,7 +1,7 @@
 //! `clipgraph keyframe`: rebuild a clip from every K-th frame.
 
-use super::CliError;
 use super::resample::{InterpArg, write_clip};
+use super::{CliError, ClipIo};
 use clipgraph::Clip;
 use clipgraph::editing::{
     EditError, KeyframeSpec, PositionError, keyframe, keyframe_error, keyframe_step_error,
@@ -9,7 +9,6 @@ use clipgraph::editing::{
 use clipgraph::sampling::Interp;
 use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::PathBuf;
 
 /// Keep every K-th frame as a key (frames 0, K, 2K, …; frames after the last
 /// key are dropped) and generate N poses between each pair of keys. The
@@ -17,11 +16,8 @@ use std::path::PathBuf;
 /// keeps the length, more stretches it, fewer shortens it.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The input BVH file.
-    input: PathBuf,
-    /// The output BVH file.
-    #[arg(short, long)]
-    output: PathBuf,
+    #[command(flatten)]
+    io: ClipIo,
     /// K: the spacing of the keys, in frames.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     step: u32,
@@ -42,14 +38,14 @@ const TABLE_STEPS: [usize; 4] = [5, 10, 20, 30];
 
 /// Runs `keyframe`.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let clip = super::read_clip(&args.input)?;
+    let clip = super::read_clip(&args.io.input)?;
     let spec = KeyframeSpec {
         step: args.step as usize,
         between: args.between as usize,
         interp: args.interp.into(),
     };
     let out = keyframe(&clip, &spec).map_err(|e| CliError::Input(e.to_string()))?;
-    write_clip(&out, &args.output)?;
+    write_clip(&out, &args.io.output)?;
     if args.report {
         print_report(&clip, &out, &spec)?;
     }

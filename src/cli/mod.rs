@@ -157,6 +157,16 @@ pub fn read_clip_metres(path: &Path) -> Result<(Clip, f64), CliError> {
     Ok((clipgraph::units::convert(clip, conversion), scale))
 }
 
+/// The input and output files of the commands that rewrite a clip.
+#[derive(Debug, clap::Args)]
+pub struct ClipIo {
+    /// The input BVH file.
+    pub input: std::path::PathBuf,
+    /// The output BVH file.
+    #[arg(short, long)]
+    pub output: std::path::PathBuf,
+}
+
 /// The search settings that `similarity` and `concat` share.
 #[derive(Debug, clap::Args)]
 pub struct SearchArgs {

@@ -1,20 +1,16 @@
 //! `clipgraph resample`: change a clip's frame rate, keeping its duration.
 
-use super::CliError;
+use super::{CliError, ClipIo};
 use clipgraph::bvh::{WriteOptions, write_file};
 use clipgraph::editing::resample;
 use clipgraph::sampling::Interp;
-use std::path::PathBuf;
 
 /// Resample a BVH clip to a new frame rate, keeping its duration: 60 → 30 fps
 /// keeps every second frame, 60 → 120 fps interpolates new ones.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The input BVH file.
-    input: PathBuf,
-    /// The output BVH file.
-    #[arg(short, long)]
-    output: PathBuf,
+    #[command(flatten)]
+    io: ClipIo,
     /// The new frame rate, in frames per second.
     #[arg(long)]
     fps: f64,
@@ -57,8 +53,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.fps
         )));
     }
-    let clip = super::read_clip(&args.input)?;
+    let clip = super::read_clip(&args.io.input)?;
     let out = resample(&clip, args.fps, args.interp.into())
         .map_err(|e| CliError::Input(e.to_string()))?;
-    write_clip(&out, &args.output)
+    write_clip(&out, &args.io.output)
 }

@@ -1,19 +1,15 @@
 //! `clipgraph retime`: play a clip's poses faster or slower.
 
-use super::CliError;
 use super::resample::write_clip;
+use super::{CliError, ClipIo};
 use clipgraph::editing::retime;
-use std::path::PathBuf;
 
 /// Keep a clip's poses and play them `--speed` times faster (the frame time
 /// is divided by it): 2 halves the duration, 0.5 doubles it.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The input BVH file.
-    input: PathBuf,
-    /// The output BVH file.
-    #[arg(short, long)]
-    output: PathBuf,
+    #[command(flatten)]
+    io: ClipIo,
     /// The speed factor.
     #[arg(long)]
     speed: f64,
@@ -27,7 +23,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.speed
         )));
     }
-    let clip = super::read_clip(&args.input)?;
+    let clip = super::read_clip(&args.io.input)?;
     let out = retime(&clip, args.speed).map_err(|e| CliError::Input(e.to_string()))?;
-    write_clip(&out, &args.output)
+    write_clip(&out, &args.io.output)
 }
