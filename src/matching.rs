@@ -337,7 +337,7 @@ fn build_features(
         return Err(MatchError::NoFeatures);
     }
     let raw: Vec<Vec<RawGroups>> = clips.iter().map(|c| raw_features(c, joints)).collect();
-    let scales = group_scales(&raw, &group_weights);
+    let (scales, means) = group_stats(&raw, &group_weights);
     let dims: usize = (0..group_weights.len())
         .filter(|&g| scales[g] > 0.0)
         .map(|g| raw[0][0].groups[g].len())
@@ -351,8 +351,8 @@ fn build_features(
                 let mut k = 0;
                 for (g, values) in frame.groups.iter().enumerate() {
                     if scales[g] > 0.0 {
-                        for v in values {
-                            row[k] = v * scales[g];
+                        for (v, mean) in values.iter().zip(&means[g]) {
+                            row[k] = (v - mean) * scales[g];
                             k += 1;
                         }
                     }
@@ -367,11 +367,14 @@ fn build_features(
         .collect())
 }
 
-/// `√w_g / σ_g` per group, with `σ_g²` the mean per-dimension variance of
-/// the group over every frame of every clip; 0 for a group that is left out
-/// (zero weight) or never varies.
-fn group_scales(raw: &[Vec<RawGroups>], weights: &[f32; 5]) -> [f32; 5] {
+/// Per group: the scale `√w_g / σ_g`, with `σ_g²` the mean per-dimension
+/// variance of the group over every frame of every clip (0 for a group that
+/// is left out or never varies), and each dimension's mean. Rows are centred
+/// on those means: costs are differences, so centring leaves them as they
+/// are, but it keeps `|a|² + |b|² − 2 a·b` from cancelling away f32 digits.
+fn group_stats(raw: &[Vec<RawGroups>], weights: &[f32; 5]) -> ([f32; 5], [Vec<f32>; 5]) {
     let mut scales = [0.0f32; 5];
+    let mut means: [Vec<f32>; 5] = Default::default();
     for (g, scale) in scales.iter_mut().enumerate() {
         if weights[g] <= 0.0 {
             continue;
@@ -394,8 +397,9 @@ fn group_scales(raw: &[Vec<RawGroups>], weights: &[f32; 5]) -> [f32; 5] {
         if variance > 1e-12 {
             *scale = (f64::from(weights[g]).sqrt() / variance.sqrt()) as f32;
         }
+        means[g] = sum.iter().map(|s| (s / count) as f32).collect();
     }
-    scales
+    (scales, means)
 }
 
 /// The raw groups of every frame of a clip: root-local positions and

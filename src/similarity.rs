@@ -10,24 +10,31 @@
 //!          └──────────────┘
 //! ```
 //!
-//! The kernel works on contiguous, padded f32 rows: each cell accumulates
-//! eight lanes of products in a fixed order and sums the lanes in a fixed
-//! order, on a 2 × 4 tile of rows and columns so that each loaded value is
-//! used several times. Rows are shared out with rayon; every cell is computed
+//! The kernel is a small matrix-multiply micro-kernel. B's rows are packed
+//! into panels of [`PANEL`] frames, one frame per SIMD lane, so that a tile
+//! of [`TILE_ROWS`] A rows against one panel keeps its sums in registers:
+//! every feature dimension is one broadcast of an A value and one fused
+//! multiply-add per register, with no horizontal sums. Each cell sums its
+//! products in feature order. A fused multiply-add rounds once, exactly as
+//! IEEE 754 defines it, so the FMA instructions of a processor that has them
+//! and the software `fmaf` of one that lacks them give the same bits. Rows are shared out with rayon; every cell is computed
 //! the same way whichever thread computes it, so the matrix is identical for
 //! any thread count. Row norms use the very same summation, so a frame
 //! compared with itself costs exactly zero.
 
 use crate::clip::Clip;
-use crate::matching::{LANES, MatchConfig, MatchError, MatchFeatures, RowLayout};
+use crate::matching::{MatchConfig, MatchError, MatchFeatures, RowLayout};
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Rows of A per rayon task.
+/// Rows of A per rayon task (a multiple of [`TILE_ROWS`]).
 const BLOCK_ROWS: usize = 32;
 
-/// Columns of B per cache band (64 rows of 96 floats is 24 KiB).
-const BLOCK_COLS: usize = 128;
+/// B frames per packed panel: two eight-lane registers.
+const PANEL: usize = 16;
+
+/// A rows per tile: four rows against one panel is eight registers of sums.
+const TILE_ROWS: usize = 4;
 
 /// One transition candidate: A's frame `i`, B's frame `j` and its cost.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -86,11 +93,11 @@ impl SimilarityMatrix {
         let mut costs = vec![0.0f32; rows.len() * width];
         let a_rows = a.rows(rows.start, rows.end);
         let b_rows = b.rows(cols.start, cols.end);
-        let kernel = Kernel::new(a.layout(), a.stride(), a_rows, b_rows);
+        let kernel = Kernel::new(a.layout(), a.stride(), a_rows, b_rows, has_avx2_fma());
         costs
             .par_chunks_mut(BLOCK_ROWS * width)
             .enumerate()
-            .for_each(|(block, out)| kernel.fill_block_dispatch(BLOCK_ROWS * block, out, width));
+            .for_each(|(block, out)| kernel.fill_block_dispatch(BLOCK_ROWS * block, out));
         Ok(SimilarityMatrix { rows, cols, costs })
     }
 
@@ -207,206 +214,147 @@ fn neighbours(r: usize, c: usize, h: usize, w: usize) -> impl Iterator<Item = (u
         })
 }
 
-/// The matrix kernel over two blocks of rows.
+/// The matrix kernel: A's rows as they are, B's rows packed into panels.
 struct Kernel<'a> {
     layout: RowLayout,
+    /// Floats per feature row.
     stride: usize,
+    /// A's rows, `stride` floats each.
     a: &'a [f32],
-    b: &'a [f32],
+    /// B frames (matrix columns).
+    width: usize,
+    /// B packed panel by panel: panel `p` holds, for each dimension `k`, the
+    /// values of frames `p·PANEL .. (p+1)·PANEL` (zero past the last frame).
+    panels: Vec<f32>,
     /// Per row of A and B: the squared norms the layout needs (the whole row
     /// for Euclidean; heights and floor block for point clouds).
     a_norms: Vec<[f32; 2]>,
     b_norms: Vec<[f32; 2]>,
-    /// Whether the processor has AVX2, so tiles can use eight-lane registers.
-    avx2: bool,
+    /// Whether to run the AVX2 and FMA build of the loops.
+    simd: bool,
 }
 
 impl<'a> Kernel<'a> {
-    fn new(layout: RowLayout, stride: usize, a: &'a [f32], b: &'a [f32]) -> Kernel<'a> {
-        let norms = |rows: &[f32]| -> Vec<[f32; 2]> {
-            rows.chunks_exact(stride)
-                .map(|r| match layout {
-                    RowLayout::Euclidean => [dot(r, r), 0.0],
-                    RowLayout::PointCloud { height, floor } => {
-                        let (y, u) = (&r[..height], &r[height..height + floor]);
-                        [dot(y, y), dot(u, u)]
-                    }
-                })
-                .collect()
-        };
+    /// Packs B and computes the norms. `simd` may be set only where the
+    /// processor has AVX2 and FMA.
+    fn new(layout: RowLayout, stride: usize, a: &'a [f32], b: &[f32], simd: bool) -> Kernel<'a> {
+        let width = b.len() / stride;
         Kernel {
             layout,
             stride,
             a,
-            b,
-            a_norms: norms(a),
-            b_norms: norms(b),
-            avx2: has_avx2(),
+            width,
+            panels: pack_panels(b, stride),
+            a_norms: norms_dispatch(layout, stride, a, simd),
+            b_norms: norms_dispatch(layout, stride, b, simd),
+            simd,
         }
     }
 
-    #[inline(always)]
-    fn a_row(&self, r: usize) -> &[f32] {
-        &self.a[r * self.stride..(r + 1) * self.stride]
-    }
-
-    #[inline(always)]
-    fn b_row(&self, c: usize) -> &[f32] {
-        &self.b[c * self.stride..(c + 1) * self.stride]
-    }
-
-    /// Fills a block of output rows, compiled for AVX2 where the processor
-    /// has it. Both paths do the same IEEE multiplications and additions in
-    /// the same order (no fused multiply-add), so they give the same bits.
-    fn fill_block_dispatch(&self, r0: usize, out: &mut [f32], width: usize) {
+    /// Fills a block of output rows starting at A row `r0`, compiled for
+    /// AVX2 and FMA where the processor has them. Both builds do the same
+    /// fused multiply-adds in the same order, so they give the same bits.
+    fn fill_block_dispatch(&self, r0: usize, out: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is set only when the processor supports AVX2.
-            unsafe { self.fill_block_avx2(r0, out, width) };
+        if self.simd {
+            // SAFETY: `simd` is set only when the processor has AVX2 and FMA.
+            unsafe { self.fill_block_simd(r0, out) };
             return;
         }
-        self.fill_block(r0, out, width);
+        self.fill_block(r0, out);
     }
 
-    /// [`Kernel::fill_block`] compiled for AVX2 (eight f32 lanes per register).
+    /// [`Kernel::fill_block`] compiled for AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn fill_block_avx2(&self, r0: usize, out: &mut [f32], width: usize) {
-        self.fill_block(r0, out, width);
+    #[target_feature(enable = "avx2,fma")]
+    fn fill_block_simd(&self, r0: usize, out: &mut [f32]) {
+        self.fill_block(r0, out);
     }
 
-    /// Fills the output rows of a block starting at A row `r0`, a band of
-    /// [`BLOCK_COLS`] columns at a time so that those B rows stay in cache
-    /// while every row pair of the block passes over them.
+    /// Panel by panel, so that each panel stays in cache while every row
+    /// tile of the block passes over it.
     #[inline(always)]
-    fn fill_block(&self, r0: usize, out: &mut [f32], width: usize) {
-        let nrows = out.len() / width;
-        for c0 in (0..width).step_by(BLOCK_COLS) {
-            let c1 = (c0 + BLOCK_COLS).min(width);
-            for r in (0..nrows).step_by(2) {
-                let pair = (nrows - r).min(2);
-                let rows = &mut out[r * width..(r + pair) * width];
-                self.fill_band(r0 + r, rows, width, c0, c1);
+    fn fill_block(&self, r0: usize, out: &mut [f32]) {
+        let nrows = out.len() / self.width;
+        let panel_len = self.stride * PANEL;
+        for (p, panel) in self.panels.chunks_exact(panel_len).enumerate() {
+            let c0 = p * PANEL;
+            for t in (0..nrows).step_by(TILE_ROWS) {
+                let rows = &mut out[t * self.width..(t + TILE_ROWS).min(nrows) * self.width];
+                self.tile(r0 + t, r0 + nrows, panel, c0, rows);
             }
         }
     }
 
-    /// Fills columns `c0..c1` of one or two output rows starting at A row `r`.
+    /// Writes the costs of A rows `r ..` (up to [`TILE_ROWS`], stopping at
+    /// `end`) against one panel of B frames starting at `c0` into `out`,
+    /// the output rows of those A rows. Tile rows past `end` repeat the last
+    /// row and are not written.
     #[inline(always)]
-    fn fill_band(&self, r: usize, out: &mut [f32], width: usize, c0: usize, c1: usize) {
-        let nrows = out.len() / width;
-        let mut c = c0;
-        while c < c1 {
-            let ncols = (c1 - c).min(4);
-            let mut cells = [[0.0f32; 4]; 2];
-            if nrows == 2 && ncols == 4 {
-                cells = self.tile(r, c);
-            } else {
-                for (dr, row) in cells.iter_mut().enumerate().take(nrows) {
-                    for (dc, cell) in row.iter_mut().enumerate().take(ncols) {
-                        *cell = self.cell(r + dr, c + dc);
-                    }
-                }
-            }
-            for (dr, row) in cells.iter().enumerate().take(nrows) {
-                out[dr * width + c..dr * width + c + ncols].copy_from_slice(&row[..ncols]);
-            }
-            c += ncols;
-        }
-    }
-
-    /// One cell on its own (edges of the matrix).
-    #[inline(always)]
-    fn cell(&self, r: usize, c: usize) -> f32 {
-        let (a, b) = (self.a_row(r), self.b_row(c));
-        match self.layout {
-            RowLayout::Euclidean => self.finish_euclidean(r, c, dot(a, b)),
-            RowLayout::PointCloud { height, floor } => {
-                let y = dot(&a[..height], &b[..height]);
-                let (ua, rest) = (&a[height..height + floor], &b[height..]);
-                let cc = dot(ua, &rest[..floor]);
-                let s = dot(ua, &rest[floor..2 * floor]);
-                self.finish_cloud(r, c, y, cc, s)
-            }
-        }
-    }
-
-    /// Two A rows against four B rows over the given slices, as a separate
-    /// (not inlined) function with AVX2 where the processor has it: the
-    /// point-cloud tile needs three of these, and inlined together they do
-    /// not vectorise.
-    #[inline(always)]
-    fn dots(
-        &self,
-        a: [&[f32]; 2],
-        b: [&[f32]; 4],
-        ra: Range<usize>,
-        rb: Range<usize>,
-    ) -> [[f32; 4]; 2] {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: `avx2` is set only when the processor supports AVX2.
-            return unsafe { dot_tile_avx2(a, b, ra, rb) };
-        }
-        dot_tile_base(a, b, ra, rb)
-    }
-
-    /// A 2 × 4 tile of cells.
-    #[inline(always)]
-    fn tile(&self, r: usize, c: usize) -> [[f32; 4]; 2] {
-        let a = [self.a_row(r), self.a_row(r + 1)];
-        let b = [
-            self.b_row(c),
-            self.b_row(c + 1),
-            self.b_row(c + 2),
-            self.b_row(c + 3),
-        ];
-        let mut out = [[0.0f32; 4]; 2];
+    fn tile(&self, r: usize, end: usize, panel: &[f32], c0: usize, out: &mut [f32]) {
+        let rows: [&[f32]; TILE_ROWS] = std::array::from_fn(|dr| {
+            let i = (r + dr).min(end - 1);
+            &self.a[i * self.stride..(i + 1) * self.stride]
+        });
         match self.layout {
             RowLayout::Euclidean => {
-                let d = dot_tile(a, b, 0..self.stride, 0..self.stride);
-                for (dr, row) in out.iter_mut().enumerate() {
-                    for (dc, cell) in row.iter_mut().enumerate() {
-                        *cell = self.finish_euclidean(r + dr, c + dc, d[dr][dc]);
-                    }
-                }
+                let ab = dot_tile(rows, panel, 0..self.stride, 0);
+                self.finish(r, c0, out, |na, nb, dr, dc| {
+                    na[0] + nb[0] - 2.0 * ab[dr][dc]
+                });
             }
             RowLayout::PointCloud { height, floor } => {
                 let u = height..height + floor;
-                let y = self.dots(a, b, 0..height, 0..height);
-                let cc = self.dots(a, b, u.clone(), u.clone());
-                let s = self.dots(a, b, u, height + floor..height + 2 * floor);
-                for (dr, row) in out.iter_mut().enumerate() {
-                    for (dc, cell) in row.iter_mut().enumerate() {
-                        *cell = self.finish_cloud(r + dr, c + dc, y[dr][dc], cc[dr][dc], s[dr][dc]);
-                    }
-                }
+                let y = dot_tile(rows, panel, 0..height, 0);
+                let cc = dot_tile(rows, panel, u.clone(), height);
+                let s = dot_tile(rows, panel, u, height + floor);
+                self.finish(r, c0, out, |na, nb, dr, dc| {
+                    let heights = na[0] + nb[0] - 2.0 * y[dr][dc];
+                    heights + na[1] + nb[1] - 2.0 * cc[dr][dc].hypot(s[dr][dc])
+                });
             }
         }
-        out
     }
 
-    /// `|a|² + |b|² − 2 a·b`, never below zero.
+    /// Writes `cost(na, nb, dr, dc)`, never below zero, for row `r + dr` and
+    /// column `c0 + dc` of the tile into `out` (the tile's output rows).
     #[inline(always)]
-    fn finish_euclidean(&self, r: usize, c: usize, ab: f32) -> f32 {
-        (self.a_norms[r][0] + self.b_norms[c][0] - 2.0 * ab).max(0.0)
-    }
-
-    /// Kovar's aligned cost from the three dot products.
-    #[inline(always)]
-    fn finish_cloud(&self, r: usize, c: usize, y: f32, cc: f32, s: f32) -> f32 {
-        let (na, nb) = (self.a_norms[r], self.b_norms[c]);
-        let heights = na[0] + nb[0] - 2.0 * y;
-        let floor = na[1] + nb[1] - 2.0 * cc.hypot(s);
-        (heights + floor).max(0.0)
+    fn finish(
+        &self,
+        r: usize,
+        c0: usize,
+        out: &mut [f32],
+        cost: impl Fn([f32; 2], [f32; 2], usize, usize) -> f32,
+    ) {
+        let cols = (self.width - c0).min(PANEL);
+        let b_norms = &self.b_norms[c0..c0 + cols];
+        for (dr, row) in out.chunks_exact_mut(self.width).enumerate() {
+            let na = self.a_norms[r + dr];
+            for (dc, (cell, &nb)) in row[c0..c0 + cols].iter_mut().zip(b_norms).enumerate() {
+                *cell = cost(na, nb, dr, dc).max(0.0);
+            }
+        }
     }
 }
 
-/// Whether the processor has AVX2.
-fn has_avx2() -> bool {
+/// B's rows packed panel by panel (see [`Kernel::panels`]).
+fn pack_panels(b: &[f32], stride: usize) -> Vec<f32> {
+    let width = b.len() / stride;
+    let mut panels = vec![0.0f32; width.div_ceil(PANEL) * PANEL * stride];
+    for (c, row) in b.chunks_exact(stride).enumerate() {
+        let (p, lane) = (c / PANEL, c % PANEL);
+        for (k, &x) in row.iter().enumerate() {
+            panels[(p * stride + k) * PANEL + lane] = x;
+        }
+    }
+    panels
+}
+
+/// Whether the processor has AVX2 and FMA.
+fn has_avx2_fma() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -414,85 +362,71 @@ fn has_avx2() -> bool {
     }
 }
 
-/// [`dot_tile`] compiled for the baseline instruction set.
-#[inline(never)]
-fn dot_tile_base(
-    a: [&[f32]; 2],
-    b: [&[f32]; 4],
-    ra: Range<usize>,
-    rb: Range<usize>,
-) -> [[f32; 4]; 2] {
-    dot_tile(a, b, ra, rb)
+/// Squared norms of every row (see [`Kernel::a_norms`]), with AVX2 and FMA
+/// where `simd` says the processor has them.
+fn norms_dispatch(layout: RowLayout, stride: usize, rows: &[f32], simd: bool) -> Vec<[f32; 2]> {
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: `simd` is set only when the processor has AVX2 and FMA.
+        return unsafe { norms_simd(layout, stride, rows) };
+    }
+    let _ = simd;
+    norms(layout, stride, rows)
 }
 
-/// [`dot_tile`] compiled for AVX2 (eight f32 lanes per register).
+/// [`norms`] compiled for AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline(never)]
-fn dot_tile_avx2(
-    a: [&[f32]; 2],
-    b: [&[f32]; 4],
-    ra: Range<usize>,
-    rb: Range<usize>,
-) -> [[f32; 4]; 2] {
-    dot_tile(a, b, ra, rb)
+#[target_feature(enable = "avx2,fma")]
+fn norms_simd(layout: RowLayout, stride: usize, rows: &[f32]) -> Vec<[f32; 2]> {
+    norms(layout, stride, rows)
 }
 
-/// Sums eight lanes in a fixed order.
+/// Squared norms of every row, summed in the same order as [`dot_tile`], so
+/// that a frame compared with itself costs exactly zero.
 #[inline(always)]
-fn lane_sum(acc: &[f32; LANES]) -> f32 {
-    ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]))
+fn norms(layout: RowLayout, stride: usize, rows: &[f32]) -> Vec<[f32; 2]> {
+    let mut out = Vec::with_capacity(rows.len() / stride);
+    for r in rows.chunks_exact(stride) {
+        out.push(match layout {
+            RowLayout::Euclidean => [dot(r, r), 0.0],
+            RowLayout::PointCloud { height, floor } => {
+                let (y, u) = (&r[..height], &r[height..height + floor]);
+                [dot(y, y), dot(u, u)]
+            }
+        });
+    }
+    out
 }
 
-/// A slice seen as whole groups of [`LANES`] floats.
-#[inline(always)]
-fn lanes(x: &[f32]) -> &[[f32; LANES]] {
-    x.as_chunks::<LANES>().0
-}
-
-/// `a·b` over lengths that are multiples of [`LANES`]: eight running sums,
-/// then [`lane_sum`]. The tile kernel does exactly the same operations per
-/// cell, so both give the same bits.
+/// `a·b`, one fused multiply-add per dimension in order.
 #[inline(always)]
 fn dot(a: &[f32], b: &[f32]) -> f32 {
-    let mut acc = [0.0f32; LANES];
-    for (x, y) in lanes(a).iter().zip(lanes(b)) {
-        for l in 0..LANES {
-            acc[l] += x[l] * y[l];
-        }
-    }
-    lane_sum(&acc)
+    a.iter().zip(b).fold(0.0, |acc, (x, y)| x.mul_add(*y, acc))
 }
 
-/// Dot products of two A rows against four B rows, A's slice `ra` against
-/// B's slice `rb` (same length, a multiple of [`LANES`]).
+/// Dot products of [`TILE_ROWS`] A rows, over their dimensions `ra`,
+/// against every frame of a panel, over its dimensions `rb.. rb + ra.len()`.
+/// Each sum runs in dimension order, as [`dot`] does.
 #[inline(always)]
-fn dot_tile(a: [&[f32]; 2], b: [&[f32]; 4], ra: Range<usize>, rb: Range<usize>) -> [[f32; 4]; 2] {
-    let a0 = lanes(&a[0][ra.clone()]);
-    let n = a0.len();
-    let a1 = &lanes(&a[1][ra])[..n];
-    let b0 = &lanes(&b[0][rb.clone()])[..n];
-    let b1 = &lanes(&b[1][rb.clone()])[..n];
-    let b2 = &lanes(&b[2][rb.clone()])[..n];
-    let b3 = &lanes(&b[3][rb])[..n];
-    let mut acc = [[[0.0f32; LANES]; 4]; 2];
-    for k in 0..n {
-        let (x0, x1) = (&a0[k], &a1[k]);
-        let ys = [&b0[k], &b1[k], &b2[k], &b3[k]];
-        for (c, y) in ys.iter().enumerate() {
-            for l in 0..LANES {
-                acc[0][c][l] += x0[l] * y[l];
-                acc[1][c][l] += x1[l] * y[l];
+fn dot_tile(
+    rows: [&[f32]; TILE_ROWS],
+    panel: &[f32],
+    ra: Range<usize>,
+    rb: usize,
+) -> [[f32; PANEL]; TILE_ROWS] {
+    let n = ra.len();
+    let rows = rows.map(|row| &row[ra.clone()]);
+    let columns = &panel.as_chunks::<PANEL>().0[rb..rb + n];
+    let mut acc = [[0.0f32; PANEL]; TILE_ROWS];
+    for (k, b) in columns.iter().enumerate() {
+        for (sums, row) in acc.iter_mut().zip(rows) {
+            let x = row[k];
+            for (sum, y) in sums.iter_mut().zip(b) {
+                *sum = x.mul_add(*y, *sum);
             }
         }
     }
-    let mut out = [[0.0f32; 4]; 2];
-    for r in 0..2 {
-        for c in 0..4 {
-            out[r][c] = lane_sum(&acc[r][c]);
-        }
-    }
-    out
+    acc
 }
 
 #[cfg(test)]
@@ -540,6 +474,23 @@ mod tests {
         }
         assert_eq!(m.cost(2, 5), None);
         assert_eq!(m.cost(5, 23), None);
+    }
+
+    #[test]
+    fn simd_and_portable_paths_give_the_same_bits() {
+        let a = walk(41, 1.2, 0.0, 0.0, 0.6);
+        let b = walk(29, 2.5, 1.0, 0.7, 0.9);
+        for config in [MatchConfig::default(), MatchConfig::point_cloud(4)] {
+            let feats = MatchFeatures::build(&[&a, &b], &config).unwrap();
+            let (ra, rb) = (feats[0].rows(0, 41), feats[1].rows(0, 29));
+            let fill = |simd: bool| {
+                let kernel = Kernel::new(feats[0].layout(), feats[0].stride(), ra, rb, simd);
+                let mut out = vec![0.0f32; 41 * 29];
+                kernel.fill_block_dispatch(0, &mut out);
+                out.iter().map(|c| c.to_bits()).collect::<Vec<_>>()
+            };
+            assert_eq!(fill(false), fill(has_avx2_fma()), "{config:?}");
+        }
     }
 
     #[test]

@@ -289,7 +289,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "986d051ca2cdc265");
+        assert_eq!(out.hash.hex(), "58f2170ebefa46d4");
     }
 
     #[test]
@@ -300,7 +300,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert_seams_near_floor(&out);
-        assert_eq!(out.hash.hex(), "d0985cf89feedf59");
+        assert_eq!(out.hash.hex(), "e2b58ff238f8725b");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -321,7 +321,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "2808feb24c7471b4");
+        assert_eq!(out.hash.hex(), "34f560a758dbb4aa");
     }
 
     #[test]
@@ -336,7 +336,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "a7452c2d19abaaa8");
+        assert_eq!(out.hash.hex(), "9de80cc242bbcf6c");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
