@@ -275,11 +275,13 @@ pub fn quat_log(q: Quat) -> Vec3 {
 pub fn quat_exp(v: Vec3) -> Quat {
     let h2 = v.length_squared();
     if h2 < SERIES_MAX_HALF_ANGLE_SQ {
-        // sin(φ)/φ to φ⁸ and cos φ to φ¹⁰: next terms under 1e-10.
-        let sinc = 1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0)));
+        // sin(φ)/φ to φ⁸ and cos φ to φ¹⁰: next terms under 1e-10. Each
+        // `h2 · (1/k)` multiplies by a constant, where `h2 / k` would divide.
+        let over = |k: f32| h2 * (1.0 / k);
+        let sinc = 1.0 - over(6.0) * (1.0 - over(20.0) * (1.0 - over(42.0) * (1.0 - over(72.0))));
         let cos = 1.0
-            - h2 / 2.0
-                * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0 * (1.0 - h2 / 90.0))));
+            - over(2.0)
+                * (1.0 - over(12.0) * (1.0 - over(30.0) * (1.0 - over(56.0) * (1.0 - over(90.0)))));
         let axis = v * sinc;
         return Quat::from_xyzw(axis.x, axis.y, axis.z, cos);
     }

@@ -11,7 +11,7 @@ use glam::Vec2;
 /// The pose-stream hash of the toggle trace on the test controller. The
 /// same constant is checked by `cargo test` and `cargo test --release`, so a
 /// difference between build profiles fails one of them.
-const GOLDEN: &str = "f7dec012bb94bd28";
+const GOLDEN: &str = "514e8d4009d99ed8";
 
 fn inputs(c: &Controller, text: &str) -> Vec<InputFrame> {
     let def = c.definition();

@@ -220,7 +220,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "753647ed075b80c9");
+        assert_eq!(out.hash.hex(), "3cd74f0af5e11ffe");
     }
 
     #[test]
@@ -229,7 +229,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "2247f81bae9ccf99");
+        assert_eq!(out.hash.hex(), "c005a507d7bdc90e");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -249,7 +249,7 @@ mod locomotion {
         assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "6327017b6b01b6d0");
+        assert_eq!(out.hash.hex(), "804719aa4be78127");
     }
 
     #[test]
@@ -262,7 +262,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "2cc6aec32ae4f87d";
+    const HOUR_LOCOMOTION: &str = "fbd64fc8254fed79";
 }
 
 mod games105 {
@@ -289,7 +289,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "58f2170ebefa46d4");
+        assert_eq!(out.hash.hex(), "3dc14362f45c162f");
     }
 
     #[test]
@@ -300,7 +300,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert_seams_near_floor(&out);
-        assert_eq!(out.hash.hex(), "e2b58ff238f8725b");
+        assert_eq!(out.hash.hex(), "aafb0fedce6a28b5");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -321,7 +321,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "34f560a758dbb4aa");
+        assert_eq!(out.hash.hex(), "9ca93abf77a3e81c");
     }
 
     #[test]
@@ -336,7 +336,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "9de80cc242bbcf6c");
+        assert_eq!(out.hash.hex(), "da03070dc2d332d6");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }

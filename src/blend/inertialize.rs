@@ -172,18 +172,14 @@ enum Decay {
     },
     /// `o(t) = Σ c[k] tᵏ` per component, zero from `duration` on.
     Quintic { c: [Vec3; 6], duration: Vec3 },
+    /// No offset at all (a joint whose translation is not animated).
+    None,
 }
 
 impl Decay {
-    const ZERO: Decay = Decay::Quintic {
-        c: [Vec3::ZERO; 6],
-        duration: Vec3::ZERO,
-    };
-
     fn new(form: InertialForm, x0: Vec3, v0: Vec3, a0: Vec3) -> Decay {
         if x0 == Vec3::ZERO && v0 == Vec3::ZERO && a0 == Vec3::ZERO {
-            // Nothing to decay (a joint whose translation is not animated).
-            return Decay::ZERO;
+            return Decay::None;
         }
         match form {
             InertialForm::Spring { halflife } => {
@@ -211,8 +207,10 @@ impl Decay {
     }
 
     /// The offset `t` seconds after the switch.
+    #[inline]
     fn at(&self, t: f32) -> Vec3 {
         match *self {
+            Decay::None => Vec3::ZERO,
             Decay::Spring {
                 x0,
                 v0,
@@ -339,10 +337,10 @@ impl Inertializer {
         Ok(Inertializer {
             config,
             elapsed: f32::INFINITY,
-            root_position: Decay::ZERO,
-            root_rotation: Decay::ZERO,
-            rotations: vec![Decay::ZERO; joints],
-            translations: vec![Decay::ZERO; joints],
+            root_position: Decay::None,
+            root_rotation: Decay::None,
+            rotations: vec![Decay::None; joints],
+            translations: vec![Decay::None; joints],
         })
     }
 
@@ -457,12 +455,14 @@ impl Inertializer {
         let t = self.elapsed;
         let yaw = yaw_rotation(dst.rotations[0]);
         out.root = dst.root + (yaw * self.root_position.at(t)).as_dvec3();
-        out.rotations[0] =
-            (from_rotation_vector(yaw * self.root_rotation.at(t)) * dst.rotations[0]).normalize();
+        // Products of unit quaternions: no renormalising (each tick starts
+        // afresh from `dst`, so rounding cannot build up).
+        out.rotations[0] = from_rotation_vector(yaw * self.root_rotation.at(t)) * dst.rotations[0];
         for j in 1..n {
-            out.rotations[j] =
-                (from_rotation_vector(self.rotations[j].at(t)) * dst.rotations[j]).normalize();
-            out.translations[j] = dst.translations[j] + self.translations[j].at(t);
+            out.rotations[j] = from_rotation_vector(self.rotations[j].at(t)) * dst.rotations[j];
+            if self.translations[j] != Decay::None {
+                out.translations[j] = dst.translations[j] + self.translations[j].at(t);
+            }
         }
         out.translations[0] = dst.translations[0];
         true
