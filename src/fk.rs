@@ -88,11 +88,21 @@ fn model_from_slices(
     );
     rotations[0] = local_rotations[0];
     positions[0] = Vec3::ZERO;
+    // The previous joint's result stays in registers: most joints are the
+    // child of the one before, and reading it back from memory would put a
+    // store-to-load round trip on the chain of dependent products.
+    let (mut rotation, mut position) = (rotations[0], Vec3::ZERO);
     for j in 1..n {
         let p = parents[j].unwrap_or(0);
-        let parent_rotation = rotations[p];
-        positions[j] = positions[p] + parent_rotation * local_translations[j];
-        rotations[j] = parent_rotation * local_rotations[j];
+        let (parent_rotation, parent_position) = if p + 1 == j {
+            (rotation, position)
+        } else {
+            (rotations[p], positions[p])
+        };
+        position = parent_position + parent_rotation * local_translations[j];
+        rotation = parent_rotation * local_rotations[j];
+        positions[j] = position;
+        rotations[j] = rotation;
     }
 }
 
