@@ -1,10 +1,11 @@
 //! `Controller::tick` does not allocate: a counting global allocator sees no
 //! allocation over thousands of ticks with crossfades, inertialization, cuts,
-//! interruptions, loops through the matrix and steering.
+//! interruptions, loops through the matrix and steering, nor once the event
+//! log is full.
 
 mod common;
 
-use clipgraph::machine::{Controller, InputFrame, Trace};
+use clipgraph::machine::{Controller, EVENT_CAPACITY, InputFrame, Trace};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -80,4 +81,21 @@ fn ticks_never_allocate() {
     let (count, events) = allocations_in_ticks(&mut c, &frames);
     assert!(events > 50, "only {events} events");
     assert_eq!(count, 0, "tick allocated {count} times");
+
+    // A caller that never clears the log: it fills, then counts what it drops.
+    let mut ticks = 0;
+    COUNTING.store(true, Ordering::SeqCst);
+    while c.dropped_events() == 0 && ticks < 10_000_000 {
+        for input in &frames {
+            c.tick(input);
+        }
+        ticks += frames.len();
+    }
+    COUNTING.store(false, Ordering::SeqCst);
+    assert_eq!(c.events().len(), EVENT_CAPACITY);
+    assert!(c.dropped_events() > 0, "{ticks} ticks never filled the log");
+    let count = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(count, 0, "a full log allocated {count} times");
+    c.clear_events();
+    assert_eq!((c.events().len(), c.dropped_events()), (0, 0));
 }

@@ -60,8 +60,9 @@ use std::sync::Arc;
 /// The most layers a controller blends at once.
 pub const MAX_LAYERS: usize = 4;
 
-/// Room reserved in the event log.
-const EVENT_CAPACITY: usize = 4096;
+/// The most events the log holds between clears. Later ones are counted, not
+/// stored, so that a tick never allocates.
+pub const EVENT_CAPACITY: usize = 4096;
 
 /// The blend used to hide a hot reload and a full layer stack.
 const RELOAD_BLEND: f32 = 0.1;
@@ -112,6 +113,8 @@ pub struct Controller {
     source_motion: MotionState,
     target_motion: MotionState,
     events: Vec<Event>,
+    /// Events not stored since the last clear because the log was full.
+    dropped_events: usize,
 }
 
 impl Controller {
@@ -153,6 +156,7 @@ impl Controller {
             source_motion: MotionState::new(n),
             target_motion: MotionState::new(n),
             events: Vec::with_capacity(EVENT_CAPACITY),
+            dropped_events: 0,
             def,
         };
         layer.write_pose(&controller.def.clips[clip], &mut controller.pose);
@@ -269,15 +273,24 @@ impl Controller {
         self.pending.as_ref().map(|p| &p.event)
     }
 
-    /// The events since the last [`Controller::clear_events`].
+    /// The events since the last [`Controller::clear_events`]: the first
+    /// [`EVENT_CAPACITY`] of them.
     #[must_use]
     pub fn events(&self) -> &[Event] {
         &self.events
     }
 
+    /// How many events since the last clear were not stored because the log
+    /// already held [`EVENT_CAPACITY`] (a caller that never clears it).
+    #[must_use]
+    pub fn dropped_events(&self) -> usize {
+        self.dropped_events
+    }
+
     /// Empties the event log, keeping its room.
     pub fn clear_events(&mut self) {
         self.events.clear();
+        self.dropped_events = 0;
     }
 
     /// Loads a new definition from `path` and swaps it in (see
@@ -321,6 +334,7 @@ impl Controller {
         let keep = Controller {
             tick: self.tick,
             turning: self.turning,
+            dropped_events: self.dropped_events,
             ..Controller::new(Arc::clone(&def))
         };
         let (source_motion, pose, previous) = (
@@ -629,7 +643,11 @@ impl Controller {
     }
 
     fn push_event(&mut self, event: Event) {
-        self.events.push(event);
+        if self.events.len() < EVENT_CAPACITY {
+            self.events.push(event);
+        } else {
+            self.dropped_events += 1;
+        }
     }
 }
 

@@ -70,7 +70,7 @@ pub mod source;
 pub mod trace;
 
 pub use bindings::Bindings;
-pub use controller::{Controller, TransitionInFlight};
+pub use controller::{Controller, EVENT_CAPACITY, TransitionInFlight};
 pub use definition::{BlendSpec, Definition};
 pub use diagnostics::{Diagnostic, LoadErrors};
 pub use events::{Event, EventKind};
