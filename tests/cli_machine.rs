@@ -129,3 +129,31 @@ fn replay_rejects_unknown_buttons_in_traces() {
         "{err}"
     );
 }
+
+/// glibc picks its `sin`, `exp`, `atan` code at run time (FMA or SSE2);
+/// `GLIBC_TUNABLES` can switch the FMA and AVX2 paths off, as on an older
+/// processor. The replay gives the same poses either way. (Elsewhere than
+/// glibc the variable is ignored and the two runs are the same run.)
+#[test]
+fn replay_hash_is_the_same_on_glibcs_fma_and_sse2_paths() {
+    let states = root().join("states/locomotion.ron");
+    let trace = root().join("tests/traces/toggling.ron");
+    let hash = |tunables: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_clipgraph"))
+            .arg("replay")
+            .args([os(&states), os(&trace)])
+            .arg("--hash")
+            .env("GLIBC_TUNABLES", tunables)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let native = hash("");
+    assert!(native.starts_with("hash: "), "{native}");
+    assert_eq!(hash("glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F"), native);
+}
