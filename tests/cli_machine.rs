@@ -36,6 +36,7 @@ fn check_prints_states_transitions_and_best_costs() {
         "idle         clip idle",
         "walk         clip walk",
         "run          clip run",
+        "turn_left    clip walk_turn_left",
     ] {
         assert!(out.contains(line), "{out}");
     }
@@ -45,8 +46,9 @@ fn check_prints_states_transitions_and_best_costs() {
     );
     assert!(out.contains("* -> idle priority 2"), "{out}");
     let costs = out.matches(" best cost ").count();
-    // One line per (source state, transition): 2 for "*" → idle, 3 others.
-    assert_eq!(costs, 5, "{out}");
+    // One line per (source state, transition): 4 for "*" → idle (walk, run
+    // and the two turns), 7 others.
+    assert_eq!(costs, 11, "{out}");
 }
 
 #[test]

@@ -220,7 +220,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "3cd74f0af5e11ffe");
+        assert_eq!(out.hash.hex(), "595b04a4cf938b1c");
     }
 
     #[test]
@@ -229,11 +229,39 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "c005a507d7bdc90e");
+        assert_eq!(out.hash.hex(), "ec06f3a729b42dc2");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
+    }
+
+    #[test]
+    fn sharp_turns_play_the_curved_walks() {
+        let (c, out) = run(STATES, "sharp_turns.ron");
+        assert_visits(
+            &out,
+            &[
+                ("walk", 30),
+                ("turn_left", 250),
+                ("walk", 281),
+                ("turn_right", 481),
+                ("walk", 508),
+                ("turn_right", 722),
+                ("walk", 754),
+                ("idle", 975),
+            ],
+            15,
+        );
+        assert_eq!(blends(&out), ["inertialize"]);
+        assert!(assert_costs_are_window_minima(&c, &out) > 0);
+        assert_eq!(out.hash.hex(), "8a7a3aff695428f3");
+        // Left a quarter turn, right two: the character ends a quarter
+        // turn to the right of where it set off, and kept up with the stick.
+        let (turned, error) = steering(STATES, "sharp_turns.ron", &out.hash);
+        let quarter = std::f32::consts::FRAC_PI_2;
+        assert!((turned + quarter).abs() < 0.1, "turned {turned} rad");
+        assert!(error < 0.2, "mean heading error {error} rad");
     }
 
     #[test]
@@ -249,7 +277,7 @@ mod locomotion {
         assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "804719aa4be78127");
+        assert_eq!(out.hash.hex(), "3cbf016a197a2622");
     }
 
     #[test]
@@ -262,7 +290,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "fbd64fc8254fed79";
+    const HOUR_LOCOMOTION: &str = "8808950865944a6c";
 }
 
 mod games105 {
