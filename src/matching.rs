@@ -194,6 +194,22 @@ impl MatchConfig {
         }
     }
 
+    /// Root-local joint positions only: the pose, with no velocities or
+    /// root motion.
+    #[must_use]
+    pub fn joint_positions() -> MatchConfig {
+        MatchConfig {
+            weights: FeatureWeights {
+                position: 1.0,
+                velocity: 0.0,
+                root_velocity: 0.0,
+                turning: 0.0,
+                rotation: 0.0,
+            },
+            ..MatchConfig::default()
+        }
+    }
+
     /// Kovar's point cloud over `window` frames of the selected joints.
     #[must_use]
     pub fn point_cloud(window: usize) -> MatchConfig {
@@ -204,10 +220,12 @@ impl MatchConfig {
     }
 
     /// A named preset, as the command line takes it: `features`,
-    /// `rotations` or `point-cloud` (window 10, or `point-cloud:K`).
+    /// `positions`, `rotations` or `point-cloud` (window 10, or
+    /// `point-cloud:K`).
     pub fn named(name: &str) -> Result<MatchConfig, MatchError> {
         match name {
             "features" => Ok(MatchConfig::default()),
+            "positions" => Ok(MatchConfig::joint_positions()),
             "rotations" => Ok(MatchConfig::joint_rotations()),
             "point-cloud" => Ok(MatchConfig::point_cloud(10)),
             _ => name
@@ -217,7 +235,7 @@ impl MatchConfig {
                 .map(MatchConfig::point_cloud)
                 .ok_or_else(|| {
                     MatchError::Parameter(format!(
-                        "unknown metric {name:?} (features, rotations, point-cloud[:K])"
+                        "unknown metric {name:?} (features, positions, rotations, point-cloud[:K])"
                     ))
                 }),
         }
@@ -559,6 +577,23 @@ mod tests {
         // The other way round gives the inverse turn.
         let (back, _) = align_point_clouds(&b, &a, &w);
         assert!((back + yaw).abs() < 1e-5);
+    }
+
+    #[test]
+    fn named_presets_and_bad_names() {
+        assert_eq!(MatchConfig::named("features"), Ok(MatchConfig::default()));
+        assert_eq!(
+            MatchConfig::named("positions"),
+            Ok(MatchConfig::joint_positions())
+        );
+        assert_eq!(
+            MatchConfig::named("point-cloud:4"),
+            Ok(MatchConfig::point_cloud(4))
+        );
+        for bad in ["nope", "point-cloud:0", "point-cloud:x"] {
+            let err = MatchConfig::named(bad).unwrap_err().to_string();
+            assert!(err.contains("positions"), "{bad}: {err}");
+        }
     }
 
     #[test]

@@ -327,20 +327,11 @@ fn other_speeds_keep_feet_planted_and_loop() {
 
 #[test]
 fn walk_to_run_similarity_has_low_cost_bands() {
-    use clipgraph::matching::{FeatureWeights, MatchConfig};
+    use clipgraph::matching::MatchConfig;
     use clipgraph::similarity::SimilarityMatrix;
     let (walk, walk_cycle) = load(Gait::Walk);
     let (run, _) = load(Gait::Run);
-    let pose_only = MatchConfig {
-        weights: FeatureWeights {
-            position: 1.0,
-            velocity: 0.0,
-            root_velocity: 0.0,
-            turning: 0.0,
-            rotation: 0.0,
-        },
-        ..MatchConfig::default()
-    };
+    let pose_only = MatchConfig::joint_positions();
     for (name, config, band) in [
         ("default", MatchConfig::default(), 0.5),
         ("pose only", pose_only, 0.4),

@@ -176,7 +176,7 @@ pub struct SearchArgs {
     /// Frames of B to search, counted at A's frame rate (B is resampled to it).
     #[arg(long, default_value = "..")]
     pub window_b: FrameRange,
-    /// The metric: features, rotations, point-cloud or point-cloud:K.
+    /// The metric: features, positions, rotations, point-cloud or point-cloud:K.
     #[arg(long, default_value = "features")]
     pub metric: String,
 }
