@@ -158,35 +158,47 @@ fn similarity_prints_best_then_next_minima_and_draws_files() {
     assert!(table[1].starts_with("10,"));
 }
 
+/// Runs `clipgraph concat A B --blend BLEND` over the given windows into
+/// `dir`, asserts success, and returns the output clip's path and the report.
+fn concat(
+    dir: &Path,
+    a: &str,
+    b: &str,
+    blend: &str,
+    (window_a, window_b): (&str, &str),
+) -> (PathBuf, serde_json::Value) {
+    let out_path = dir.join(format!("{blend}.bvh"));
+    let report = dir.join(format!("{blend}.json"));
+    let out = clipgraph(&[
+        "concat",
+        a,
+        b,
+        "-o",
+        out_path.to_str().unwrap(),
+        "--blend",
+        blend,
+        "--window-a",
+        window_a,
+        "--window-b",
+        window_b,
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{blend}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    (out_path, json)
+}
+
 #[test]
 fn concat_writes_a_clip_and_a_report_for_every_blend() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = pair(dir.path());
     for blend in ["cut", "interpolate", "crossfade", "inertialize"] {
-        let out_path = dir.path().join(format!("{blend}.bvh"));
-        let report = dir.path().join(format!("{blend}.json"));
-        let out = clipgraph(&[
-            "concat",
-            &a,
-            &b,
-            "-o",
-            out_path.to_str().unwrap(),
-            "--blend",
-            blend,
-            "--window-a",
-            "20..70",
-            "--window-b",
-            "0..30",
-            "--report",
-            report.to_str().unwrap(),
-        ]);
-        assert!(
-            out.status.success(),
-            "{blend}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        let (out_path, json) = concat(dir.path(), &a, &b, blend, ("20..70", "0..30"));
         for key in ["i", "j", "cost", "transition", "quality"] {
             assert!(json.get(key).is_some(), "{blend}: no {key}");
         }
@@ -242,30 +254,8 @@ fn concat_games105_walk_to_run_has_a_smooth_seam() {
     let run = mocap("games105/motion_running.bvh");
     let mut seams = Vec::new();
     for blend in ["cut", "interpolate", "crossfade", "inertialize"] {
-        let out_path = dir.path().join(format!("{blend}.bvh"));
-        let report = dir.path().join(format!("{blend}.json"));
-        let out = clipgraph(&[
-            "concat",
-            walk.to_str().unwrap(),
-            run.to_str().unwrap(),
-            "-o",
-            out_path.to_str().unwrap(),
-            "--blend",
-            blend,
-            "--window-a",
-            "20..60",
-            "--window-b",
-            "0..20",
-            "--report",
-            report.to_str().unwrap(),
-        ]);
-        assert!(
-            out.status.success(),
-            "{blend}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        let (walk, run) = (walk.to_str().unwrap(), run.to_str().unwrap());
+        let (out_path, json) = concat(dir.path(), walk, run, blend, ("20..60", "0..20"));
         seams.push(
             json["quality"]["seam"]["acceleration_change"]
                 .as_f64()
@@ -273,7 +263,7 @@ fn concat_games105_walk_to_run_has_a_smooth_seam() {
         );
         // The output keeps A's joints and units.
         let clip = clipgraph::bvh::read_file(&out_path).unwrap();
-        let a = clipgraph::bvh::read_file(&walk).unwrap();
+        let a = clipgraph::bvh::read_file(walk).unwrap();
         assert_eq!(clip.skeleton().names, a.skeleton().names);
         assert!((clip.root_position(0) - a.root_position(0)).length() < 1e-4);
     }

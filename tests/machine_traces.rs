@@ -83,6 +83,22 @@ fn blends(out: &ReplayOutput) -> Vec<&'static str> {
     kinds
 }
 
+/// The toggling trace on either controller: it walks first and idles last,
+/// runs at least eight times, interrupts a blend, inertializes throughout,
+/// and every chosen cost is the window minimum plus the wait penalty.
+fn assert_toggling(c: &Controller, out: &ReplayOutput) {
+    let found = visits(out);
+    assert_eq!(found.first().map(|v| v.0), Some("walk"));
+    assert_eq!(found.last().map(|v| v.0), Some("idle"));
+    assert!(
+        found.iter().filter(|v| v.0 == "run").count() >= 8,
+        "{found:?}"
+    );
+    assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
+    assert_eq!(blends(out), ["inertialize"]);
+    assert!(assert_costs_are_window_minima(c, out) > 0);
+}
+
 /// Every inertialized transition's seam acceleration change is within 10%
 /// of the floor; returns the number measured.
 fn assert_seams_near_floor(out: &ReplayOutput) -> usize {
@@ -267,16 +283,7 @@ mod locomotion {
     #[test]
     fn rapid_toggling_interrupts_blends() {
         let (c, out) = run(STATES, "toggling.ron");
-        let found = visits(&out);
-        assert_eq!(found.first().map(|v| v.0), Some("walk"));
-        assert_eq!(found.last().map(|v| v.0), Some("idle"));
-        assert!(
-            found.iter().filter(|v| v.0 == "run").count() >= 8,
-            "{found:?}"
-        );
-        assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
-        assert_eq!(blends(&out), ["inertialize"]);
-        assert!(assert_costs_are_window_minima(&c, &out) > 0);
+        assert_toggling(&c, &out);
         assert_eq!(out.hash.hex(), "3cbf016a197a2622");
     }
 
@@ -338,16 +345,7 @@ mod games105 {
     #[ignore = "needs ../shared/mocap"]
     fn rapid_toggling_interrupts_blends() {
         let (c, out) = run(STATES, "toggling.ron");
-        let found = visits(&out);
-        assert_eq!(found.first().map(|v| v.0), Some("walk"));
-        assert_eq!(found.last().map(|v| v.0), Some("idle"));
-        assert!(
-            found.iter().filter(|v| v.0 == "run").count() >= 8,
-            "{found:?}"
-        );
-        assert!(out.timeline.iter().any(|e| e.event == "interrupted"));
-        assert_eq!(blends(&out), ["inertialize"]);
-        assert!(assert_costs_are_window_minima(&c, &out) > 0);
+        assert_toggling(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 30);
         assert_eq!(out.hash.hex(), "9ca93abf77a3e81c");
     }
