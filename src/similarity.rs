@@ -370,7 +370,8 @@ fn norms_dispatch(layout: RowLayout, stride: usize, rows: &[f32], simd: bool) ->
         // SAFETY: `simd` is set only when the processor has AVX2 and FMA.
         return unsafe { norms_simd(layout, stride, rows) };
     }
-    let _ = simd;
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = simd; // only x86-64 has a SIMD build
     norms(layout, stride, rows)
 }
 

@@ -460,7 +460,7 @@ impl Inertializer {
         out.rotations[0] = from_rotation_vector(yaw * self.root_rotation.at(t)) * dst.rotations[0];
         for j in 1..n {
             out.rotations[j] = from_rotation_vector(self.rotations[j].at(t)) * dst.rotations[j];
-            if self.translations[j] != Decay::None {
+            if !matches!(self.translations[j], Decay::None) {
                 out.translations[j] = dst.translations[j] + self.translations[j].at(t);
             }
         }
