@@ -5,7 +5,7 @@
 //! `cargo bench --bench transitions -- --warm-up-time 1 --measurement-time 3`
 
 use clipgraph::blend::{InertializeConfig, Inertializer, MotionState};
-use clipgraph::matching::{FeatureWeights, JointSelection, MatchConfig, MatchFeatures};
+use clipgraph::matching::{JointSelection, MatchConfig, MatchFeatures};
 use clipgraph::similarity::SimilarityMatrix;
 use clipgraph::{Clip, Pose, Skeleton};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -46,14 +46,7 @@ fn clip(joints: usize, frames: usize, phase: f32) -> Clip {
 fn all_positions() -> MatchConfig {
     MatchConfig {
         joints: JointSelection::All,
-        weights: FeatureWeights {
-            position: 1.0,
-            velocity: 0.0,
-            root_velocity: 0.0,
-            turning: 0.0,
-            rotation: 0.0,
-        },
-        ..MatchConfig::default()
+        ..MatchConfig::joint_positions()
     }
 }
 
@@ -107,6 +100,22 @@ fn matrix(c: &mut Criterion) {
     group.finish();
 }
 
+/// The yardstick: a 2,000 × 2,000 matrix at 31 joints, positions,
+/// on every thread.
+fn matrix_2000(c: &mut Criterion) {
+    let frames = 2000;
+    let mut group = c.benchmark_group("similarity_matrix_2000x2000");
+    group.throughput(Throughput::Elements((frames * frames) as u64));
+    group.sample_size(10);
+    let (a, b) = (clip(31, frames, 0.0), clip(31, frames, 1.3));
+    let feats = MatchFeatures::build(&[&a, &b], &all_positions()).unwrap();
+    group.bench_function("31j/positions/all_threads", |bench| {
+        bench
+            .iter(|| SimilarityMatrix::compute(&feats[0], 0..frames, &feats[1], 0..frames).unwrap())
+    });
+    group.finish();
+}
+
 fn inertialize(c: &mut Criterion) {
     let mut group = c.benchmark_group("inertialize_update");
     for joints in [20, 31] {
@@ -134,5 +143,5 @@ fn inertialize(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, matrix, inertialize);
+criterion_group!(benches, matrix, matrix_2000, inertialize);
 criterion_main!(benches);
