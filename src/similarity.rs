@@ -119,6 +119,22 @@ impl SimilarityMatrix {
         &self.costs
     }
 
+    /// The matrix's spread: its median cost minus its least, the gap between
+    /// a typical pair and the best one. Wait penalties are stated in this
+    /// unit so that one value means the same on every matrix. Zero for an
+    /// empty matrix.
+    #[must_use]
+    pub fn spread(&self) -> f32 {
+        let mut costs: Vec<f32> = self.costs.iter().copied().filter(|c| c.is_finite()).collect();
+        if costs.is_empty() {
+            return 0.0;
+        }
+        let least = costs.iter().copied().fold(f32::INFINITY, f32::min);
+        let middle = costs.len() / 2;
+        let (_, median, _) = costs.select_nth_unstable_by(middle, f32::total_cmp);
+        *median - least
+    }
+
     /// The costs of A's frame `i` against every covered frame of B.
     #[must_use]
     pub fn row(&self, i: usize) -> Option<&[f32]> {

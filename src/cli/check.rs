@@ -48,17 +48,28 @@ fn describe(def: &Definition) -> String {
             on_off(s.steer)
         );
     }
+    if let Some(f) = &def.foot_locking {
+        let names: Vec<&str> = f.feet.iter().map(|k| k.name.as_str()).collect();
+        let _ = writeln!(
+            out,
+            "foot locking: {} (release beyond {} m or {}% of the leg, blend out {} s)",
+            names.join(", "),
+            f.release_distance,
+            f.reach * 100.0,
+            f.blend_out
+        );
+    }
     let _ = writeln!(out, "transitions (in evaluation order):");
     for t in &def.transitions {
         let from = t.from.map_or("*", |f| def.states[f].name.as_str());
         let to = &def.states[t.to];
         let _ = writeln!(
             out,
-            "  {from} -> {} priority {} blend {} look-ahead {} frames, entry {}..{}, wait penalty {}",
+            "  {from} -> {} priority {} blend {} max wait {} frames, entry {}..{}, wait penalty {} × matrix spread",
             to.name,
             t.priority,
             blend_text(&t.blend),
-            t.look_ahead_frames,
+            t.max_wait_frames,
             t.entry.0,
             t.entry.1,
             t.wait_penalty

@@ -47,7 +47,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .map_err(|e| CliError::Input(e.to_string()))?;
     }
     if let Some(path) = &args.timeline {
-        let json = serde_json::to_string_pretty(&out.timeline)
+        let json = serde_json::to_string_pretty(&out.timeline_json())
             .map_err(|e| CliError::Input(e.to_string()))?;
         std::fs::write(path, json + "\n")
             .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;

@@ -26,7 +26,7 @@ mod two_bone;
 pub use ccd::{CcdReport, CcdSolver};
 pub use chain::IkChain;
 pub use limits::{JointLimit, twist_angle};
-pub use two_bone::{TwoBone, TwoBoneReport};
+pub use two_bone::{Limb, LimbSolution, TwoBone, TwoBoneReport};
 
 /// Why a chain could not be set up.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -79,9 +79,67 @@ impl TwoBone {
         local_to_model(skeleton, pose, model);
         let target = (target - pose.root).as_vec3();
         let pole = (pole - pose.root).as_vec3();
-        let a = model.positions[self.upper];
-        let b = model.positions[self.middle];
-        let c = model.positions[self.end];
+        let limb = Limb {
+            upper: model.positions[self.upper],
+            middle: model.positions[self.middle],
+            end: model.positions[self.end],
+            upper_world: model.rotations[self.upper],
+            parent_world: skeleton.parents[self.upper]
+                .map_or(Quat::IDENTITY, |p| model.rotations[p]),
+            middle_local: pose.rotations[self.middle],
+        };
+        let solved = limb.solve(target, pole);
+        pose.rotations[self.upper] = solved.upper_local;
+        pose.rotations[self.middle] = solved.middle_local;
+        local_to_model(skeleton, pose, model);
+        TwoBoneReport {
+            error: model.positions[self.end].distance(target),
+            reachable: solved.reachable,
+        }
+    }
+}
+
+/// A posed three-joint limb, as forward kinematics placed it: what the
+/// closed-form solve needs, so that a caller that has already placed the
+/// limb (foot locking places only the legs) need not run FK on the whole
+/// skeleton. Positions share one frame (root-relative, like
+/// [`ModelPose::positions`]); rotations are world orientations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limb {
+    /// The upper joint's position (hip, shoulder).
+    pub upper: Vec3,
+    /// The middle joint's position (knee, elbow).
+    pub middle: Vec3,
+    /// The end joint's position (ankle, wrist).
+    pub end: Vec3,
+    /// The upper joint's world orientation.
+    pub upper_world: Quat,
+    /// The world orientation of the upper joint's parent.
+    pub parent_world: Quat,
+    /// The middle joint's local rotation.
+    pub middle_local: Quat,
+}
+
+/// The rotations a limb solve produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimbSolution {
+    /// The upper joint's new local rotation.
+    pub upper_local: Quat,
+    /// The middle joint's new local rotation.
+    pub middle_local: Quat,
+    /// The middle joint's new world orientation (to place the end joint's
+    /// own rotation under it).
+    pub middle_world: Quat,
+    /// Whether the target was within reach.
+    pub reachable: bool,
+}
+
+impl Limb {
+    /// The closed-form solve (see the module docs): the end joint reaches
+    /// `target`, the limb bending towards `pole`. Allocation-free.
+    #[must_use]
+    pub fn solve(&self, target: Vec3, pole: Vec3) -> LimbSolution {
+        let (a, b, c) = (self.upper, self.middle, self.end);
         let (l1, l2) = ((b - a).length(), (c - b).length());
         let to_target = target - a;
         let u = to_target
@@ -104,22 +162,21 @@ impl TwoBone {
         let c_new = a + d * u;
 
         let upper_turn = upper_rotation(a, b, c, b_new, u.cross(w), u);
-        let upper_world = model.rotations[self.upper];
-        let parent = skeleton.parents[self.upper].map_or(Quat::IDENTITY, |p| model.rotations[p]);
-        pose.rotations[self.upper] = (parent.inverse() * upper_turn * upper_world).normalize();
-
+        let upper_local = (self.parent_world.inverse() * upper_turn * self.upper_world).normalize();
+        let frame = upper_turn * self.upper_world;
+        let mut middle_local = self.middle_local;
         let shank = upper_turn * (c - b);
         if let (Some(from), Some(to)) = (shank.try_normalize(), (c_new - b_new).try_normalize()) {
             let turn = Quat::from_rotation_arc(from, to);
-            let frame = upper_turn * upper_world;
-            let local = (frame.inverse() * turn * frame * pose.rotations[self.middle]).normalize();
+            let local = (frame.inverse() * turn * frame * self.middle_local).normalize();
             if local.is_finite() {
-                pose.rotations[self.middle] = local;
+                middle_local = local;
             }
         }
-        local_to_model(skeleton, pose, model);
-        TwoBoneReport {
-            error: model.positions[self.end].distance(target),
+        LimbSolution {
+            upper_local,
+            middle_local,
+            middle_world: self.parent_world * upper_local * middle_local,
             reachable: reach <= l1 + l2 && reach >= (l1 - l2).abs(),
         }
     }

@@ -4,9 +4,9 @@
 //! One [`Controller::tick`]:
 //!
 //! ```text
-//!  input ─▶ parameters ─▶ (nothing pending?) try transitions in priority
-//!                         order; the first that holds is searched and
-//!                         becomes pending ("requested")
+//!  input ─▶ parameters ─▶ try transitions in priority order; the first
+//!                         that holds and finds a pair becomes pending
+//!                         ("requested"), replacing one made moot
 //!        ─▶ every layer plays one step; root motion moves its placement;
 //!           the top layer turns toward the stick
 //!        ─▶ output = inertializer( crossfade stack of layers )
@@ -33,8 +33,12 @@
 //! A transition from a state to itself (a loop through the matrix) never
 //! jumps less than 0.2 s or a quarter of the clip, whichever is less.
 //!
-//! A pending (requested, not yet started) transition is committed: no other
-//! transition is evaluated until it starts.
+//! A pending (requested, not yet started) transition is not committed:
+//! transitions are evaluated every tick, and a pending one is dropped
+//! (`cancelled`) when its condition stops holding or one earlier in the
+//! priority order holds and finds a pair (see
+//! [`Controller::pending_transition`]). A transition whose condition holds
+//! but whose search finds no pair gives way to the next one in order.
 //!
 //! The tick does not allocate: every buffer is made in [`Controller::new`],
 //! and the event log has room reserved (drain it with
@@ -44,6 +48,7 @@ use super::condition::Context;
 use super::definition::{BlendSpec, Definition, ParameterSource};
 use super::diagnostics::LoadErrors;
 use super::events::{Event, EventKind};
+use super::foot_lock::{FootChange, FootLocker};
 use super::input::{InputFrame, apply_dead_zone};
 use super::layer::{Layer, write_neighbour_pose};
 use super::search::{SearchWindow, min_self_jump};
@@ -115,6 +120,24 @@ pub struct Controller {
     events: Vec<Event>,
     /// Events not stored since the last clear because the log was full.
     dropped_events: usize,
+    /// The feet's locks (none without foot locking).
+    foot_locker: FootLocker,
+    /// The pose with the feet's locks applied: what leaves the tick. The
+    /// unlocked `pose` stays the controller's own, for its blends.
+    output: Pose,
+    /// Foot locks and releases since the last clear.
+    foot_events: Vec<FootEvent>,
+}
+
+/// A foot touching down and being locked, or being let go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FootEvent {
+    /// The tick it happened in.
+    pub tick: u64,
+    /// The foot (index into the definition's locked feet).
+    pub foot: usize,
+    /// Locked or unlocked.
+    pub change: FootChange,
 }
 
 impl Controller {
@@ -157,10 +180,14 @@ impl Controller {
             target_motion: MotionState::new(n),
             events: Vec::with_capacity(EVENT_CAPACITY),
             dropped_events: 0,
+            foot_locker: FootLocker::new(def.foot_locking.as_ref().map_or(0, |f| f.feet.len())),
+            output: Pose::identity(n),
+            foot_events: Vec::with_capacity(EVENT_CAPACITY),
             def,
         };
         layer.write_pose(&controller.def.clips[clip], &mut controller.pose);
         controller.previous.clone_from(&controller.pose);
+        controller.output.clone_from(&controller.pose);
         controller
     }
 
@@ -169,9 +196,7 @@ impl Controller {
         let def = Arc::clone(&self.def);
         std::mem::swap(&mut self.previous, &mut self.pose);
         self.update_parameters(&def, input);
-        if self.pending.is_none() {
-            self.evaluate_transitions(&def);
-        }
+        self.evaluate_transitions(&def);
         advance_layers(
             &def,
             &mut self.layers[..self.layer_count],
@@ -189,15 +214,33 @@ impl Controller {
             self.start_transition(&def, pending.event);
         }
         self.check_finished();
+        self.lock_feet(&def);
         self.state_time += def.dt();
         self.tick += 1;
     }
 
     /// The pose on screen: local joint transforms, with the root's world
-    /// position and orientation.
+    /// position and orientation, and the feet's locks applied.
     #[must_use]
     pub fn pose(&self) -> &Pose {
-        &self.pose
+        if self.def.foot_locking.is_some() {
+            &self.output
+        } else {
+            &self.pose
+        }
+    }
+
+    /// Whether foot `k` of the definition's locked feet is locked now.
+    #[must_use]
+    pub fn foot_locked(&self, k: usize) -> bool {
+        self.foot_locker.is_locked(k)
+    }
+
+    /// The feet's locks and releases since the last
+    /// [`Controller::clear_events`] (the first [`EVENT_CAPACITY`]).
+    #[must_use]
+    pub fn foot_events(&self) -> &[FootEvent] {
+        &self.foot_events
     }
 
     /// The skeleton the pose animates.
@@ -287,9 +330,10 @@ impl Controller {
         self.dropped_events
     }
 
-    /// Empties the event log, keeping its room.
+    /// Empties the event logs, keeping their room.
     pub fn clear_events(&mut self) {
         self.events.clear();
+        self.foot_events.clear();
         self.dropped_events = 0;
     }
 
@@ -343,8 +387,24 @@ impl Controller {
             std::mem::replace(&mut self.previous, Pose::identity(0)),
         );
         let events = std::mem::take(&mut self.events);
+        let foot_events = std::mem::take(&mut self.foot_events);
+        let same_feet = same_skeleton
+            && old.foot_locking.as_ref().map(|f| &f.feet) == def.foot_locking.as_ref().map(|f| &f.feet);
+        let locks = same_feet.then(|| {
+            (
+                std::mem::replace(&mut self.foot_locker, FootLocker::new(0)),
+                std::mem::replace(&mut self.output, Pose::identity(0)),
+            )
+        });
         *self = keep;
         self.events = events;
+        self.foot_events = foot_events;
+        if let Some((locker, output)) = locks {
+            // The same feet on the same skeleton: planted feet stay planted
+            // through the reload.
+            self.foot_locker = locker;
+            self.output = output;
+        }
         self.state = state;
         self.layers[0] = layer;
         self.fill_target_motion(&layer);
@@ -361,11 +421,37 @@ impl Controller {
         } else {
             layer.write_pose(&def.clips[clip], &mut self.pose);
             copy_pose(&self.pose, &mut self.previous);
+            copy_pose(&self.pose, &mut self.output);
         }
     }
 
     fn top(&self) -> &Layer {
         &self.layers[self.layer_count - 1]
+    }
+
+    /// Applies foot locking to this tick's pose, into `output`; contacts
+    /// come from the current state's clip (the top layer) at its frame.
+    fn lock_feet(&mut self, def: &Definition) {
+        let Some(settings) = def.foot_locking.as_ref() else {
+            return;
+        };
+        let top = *self.top();
+        let (tick, events, dropped) = (self.tick, &mut self.foot_events, &mut self.dropped_events);
+        self.foot_locker.apply(
+            settings,
+            &def.skeleton,
+            &self.pose,
+            |k| settings.contact(top.clip, top.time, k),
+            def.dt() as f32,
+            &mut self.output,
+            |foot, change| {
+                if events.len() < EVENT_CAPACITY {
+                    events.push(FootEvent { tick, foot, change });
+                } else {
+                    *dropped += 1;
+                }
+            },
+        );
     }
 
     /// Parameters from input: the stick after the dead zone, its angle from
@@ -386,8 +472,17 @@ impl Controller {
         }
     }
 
-    /// Tries the transitions out of the current state in order; the first
-    /// whose condition holds is searched and becomes pending.
+    /// Tries the transitions out of the current state in priority order,
+    /// every tick, a pending one included:
+    /// * the first whose condition holds and whose search finds a pair
+    ///   becomes pending ("requested"); one whose search finds no pair is
+    ///   passed over for the next;
+    /// * a pending transition stays pending while its condition holds and
+    ///   nothing before it in the order takes its place;
+    /// * a pending transition whose condition no longer holds, or that one
+    ///   before it replaces, is dropped ("cancelled"), so that an input made
+    ///   moot (letting go of the stick while waiting to run) never holds the
+    ///   character.
     fn evaluate_transitions(&mut self, def: &Definition) {
         let top = *self.top();
         let last = (def.clips[top.clip].frames() - 1) as f64;
@@ -398,15 +493,39 @@ impl Controller {
             clip_ended: top.ended,
             clip_remaining: (last - top.time) * def.dt() / speed,
         };
-        let Some((index, t)) = def
-            .transitions
-            .iter()
-            .enumerate()
-            .filter(|(_, t)| t.from.map_or(t.to != self.state, |f| f == self.state))
-            .find(|(_, t)| t.condition.holds(&cx))
-        else {
-            return;
-        };
+        let pending = self.pending.map(|p| p.event.transition);
+        let mut chosen = None;
+        for (index, t) in def.transitions.iter().enumerate() {
+            let leaves = t.from.map_or(t.to != self.state, |f| f == self.state);
+            if !leaves || !t.condition.holds(&cx) {
+                continue;
+            }
+            if pending == Some(index) {
+                return;
+            }
+            if let Some(found) = self.search(def, index, &top) {
+                chosen = Some(found);
+                break;
+            }
+        }
+        if let Some(old) = self.pending.take() {
+            self.push_event(Event {
+                tick: self.tick,
+                kind: EventKind::Cancelled,
+                ..old.event
+            });
+        }
+        if let Some(pending) = chosen {
+            self.push_event(pending.event);
+            self.pending = Some(pending);
+        }
+    }
+
+    /// Searches transition `index` from the top layer: the best pair in its
+    /// window, as a pending transition, or `None` when the window holds no
+    /// pair (a self-transition whose pairs are all too close to be a jump).
+    fn search(&self, def: &Definition, index: usize, top: &Layer) -> Option<Pending> {
+        let t = &def.transitions[index];
         let source = &def.clips[top.clip];
         let speed = def.states[self.state].speed;
         let target_clip = def.states[t.to].clip;
@@ -419,32 +538,28 @@ impl Controller {
         } else {
             (first as usize).min(last.saturating_sub(1))
         };
+        let matrix = def.matrix_position(top.clip, target_clip).expect(
+            "a matrix exists for every pair a transition can use",
+        );
         let window = SearchWindow {
             first_source,
             // Waiting longer than one pass of the source revisits the same
             // frames at a higher penalty, so it can never win: capping the
-            // look-ahead there keeps any `look_ahead` cheap.
-            look_ahead: t.look_ahead_frames.min(last.max(1)),
+            // wait there keeps any `max_wait` cheap.
+            look_ahead: t.max_wait_frames.min(last.max(1)),
             source_frames: last.max(1),
             source_looping: source.looping,
             entry: t.entry,
             seconds_per_frame: def.dt() / f64::from(speed),
-            wait_penalty: t.wait_penalty,
+            wait_penalty: t.wait_penalty * def.matrix_spreads[matrix],
             min_jump: if target_clip == top.clip {
                 min_self_jump(def.tick_rate, source.frames())
             } else {
                 0
             },
         };
-        let matrix = def
-            .matrix(top.clip, target_clip)
-            .expect("a matrix exists for every pair a transition can use");
-        // A self-transition (or two states on one clip) skips pairs that are
-        // too close to be a jump; when that leaves no pair this tick, the
-        // transition waits and is tried again next tick.
-        let Some(choice) = window.best(|i, j| matrix.cost(i, j).unwrap_or(f32::INFINITY)) else {
-            return;
-        };
+        let matrix = &def.matrices[matrix];
+        let choice = window.best(|i, j| matrix.cost(i, j).unwrap_or(f32::INFINITY))?;
         let event = Event {
             tick: self.tick,
             kind: EventKind::Requested,
@@ -460,9 +575,8 @@ impl Controller {
             blend: t.blend,
             window,
         };
-        self.push_event(event);
         let remaining = first + choice.wait_frames as f64 - top.time;
-        self.pending = Some(Pending { event, remaining });
+        Some(Pending { event, remaining })
     }
 
     /// Writes the output of this tick: the layer stack, crossfaded, under
@@ -520,7 +634,9 @@ impl Controller {
         let root_motion = def.states[layer.state].root_motion;
         let frame = layer.time as usize;
         let [before, current, after] = &mut self.scratch;
-        let dt = def.dt() as f32;
+        // Neighbouring frames are one frame of the clip apart, which plays
+        // in dt / speed seconds.
+        let dt = (def.dt() / f64::from(def.states[layer.state].speed)) as f32;
         if frame == 0 && data.frames() > 2 {
             layer.write_pose(data, before);
             write_neighbour_pose(data, 0, 1, root_motion, &layer.placement, current);
@@ -680,28 +796,31 @@ fn make_inertializers(def: &Definition) -> Vec<Option<Settle>> {
         .collect()
 }
 
-/// Plays every layer one tick; the top one turns toward the stick.
+/// Plays every layer one tick. The top layer's heading error sets the
+/// turning rate ([`steer`]); every layer whose state steers turns by it, so
+/// that layers still fading out of a crossfade turn with the character
+/// instead of walking on straight.
 fn advance_layers(def: &Definition, layers: &mut [Layer], stick: Vec2, turning: &mut f32) {
     let top = layers.len() - 1;
-    for (k, layer) in layers.iter_mut().enumerate() {
+    let dt = def.dt() as f32;
+    for layer in layers.iter_mut() {
         let state = &def.states[layer.state];
         layer.advance(
             &def.clips[layer.clip],
             f64::from(state.speed),
             state.root_motion,
         );
-        if k == top {
-            if state.steer {
-                steer(
-                    &mut layer.placement,
-                    turning,
-                    stick,
-                    def.turn_rate,
-                    def.dt() as f32,
-                );
-            } else {
-                *turning = 0.0;
-            }
+    }
+    if !def.states[layers[top].state].steer {
+        *turning = 0.0;
+        return;
+    }
+    let before = layers[top].placement.yaw;
+    steer(&mut layers[top].placement, turning, stick, def.turn_rate, dt);
+    let turn = wrap_angle(layers[top].placement.yaw - before);
+    for layer in layers[..top].iter_mut() {
+        if def.states[layer.state].steer {
+            layer.placement.yaw = wrap_angle(layer.placement.yaw + turn);
         }
     }
 }

@@ -8,6 +8,7 @@ use super::condition::Condition;
 use crate::blend::InertializeConfig;
 use crate::clip::Clip;
 use crate::root_frame::RootFrame;
+use crate::similarity::SimilarityMatrix;
 use crate::skeleton::Skeleton;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -119,11 +120,12 @@ pub struct Transition {
     pub priority: i32,
     /// The blend.
     pub blend: BlendSpec,
-    /// Source frames it may wait.
-    pub look_ahead_frames: usize,
+    /// Source frames it may wait at most.
+    pub max_wait_frames: usize,
     /// Target frames it may enter, `start..end`.
     pub entry: (usize, usize),
-    /// Cost per second waited.
+    /// Cost per second waited, in units of the matrix's spread
+    /// ([`SimilarityMatrix::spread`]); the search multiplies the two.
     pub wait_penalty: f32,
 }
 
@@ -173,9 +175,61 @@ pub struct Definition {
     /// The matching configuration the matrices were built with.
     pub matching: crate::matching::MatchConfig,
     /// One matrix per clip pair that some transition can use.
-    pub matrices: Vec<crate::similarity::SimilarityMatrix>,
+    pub matrices: Vec<SimilarityMatrix>,
     /// For clip pair `(a, b)`, entry `a * clips + b` indexes `matrices`.
     pub matrix_index: Vec<Option<usize>>,
+    /// Each matrix's [`SimilarityMatrix::spread`], the unit of wait
+    /// penalties.
+    pub matrix_spreads: Vec<f32>,
+    /// Foot locking, if the file turns it on.
+    pub foot_locking: Option<FootLocking>,
+}
+
+/// One locked foot: its leg's joints, toe up to hip.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LockedFoot {
+    /// The contact joint's name, as events report it.
+    pub name: String,
+    /// The contact joint (toe) that is held in place.
+    pub toe: usize,
+    /// The toe's parent, placed by the leg's IK.
+    pub ankle: usize,
+    /// The ankle's parent, the joint that bends.
+    pub knee: usize,
+    /// The knee's parent, the leg's root.
+    pub hip: usize,
+    /// Every joint from the skeleton's root down to the toe, parents first:
+    /// what forward kinematics needs to place this leg alone.
+    pub chain: Vec<usize>,
+}
+
+/// Foot locking, validated: which feet, when to let go, and every clip's
+/// contacts (computed at load).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FootLocking {
+    /// The feet, in the file's order.
+    pub feet: Vec<LockedFoot>,
+    /// Metres a locked foot may lie from the animated one.
+    pub release_distance: f32,
+    /// The fraction of a leg's straight length a lock may stretch it to.
+    pub reach: f32,
+    /// Seconds a released foot takes to return to the animated one.
+    pub blend_out: f32,
+    /// Per clip, whether each foot is in contact at each frame: frame-major,
+    /// `frames × feet`.
+    pub contacts: Vec<Vec<bool>>,
+}
+
+impl FootLocking {
+    /// Whether `foot` is in contact at frame position `time` of `clip` (the
+    /// nearest frame).
+    #[must_use]
+    pub fn contact(&self, clip: usize, time: f64, foot: usize) -> bool {
+        let feet = self.feet.len();
+        let frames = self.contacts[clip].len() / feet;
+        let frame = (time.round().max(0.0) as usize).min(frames - 1);
+        self.contacts[clip][frame * feet + foot]
+    }
 }
 
 impl Definition {
@@ -187,8 +241,15 @@ impl Definition {
 
     /// The matrix from clip `a` to clip `b`, if a transition needs it.
     #[must_use]
-    pub fn matrix(&self, a: usize, b: usize) -> Option<&crate::similarity::SimilarityMatrix> {
-        self.matrix_index[a * self.clips.len() + b].map(|i| &self.matrices[i])
+    pub fn matrix(&self, a: usize, b: usize) -> Option<&SimilarityMatrix> {
+        self.matrix_position(a, b).map(|i| &self.matrices[i])
+    }
+
+    /// Where the matrix from clip `a` to clip `b` is in
+    /// [`Definition::matrices`], if a transition needs it.
+    #[must_use]
+    pub fn matrix_position(&self, a: usize, b: usize) -> Option<usize> {
+        self.matrix_index[a * self.clips.len() + b]
     }
 
     /// The index of a state by name.

@@ -7,7 +7,8 @@
 //! ```
 //!
 //! A transition that starts while another still blends ends that one with
-//! `interrupted` instead of `finished`.
+//! `interrupted` instead of `finished`; a pending one that input makes moot
+//! before it starts ends with `cancelled`.
 
 use super::definition::BlendSpec;
 use super::search::SearchWindow;
@@ -23,6 +24,9 @@ pub enum EventKind {
     Finished,
     /// Another transition started before this one's blend ended.
     Interrupted,
+    /// A pending transition was dropped before it started: its condition
+    /// stopped holding, or a transition earlier in the order replaced it.
+    Cancelled,
 }
 
 impl EventKind {
@@ -34,6 +38,7 @@ impl EventKind {
             EventKind::Started => "started",
             EventKind::Finished => "finished",
             EventKind::Interrupted => "interrupted",
+            EventKind::Cancelled => "cancelled",
         }
     }
 }

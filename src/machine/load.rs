@@ -10,7 +10,9 @@
 //! * parameters used by conditions but never declared, buttons used by
 //!   parameters but never bound, keys that do not exist;
 //! * numbers: tick rate, speeds, durations, halflives, windows, penalties,
-//!   dead zone, turn rate;
+//!   dead zone, turn rate, foot-locking distances;
+//! * foot locking: each foot is a joint with a toe → ankle → knee → hip
+//!   chain above it;
 //! * states that no chain of transitions reaches from the initial state.
 
 use super::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource, known_keys};
@@ -28,6 +30,7 @@ use super::schema::{
 };
 use super::source::{Spanned, with_scanner};
 use crate::blend::InertializeConfig;
+use crate::similarity::SimilarityMatrix;
 use crate::skeleton::Skeleton;
 use std::path::Path;
 use std::sync::Arc;
@@ -89,9 +92,16 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
     if let Some(initial) = initial {
         unreachable_states(&mut r, &file, initial);
     }
+    let feet = file
+        .foot_locking
+        .as_ref()
+        .filter(|f| f.enabled)
+        .and_then(|f| skeleton.as_ref().map(|s| (f, s)))
+        .map(|(f, s)| super::foot_contacts::check(&mut r, f, s));
     r.finish()?;
     let skeleton = skeleton.expect("no errors means the clips loaded");
     let clips: Vec<ClipData> = clips.into_iter().map(|c| c.expect("no errors")).collect();
+    let foot_locking = feet.map(|settings| super::foot_contacts::prepare(settings, &clips));
     let mut transitions: Vec<Transition> = transitions.into_iter().flatten().collect();
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
@@ -102,6 +112,7 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
             r.error(None, message);
             r.finish().expect_err("an error was reported")
         })?;
+    let matrix_spreads = matrices.iter().map(SimilarityMatrix::spread).collect();
     Ok(Definition {
         path: path.to_path_buf(),
         tick_rate,
@@ -116,6 +127,8 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
         matching,
         matrices,
         matrix_index,
+        matrix_spreads,
+        foot_locking,
     })
 }
 
@@ -368,7 +381,7 @@ fn check_transitions(
                 condition: condition?,
                 priority: t.priority,
                 blend: blend?,
-                look_ahead_frames: search?.0,
+                max_wait_frames: search?.0,
                 entry: search?.1,
                 wait_penalty: t.search.wait_penalty.value,
             })
@@ -485,7 +498,7 @@ fn check_blend(r: &mut Reporter<'_>, def: Option<&BlendDef>) -> Option<BlendSpec
 }
 
 /// Checks the search settings against the target clip; returns the
-/// look-ahead in frames and the entry range in frames.
+/// longest wait in frames and the entry range in frames.
 fn check_search(
     r: &mut Reporter<'_>,
     t: &TransitionDef,
@@ -494,11 +507,11 @@ fn check_search(
 ) -> Option<(usize, (usize, usize))> {
     let s = &t.search;
     let mut ok = true;
-    let look = s.look_ahead.value;
+    let look = s.max_wait.value;
     if !(look.is_finite() && look >= 0.0) {
         r.error(
-            s.look_ahead.offset,
-            format!("look_ahead must be 0 or more seconds, found {look}"),
+            s.max_wait.offset,
+            format!("max_wait must be 0 or more seconds, found {look}"),
         );
         ok = false;
     }

@@ -39,6 +39,9 @@
 //!   motion and steering move it ([`placement`]).
 //! * **Event** — requested, started, finished or interrupted, with frames
 //!   and costs ([`events`]).
+//! * **Foot lock** — a planted foot held where it landed by leg IK while
+//!   the animation under it moves on ([`foot_lock`], contacts from
+//!   [`foot_contacts`]).
 //! * **Trace** — recorded input, replayed headless ([`trace`]).
 //!
 //! Modules, one concept each: [`schema`] (the file), [`source`] (positions),
@@ -46,6 +49,7 @@
 //! [`load`] (validation), [`clips`] (clip preparation), [`matrices`],
 //! [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
 //! [`search`], [`placement`], [`layer`], [`settle`], [`controller`], [`events`],
+//! [`foot_contacts`] (load), [`foot_lock`] (tick),
 //! [`hash`], [`replay`].
 
 pub mod bindings;
@@ -55,6 +59,8 @@ pub mod controller;
 pub mod definition;
 pub mod diagnostics;
 pub mod events;
+pub mod foot_contacts;
+pub mod foot_lock;
 pub mod hash;
 pub mod input;
 pub mod layer;
@@ -70,7 +76,8 @@ pub mod source;
 pub mod trace;
 
 pub use bindings::Bindings;
-pub use controller::{Controller, EVENT_CAPACITY, TransitionInFlight};
+pub use controller::{Controller, EVENT_CAPACITY, FootEvent, TransitionInFlight};
+pub use foot_lock::FootChange;
 pub use definition::{BlendSpec, Definition};
 pub use diagnostics::{Diagnostic, LoadErrors};
 pub use events::{Event, EventKind};

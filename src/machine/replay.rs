@@ -14,7 +14,8 @@
 //! frames (the source from its leaving frame on, the target from its entry
 //! frame on): ordinary motion is not perfectly smooth either.
 
-use super::controller::Controller;
+use super::controller::{Controller, FootEvent};
+use super::foot_lock::FootChange;
 use super::definition::ClipData;
 use super::events::{Event, EventKind};
 use super::hash::PoseHash;
@@ -75,15 +76,49 @@ pub struct TimelineEntry {
     pub raw: Event,
 }
 
+/// One foot lock or release in the JSON timeline:
+/// `{"tick", "event": "foot_lock" | "foot_unlock", "foot"}`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FootEntry {
+    /// The tick it happened in.
+    pub tick: u64,
+    /// `foot_lock` or `foot_unlock`.
+    pub event: &'static str,
+    /// The foot's contact joint.
+    pub foot: String,
+}
+
 /// What a replay produced.
 #[derive(Debug, Clone)]
 pub struct ReplayOutput {
     /// The hash of every pose, in order.
     pub hash: PoseHash,
-    /// Every event, in order.
+    /// Every transition event, in order.
     pub timeline: Vec<TimelineEntry>,
+    /// Every foot lock and release, in order.
+    pub foot_timeline: Vec<FootEntry>,
     /// Every pose, if asked for.
     pub poses: Vec<Pose>,
+}
+
+impl ReplayOutput {
+    /// The timeline as JSON: transition and foot events in one list, in
+    /// tick order (transition events first within a tick).
+    #[must_use]
+    pub fn timeline_json(&self) -> serde_json::Value {
+        let mut entries: Vec<(u64, serde_json::Value)> = self
+            .timeline
+            .iter()
+            .map(|e| (e.tick, serde_json::to_value(e).expect("plain data")))
+            .chain(
+                self.foot_timeline
+                    .iter()
+                    .map(|e| (e.tick, serde_json::to_value(e).expect("plain data"))),
+            )
+            .collect();
+        entries.sort_by_key(|(tick, _)| *tick);
+        serde_json::Value::Array(entries.into_iter().map(|(_, v)| v).collect())
+    }
 }
 
 /// A finished transition waiting for its trailing ticks.
@@ -105,6 +140,7 @@ pub fn replay(
     let joints = controller.skeleton().len();
     let mut hash = PoseHash::new();
     let mut timeline = Vec::new();
+    let mut foot_timeline = Vec::new();
     let mut poses = Vec::new();
     let mut ring: Vec<Pose> = if options.seams {
         vec![Pose::identity(joints); RING]
@@ -150,6 +186,7 @@ pub fn replay(
             }
             timeline.push(entry);
         }
+        foot_timeline.extend(controller.foot_events().iter().map(|e| foot_entry(controller, e)));
         controller.clear_events();
         let done = tick;
         jobs.retain(|job| {
@@ -174,7 +211,26 @@ pub fn replay(
     ReplayOutput {
         hash,
         timeline,
+        foot_timeline,
         poses,
+    }
+}
+
+/// A timeline entry for a foot lock or release.
+fn foot_entry(controller: &Controller, e: &FootEvent) -> FootEntry {
+    let feet = &controller
+        .definition()
+        .foot_locking
+        .as_ref()
+        .expect("foot events come only with foot locking")
+        .feet;
+    FootEntry {
+        tick: e.tick,
+        event: match e.change {
+            FootChange::Locked => "foot_lock",
+            FootChange::Unlocked => "foot_unlock",
+        },
+        foot: feet[e.foot].name.clone(),
     }
 }
 

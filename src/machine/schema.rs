@@ -74,6 +74,10 @@ pub struct ControllerFile {
     /// How the character turns and moves.
     #[serde(default)]
     pub locomotion: LocomotionDef,
+    /// Keeping planted feet where they landed (two-bone IK per leg); left
+    /// out, off.
+    #[serde(default)]
+    pub foot_locking: Option<FootLockingDef>,
 }
 
 fn default_tick_rate() -> Spanned<f64> {
@@ -242,31 +246,79 @@ pub enum BlendDef {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SearchDef {
-    /// How many seconds the source may play on to reach a better frame.
-    #[serde(default = "default_look_ahead")]
-    pub look_ahead: Spanned<f32>,
+    /// The most seconds the source may play on to reach a better frame
+    /// (default 0.1 s, the response a player expects); `look_ahead` is the
+    /// older name.
+    #[serde(default = "default_max_wait", alias = "look_ahead")]
+    pub max_wait: Spanned<f32>,
     /// The time range of the target clip it may enter, `(start, end)` in
     /// seconds; the whole clip when left out.
     #[serde(default)]
     pub entry: Option<(Spanned<f32>, Spanned<f32>)>,
-    /// Cost added per second waited: high values favour leaving at once,
-    /// low ones waiting for a better match.
+    /// Cost added per second waited, in units of the transition's matrix
+    /// spread (its median cost minus its least): at 10, waiting 0.1 s costs
+    /// as much as the gap between a typical pair and the best. High values
+    /// favour leaving at once, low ones waiting for a better match.
     #[serde(default)]
     pub wait_penalty: Spanned<f32>,
 }
 
-fn default_look_ahead() -> Spanned<f32> {
-    Spanned::bare(0.5)
+fn default_max_wait() -> Spanned<f32> {
+    Spanned::bare(0.1)
 }
 
 impl Default for SearchDef {
     fn default() -> Self {
         SearchDef {
-            look_ahead: default_look_ahead(),
+            max_wait: default_max_wait(),
             entry: None,
             wait_penalty: Spanned::bare(0.0),
         }
     }
+}
+
+/// Foot locking as written. A foot is locked where it touches down (its
+/// world position and yaw) and held there by two-bone IK on its leg while
+/// the clip says it is in contact; it is released when contact ends, or
+/// when holding it would stretch the leg or drag it too far from the
+/// animated foot, and then fades back to the animated foot.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FootLockingDef {
+    /// Whether locking runs (default true), so it can be switched off
+    /// without deleting the block.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// The contact joints (toes) to lock, each the end of a toe → ankle →
+    /// knee → hip chain; left out, the toes found by name
+    /// ([`crate::body_parts::contact_joints`]).
+    #[serde(default)]
+    pub feet: Vec<Spanned<String>>,
+    /// Metres the locked foot may lie from the animated one before it is
+    /// released (default 0.25).
+    #[serde(default = "default_release_distance")]
+    pub release_distance: Spanned<f32>,
+    /// The fraction of a leg's length (hip to ankle, straight) that a lock
+    /// may stretch it to before it is released (default 0.97); the IK never
+    /// reaches past it, so the knee never locks straight.
+    #[serde(default = "default_reach")]
+    pub reach: Spanned<f32>,
+    /// Seconds over which a released foot returns to the animated one
+    /// (default 0.2).
+    #[serde(default = "default_blend_out")]
+    pub blend_out: Spanned<f32>,
+}
+
+fn default_release_distance() -> Spanned<f32> {
+    Spanned::bare(0.25)
+}
+
+fn default_reach() -> Spanned<f32> {
+    Spanned::bare(0.97)
+}
+
+fn default_blend_out() -> Spanned<f32> {
+    Spanned::bare(0.2)
 }
 
 /// The matching configuration as written: [`MatchConfig`]'s fields, with
