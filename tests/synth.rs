@@ -482,3 +482,106 @@ fn walk_has_double_support_and_run_has_float() {
     assert_eq!(run_both, 0.0);
     assert!(run_neither > 0.2, "run float {run_neither}");
 }
+
+/// The horizontal speed above which a toe counts as swinging, m/s.
+const SWING_SPEED: f64 = 1.0;
+
+/// Each foot's toe joint and toe tip (the toe's end site) in world space,
+/// frame by frame: left toe, left tip, right toe, right tip.
+fn toe_tracks(clip: &Clip) -> [Vec<DVec3>; 4] {
+    use clipgraph::fk::{ModelPose, clip_frame_to_model};
+    let skeleton = clip.skeleton();
+    let toes = ["LeftToeBase", "RightToeBase"].map(|n| joint(clip, n));
+    let tips = toes.map(|t| {
+        let tip = skeleton.end_sites.iter().position(|e| e.parent == t);
+        tip.expect("each toe has an end site")
+    });
+    let mut model = ModelPose::new(skeleton.len());
+    let mut tracks: [Vec<DVec3>; 4] = Default::default();
+    for f in 0..clip.frame_count() {
+        clip_frame_to_model(clip, f, &mut model);
+        let sites: Vec<Vec3> = model.end_site_positions(skeleton).collect();
+        for k in 0..2 {
+            tracks[2 * k].push(model.world_position(toes[k]));
+            tracks[2 * k + 1].push(model.root + sites[tips[k]].as_dvec3());
+        }
+    }
+    tracks
+}
+
+/// A track's own floor: the lowest it goes (its height in stance).
+fn own_floor(track: &[DVec3]) -> f64 {
+    track.iter().map(|p| p.y).fold(f64::INFINITY, f64::min)
+}
+
+/// The horizontal speed of each frame step of a track, m/s.
+fn step_speeds(track: &[DVec3], dt: f64) -> impl Iterator<Item = f64> + '_ {
+    track
+        .windows(2)
+        .map(move |w| DVec3::new(w[1].x - w[0].x, 0.0, w[1].z - w[0].z).length() / dt)
+}
+
+/// The minimum toe clearance in swing, metres: the lowest the toe joints
+/// and toe tips come above their own stance height on the frame steps where
+/// they move faster than [`SWING_SPEED`].
+fn min_toe_clearance(clip: &Clip) -> f64 {
+    let dt = clip.frame_time();
+    toe_tracks(clip)
+        .iter()
+        .flat_map(|track| {
+            let floor = own_floor(track);
+            step_speeds(track, dt)
+                .zip(track.windows(2))
+                .filter(|(v, _)| *v > SWING_SPEED)
+                .map(move |(_, w)| w[0].y.min(w[1].y) - floor)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Foot skating with each toe joint over its own floor, in cm/s: the mean
+/// over frame steps and both toes of `w(h)·|Δp_xz|/dt`, `w` as
+/// `quality::contact_weight`, `h` the step's mean height above the toe's
+/// own lowest.
+fn stance_skating(clip: &Clip) -> f64 {
+    use clipgraph::quality::contact_weight;
+    let dt = clip.frame_time();
+    let tracks = toe_tracks(clip);
+    let (mut total, mut count) = (0.0, 0usize);
+    for track in [&tracks[0], &tracks[2]] {
+        let floor = own_floor(track);
+        for (v, w) in step_speeds(track, dt).zip(track.windows(2)) {
+            total += contact_weight(0.5 * (w[0].y + w[1].y) - floor) * v;
+            count += 1;
+        }
+    }
+    100.0 * total / count as f64
+}
+
+/// The walks and the run lift their swinging toes clear of the floor (Winter's
+/// minimum toe clearance in walking is 1.3 ± 0.5 cm) while their stance
+/// feet stay put, in freshly generated clips and in the shipped assets.
+/// Before the walk's swing lift its toe tips came within 0.01 cm of the floor
+/// at 6.5 m/s; its skating on this measure was 0.43 cm/s, the run's 0.41.
+#[test]
+fn swing_toes_clear_the_floor_and_stance_feet_stay_put() {
+    for (name, gait, options) in asset_recipes() {
+        if gait == Gait::Idle {
+            continue;
+        }
+        let fresh = synthesize(&GaitParams::new(gait, None).unwrap(), &options).unwrap();
+        let shipped = bvh::read_file(asset(name)).unwrap();
+        for (source, clip) in [("fresh", &fresh), ("shipped", &shipped)] {
+            let clearance = min_toe_clearance(clip);
+            let skating = stance_skating(clip);
+            println!(
+                "{name} ({source}): minimum toe clearance {:.2} cm, stance skating {skating:.3} cm/s",
+                100.0 * clearance
+            );
+            assert!(
+                clearance >= 0.01,
+                "{name} ({source}): toe clearance {clearance} m"
+            );
+            assert!(skating < 0.5, "{name} ({source}): skating {skating} cm/s");
+        }
+    }
+}

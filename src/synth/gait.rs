@@ -161,7 +161,12 @@ impl GaitParams {
     /// vertical excursion of about 4 cm, lateral ±2 cm, as Perry & Burnfield
     /// describe for free walking; arm swing about 35° in all with the elbow at
     /// ~20° (Murray, Sepic & Barnard 1967, "Patterns of sagittal rotation of
-    /// the upper limbs in walking").
+    /// the upper limbs in walking"). The swing lifts the ankle 1.8 cm over
+    /// the path between the rockers, so that the toe tip, pointing down in
+    /// mid-swing, clears the floor by about as much where it moves fastest:
+    /// Winter's minimum toe clearance is 1.3 ± 0.5 cm ("Foot trajectory in
+    /// human gait: a precise and multifactorial motor control task",
+    /// *Phys. Ther.* 72:45–53, 1992).
     #[must_use]
     pub fn walk(speed: f64) -> GaitParams {
         let cadence = WALK_CADENCE * (speed / WALK_REFERENCE_SPEED).sqrt();
@@ -176,7 +181,7 @@ impl GaitParams {
             toe_off_pitch: -55f32.to_radians(),
             step_width: 0.10,
             toe_out: 6f32.to_radians(),
-            swing_lift: 0.0,
+            swing_lift: 0.018,
             pickup: 0.05,
             bob: 0.04,
             sway: 0.02,
