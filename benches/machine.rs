@@ -68,6 +68,19 @@ fn bench_tick(c: &mut Criterion) {
     group.bench_function("31_joints_edinburgh", |b| {
         b.iter_custom(|iters| tick_during_blends(&mut edinburgh, iters));
     });
+    // The same with both feet locked: the legs placed by FK down their
+    // chains and solved by two-bone IK whenever a lock holds.
+    let locked = dir.path().join("edinburgh_locked.ron");
+    std::fs::write(&locked, EDINBURGH.replace(
+        "    bindings: (buttons: { \"run\": [Key(\"ShiftLeft\")] }),\n)",
+        "    bindings: (buttons: { \"run\": [Key(\"ShiftLeft\")] }),\n    foot_locking: (feet: [\"LeftToeBase\", \"RightToeBase\"]),\n)",
+    ))
+    .unwrap();
+    let mut edinburgh_locked = Controller::load(&locked).unwrap();
+    assert!(edinburgh_locked.definition().foot_locking.is_some());
+    group.bench_function("31_joints_edinburgh_foot_locking", |b| {
+        b.iter_custom(|iters| tick_during_blends(&mut edinburgh_locked, iters));
+    });
     let mut games105 = Controller::load(root().join("states/games105.ron")).unwrap();
     group.bench_function("20_joints_games105_walk_run", |b| {
         let walk = InputFrame::new(Vec2::new(0.0, 1.0), Buttons::NONE);
