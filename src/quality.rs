@@ -15,6 +15,11 @@
 //! same frame rate. A figure of 1 means the seam is as rough as the roughest
 //! 1% of the clips' own frames.
 //!
+//! [`transition_quality`] leaves out joints that stand still in both source
+//! clips (a static ROOT above the hips, as the Bandai rigs have): such a
+//! joint has no motion of its own to keep smooth, and it takes the
+//! destination's place at the switch wherever the blend leaves it.
+//!
 //! Foot skating is the horizontal speed of each contact joint weighted by how
 //! close it is to the floor, `w = clamp(2 − 2^(h/H), 0, 1)` with `H = 2.5 cm`,
 //! averaged over frame steps and feet, in cm/s.
@@ -91,12 +96,17 @@ fn differences(p: &[DVec3], n: usize, joint: usize, f: usize, frames: usize) -> 
 /// (clamped to the clip).
 #[must_use]
 pub fn seam_raw(clip: &Clip, first: usize, last: usize) -> SeamFigures {
+    seam_raw_of(clip, first, last, &vec![true; clip.joint_count()])
+}
+
+/// [`seam_raw`] over the joints marked in `joints` only.
+fn seam_raw_of(clip: &Clip, first: usize, last: usize, joints: &[bool]) -> SeamFigures {
     let p = world_positions(clip);
     let n = clip.joint_count();
     let frames = (last + 1).min(clip.frame_count());
     let mut out = [0.0f64; 3];
     for f in first..frames {
-        for j in 0..n {
+        for j in (0..n).filter(|&j| joints[j]) {
             for (o, d) in out.iter_mut().zip(differences(&p, n, j, f, frames)) {
                 if let Some(d) = d {
                     *o = o.max(d);
@@ -154,6 +164,27 @@ pub fn percentile(mut values: Vec<f64>, q: f64) -> f64 {
     values[rank]
 }
 
+/// How far a joint may move, in metres, and still count as standing still.
+pub const STILL_TOLERANCE: f64 = 1e-5;
+
+/// Which joints move in at least one of some clips (of one skeleton): those
+/// whose world position leaves its first frame's by more than
+/// [`STILL_TOLERANCE`].
+#[must_use]
+pub fn moving_joints(clips: &[&Clip]) -> Vec<bool> {
+    let n = clips.first().map_or(0, |c| c.joint_count());
+    let mut moving = vec![false; n];
+    for clip in clips {
+        let p = world_positions(clip);
+        for frame in p.chunks_exact(n) {
+            for (m, (q, first)) in moving.iter_mut().zip(frame.iter().zip(&p[..n])) {
+                *m |= (*q - *first).length() > STILL_TOLERANCE;
+            }
+        }
+    }
+    moving
+}
+
 /// The seam figures of a transition, relative to the source clips: the
 /// stencils inside `[first − 2, last + 2]` (so the steps into and out of the
 /// transition count) against `reference` (from [`source_percentiles`]).
@@ -161,6 +192,18 @@ pub fn percentile(mut values: Vec<f64>, q: f64) -> f64 {
 pub fn seam_figures(clip: &Clip, transition: [usize; 2], reference: &SeamFigures) -> SeamFigures {
     let [first, last] = transition;
     seam_raw(clip, first.saturating_sub(2), last + 2).relative_to(reference)
+}
+
+/// [`seam_figures`] over the joints that move in A or B ([`moving_joints`]).
+fn seam_figures_moving(
+    clip: &Clip,
+    transition: [usize; 2],
+    reference: &SeamFigures,
+    (a, b): (&Clip, &Clip),
+) -> SeamFigures {
+    let [first, last] = transition;
+    let moving = moving_joints(&[a, b]);
+    seam_raw_of(clip, first.saturating_sub(2), last + 2, &moving).relative_to(reference)
 }
 
 /// The half-weight height of the foot-skating weight, in metres.
@@ -249,7 +292,8 @@ pub fn foot_sliding(clip: &Clip, first: usize, last: usize, floor: f64) -> f64 {
 /// The quality of one transition, as reports write it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TransitionQuality {
-    /// Seam figures relative to the source clips' 99th percentiles.
+    /// Seam figures relative to the source clips' 99th percentiles, over the
+    /// joints that move in either source.
     pub seam: SeamFigures,
     /// The same figures for the source clips themselves over the frames the
     /// transition spans (A from `i`, B from `j`): the floor that ordinary
@@ -294,7 +338,7 @@ pub fn transition_quality(
         measure(c, 0, c.frame_count(), floor_height(&[c]))
     };
     TransitionQuality {
-        seam: seam_figures(output, transition, &reference),
+        seam: seam_figures_moving(output, transition, &reference, (a, b)),
         seam_floor,
         skating: foot_skating(output, first.saturating_sub(1), last + 1, floor),
         skating_floor: skate(a, i).max(skate(b, j)),

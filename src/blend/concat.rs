@@ -8,6 +8,7 @@ use super::crossfade::Crossfade;
 use super::dead_blend::DeadBlend;
 use super::inertialize::Inertializer;
 use super::interpolate::Interpolation;
+use super::motion_root::clip_world_transform;
 use super::{BlendError, BlendKind, MotionState};
 use crate::alignment::{RootAlignment, align_clip, alignment_between};
 use crate::clip::Clip;
@@ -29,7 +30,9 @@ pub struct Concatenation {
 /// B must animate the same joints in the same order (remap it by name first)
 /// at the same frame rate (resample it first). B is aligned so that its root
 /// frame at `j` coincides with A's at `i`; output frame `i` stands where A's
-/// frame `i` stood.
+/// frame `i` stood. Every blend takes the skeleton's hips
+/// ([`crate::Skeleton::hips`]) as its root channel, so a rig that moves its
+/// hips under a static ROOT blends the hips' travel as one motion.
 ///
 /// * `Cut`: `A[..i] + B[j..]`, transition `[i, i]`.
 /// * `Interpolate { frames: N }`: `A[..=i] + N in-betweens + B[j..]` (B shifted
@@ -51,6 +54,7 @@ pub fn blend_clips(
     let alignment = alignment_between(a, i, b, j);
     let b = align_clip(b, &alignment);
     let n = a.joint_count();
+    let skeleton = a.skeleton();
     let dt = a.frame_time() as f32;
     let mut poses: Vec<Pose> = (0..i).map(|f| a.pose(f)).collect();
     let transition = match *kind {
@@ -59,7 +63,7 @@ pub fn blend_clips(
             [i, i]
         }
         BlendKind::Interpolate { frames } => {
-            let mut interp = Interpolation::new(n);
+            let mut interp = Interpolation::new(n).with_motion_root(skeleton);
             interp.start(
                 &MotionState::from_clip(a, i),
                 &MotionState::from_clip(&b, j),
@@ -80,7 +84,7 @@ pub fn blend_clips(
             [i + 1, i + frames]
         }
         BlendKind::Crossfade { duration } => {
-            let mut fade = Crossfade::new(duration)?;
+            let mut fade = Crossfade::new(duration)?.with_motion_root(skeleton);
             fade.start();
             poses.push(a.pose(i));
             let (mut pa, mut pb, mut out) =
@@ -100,7 +104,7 @@ pub fn blend_clips(
             [i, i + k]
         }
         BlendKind::Inertialize(config) => {
-            let mut inert = Inertializer::new(n, config)?;
+            let mut inert = Inertializer::new(n, config)?.with_motion_root(skeleton);
             inert.start(
                 &MotionState::from_clip(a, i),
                 &MotionState::from_clip(&b, j),
@@ -118,7 +122,7 @@ pub fn blend_clips(
             [i, last]
         }
         BlendKind::DeadBlend { duration, halflife } => {
-            let mut dead = DeadBlend::new(n, duration, halflife)?;
+            let mut dead = DeadBlend::new(n, duration, halflife)?.with_motion_root(skeleton);
             dead.start(&MotionState::from_clip(a, i));
             poses.push(a.pose(i));
             let (mut pb, mut out) = (Pose::identity(n), Pose::identity(n));
@@ -161,12 +165,13 @@ fn check_inputs(a: &Clip, i: usize, b: &Clip, j: usize) -> Result<(), BlendError
 }
 
 /// A clip's pose at a frame, continuing past the last frame by holding the
-/// last pose and moving the root on at the last frame's velocity.
+/// last pose and moving it on at the last frame's velocity of the hips
+/// ([`crate::Skeleton::hips`]).
 pub fn extended_pose(clip: &Clip, frame: usize, out: &mut Pose) {
     let last = clip.frame_count() - 1;
     clip.write_pose(frame.min(last), out);
     if frame > last && last > 0 {
-        let v = clip.root_position(last) - clip.root_position(last - 1);
+        let v = clip_world_transform(clip, last).0 - clip_world_transform(clip, last - 1).0;
         out.root += v * (frame - last) as f64;
     }
 }

@@ -11,18 +11,25 @@
 //!
 //! Joints are slerped per joint, translations and the root position lerped.
 //! The destination must already be aligned under the source (see
-//! [`crate::alignment`]), so the root is blended in the aligned frame.
+//! [`crate::alignment`]), so the root is blended in the aligned frame. With a
+//! motion root below the root joint ([`Crossfade::with_motion_root`]) the
+//! hips' world transform is what is blended, and the root joint is placed
+//! back above the blended hips.
 
 use super::BlendError;
+use super::motion_root::{place_root, world_transform};
 use super::rotation_math::smootherstep;
 use crate::interp::slerp;
 use crate::pose::Pose;
+use crate::skeleton::Skeleton;
 
 /// A crossfade of a fixed duration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Crossfade {
     duration: f32,
     elapsed: f32,
+    /// The motion root ([`Skeleton::hips`]): 0, or a child of the root.
+    hips: usize,
 }
 
 impl Crossfade {
@@ -36,7 +43,16 @@ impl Crossfade {
         Ok(Crossfade {
             duration,
             elapsed: f32::INFINITY,
+            hips: 0,
         })
+    }
+
+    /// Blends the skeleton's hips ([`Skeleton::hips`]) as the root channel
+    /// instead of the root joint. A rig whose hips are its root is unchanged.
+    #[must_use]
+    pub fn with_motion_root(mut self, skeleton: &Skeleton) -> Crossfade {
+        self.hips = skeleton.hips();
+        self
     }
 
     /// Seconds from all-source to all-destination.
@@ -67,17 +83,20 @@ impl Crossfade {
     /// `dst`. Allocation-free.
     pub fn update(&mut self, dt: f32, src: &Pose, dst: &Pose, out: &mut Pose) -> bool {
         self.elapsed += dt;
-        blend_poses(src, dst, self.weight(), out);
+        blend_poses(src, dst, self.weight(), self.hips, out);
         self.is_active()
     }
 }
 
 /// `out = (1 − w)·a + w·b`: root and translations lerped, rotations slerped
-/// the short way. At `w = 1` the output is exactly `b`.
+/// the short way. At `w = 1` the output is exactly `b`. When `hips` (the
+/// motion root, 0 or a child of the root) is not the root, its world position
+/// and orientation are blended instead of the root joint's, and the root
+/// joint is placed back above them.
 ///
 /// # Panics
 /// If the joint counts differ.
-pub fn blend_poses(a: &Pose, b: &Pose, w: f32, out: &mut Pose) {
+pub fn blend_poses(a: &Pose, b: &Pose, w: f32, hips: usize, out: &mut Pose) {
     assert!(
         a.len() == b.len() && a.len() == out.len(),
         "crossfaded poses must have the same joints"
@@ -97,6 +116,10 @@ pub fn blend_poses(a: &Pose, b: &Pose, w: f32, out: &mut Pose) {
         .zip(&b.translations)
     {
         *o = ta.lerp(*tb, w);
+    }
+    if hips != 0 {
+        let ((pa, qa), (pb, qb)) = (world_transform(a, hips), world_transform(b, hips));
+        place_root(out, hips, pa.lerp(pb, f64::from(w)), slerp(qa, qb, w));
     }
 }
 

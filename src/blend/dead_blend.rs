@@ -13,12 +13,18 @@
 //! second clip playing), and unlike inertialization it never adds an offset
 //! to the destination, so the destination's feet are only blended with a
 //! pose that slows to a stop rather than one that keeps sliding.
+//!
+//! With a motion root below the root joint ([`DeadBlend::with_motion_root`])
+//! the hips' world transform is extrapolated and blended as the root channel,
+//! and the root joint is placed back above the hips.
 
 use super::crossfade::blend_poses;
+use super::motion_root::{RootMotion, place_root};
 use super::rotation_math::smootherstep;
 use super::{BlendError, MotionState, copy_pose};
 use crate::interp::from_scaled_angle_axis;
 use crate::pose::Pose;
+use crate::skeleton::Skeleton;
 use glam::Vec3;
 
 /// A dead blend: extrapolate the source, crossfade to the destination.
@@ -28,6 +34,10 @@ pub struct DeadBlend {
     decay: f32,
     elapsed: f32,
     src: Pose,
+    /// The motion root ([`Skeleton::hips`]): 0, or a child of the root.
+    hips: usize,
+    /// The motion root at the switch, when it is not the root joint.
+    hips_motion: Option<RootMotion>,
     root_velocity: Vec3,
     angular: Vec<Vec3>,
     translation_velocity: Vec<Vec3>,
@@ -51,11 +61,22 @@ impl DeadBlend {
             decay: std::f32::consts::LN_2 / halflife,
             elapsed: f32::INFINITY,
             src: Pose::identity(joints),
+            hips: 0,
+            hips_motion: None,
             root_velocity: Vec3::ZERO,
             angular: vec![Vec3::ZERO; joints],
             translation_velocity: vec![Vec3::ZERO; joints],
             extrapolated: Pose::identity(joints),
         })
+    }
+
+    /// Extrapolates and blends the skeleton's hips ([`Skeleton::hips`]) as
+    /// the root channel instead of the root joint. A rig whose hips are its
+    /// root is unchanged.
+    #[must_use]
+    pub fn with_motion_root(mut self, skeleton: &Skeleton) -> DeadBlend {
+        self.hips = skeleton.hips();
+        self
     }
 
     /// Seconds until the output is the destination.
@@ -75,6 +96,7 @@ impl DeadBlend {
     pub fn start(&mut self, src: &MotionState) {
         copy_pose(&src.pose, &mut self.src);
         self.root_velocity = src.velocity.root;
+        self.hips_motion = (self.hips != 0).then(|| RootMotion::of(src, self.hips));
         self.angular.copy_from_slice(&src.velocity.angular);
         self.translation_velocity
             .copy_from_slice(&src.velocity.translations);
@@ -95,6 +117,7 @@ impl DeadBlend {
             &self.extrapolated,
             dst,
             smootherstep(self.elapsed / self.duration),
+            self.hips,
             out,
         );
         true
@@ -111,6 +134,11 @@ impl DeadBlend {
                 * self.src.rotations[j])
                 .normalize();
             p.translations[j] = self.src.translations[j] + self.translation_velocity[j] * travel;
+        }
+        if let Some(m) = &self.hips_motion {
+            let position = m.position + (m.velocity * travel).as_dvec3();
+            let rotation = (from_scaled_angle_axis(m.angular * travel) * m.rotation).normalize();
+            place_root(p, self.hips, position, rotation);
         }
     }
 }

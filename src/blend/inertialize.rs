@@ -31,7 +31,14 @@
 //! `ẋ = J⁻¹(x) (ω_src − R(o) ω_dst)`, so angular velocity stays continuous
 //! for large offsets too. The root's position and orientation offsets live in
 //! the destination character's own frame (its yaw), so they turn with it.
+//!
+//! The root channel is the motion root's world transform
+//! ([`Inertializer::with_motion_root`], see [`super::motion_root`]): on a rig
+//! that moves its hips under a static ROOT, the hips' travel is decayed as
+//! one offset, and the joints above the hips ride along rigidly, in the
+//! destination's relation to the hips.
 
+use super::motion_root::{RootMotion, place_root, world_transform};
 use super::rotation_math::rotation_vector_rate;
 use super::{BlendError, MotionState};
 use crate::interp::{
@@ -39,6 +46,7 @@ use crate::interp::{
 };
 use crate::pose::Pose;
 use crate::root_frame::RootFrame;
+use crate::skeleton::Skeleton;
 use glam::{Quat, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -321,6 +329,8 @@ fn yaw_rotation(root: Quat) -> Quat {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inertializer {
     config: InertializeConfig,
+    /// The motion root ([`Skeleton::hips`]): 0, or a child of the root.
+    hips: usize,
     elapsed: f32,
     root_position: Decay,
     root_rotation: Decay,
@@ -336,12 +346,21 @@ impl Inertializer {
         config.joints.validate()?;
         Ok(Inertializer {
             config,
+            hips: 0,
             elapsed: f32::INFINITY,
             root_position: Decay::None,
             root_rotation: Decay::None,
             rotations: vec![Decay::None; joints],
             translations: vec![Decay::None; joints],
         })
+    }
+
+    /// Takes the skeleton's hips ([`Skeleton::hips`]) as the root channel
+    /// instead of the root joint. A rig whose hips are its root is unchanged.
+    #[must_use]
+    pub fn with_motion_root(mut self, skeleton: &Skeleton) -> Inertializer {
+        self.hips = skeleton.hips();
+        self
     }
 
     /// The decay forms.
@@ -364,7 +383,9 @@ impl Inertializer {
 
     /// Begins a transition: records the offsets from `dst` (the destination
     /// at the switch, already aligned) to `src` (where the character is) and
-    /// their rates. The output at the switch is `src.pose` exactly.
+    /// their rates. The output at the switch is `src.pose` exactly, except
+    /// for the joints above a motion root that is not the root joint, which
+    /// take the destination's place relative to the hips.
     ///
     /// # Panics
     /// If the states' joint counts differ from the inertializer's.
@@ -375,8 +396,13 @@ impl Inertializer {
             "inertializer and motion states differ in joints"
         );
         self.elapsed = 0.0;
-        self.start_root(src, dst);
-        for j in 1..n {
+        self.start_root(
+            &RootMotion::of(src, self.hips),
+            &RootMotion::of(dst, self.hips),
+        );
+        self.rotations[self.hips] = Decay::None;
+        self.translations[self.hips] = Decay::None;
+        for j in (1..n).filter(|&j| j != self.hips) {
             let (x0, v0, a0) = rotation_offset(
                 src.pose.rotations[j],
                 src.velocity.angular[j],
@@ -399,10 +425,10 @@ impl Inertializer {
     /// `x = Y⁻¹ r`, `ẋ = Y⁻¹ ṙ − ω × x`,
     /// `ẍ = Y⁻¹ r̈ − ω × Y⁻¹ ṙ − α × x − ω × ẋ`, with `ω`, `α` the
     /// destination's turning rate and its rate about up.
-    fn start_root(&mut self, src: &MotionState, dst: &MotionState) {
-        let yaw_inv = yaw_rotation(dst.pose.rotations[0]).inverse();
-        let omega = Vec3::Y * dst.velocity.angular[0].y;
-        let alpha = Vec3::Y * dst.acceleration.angular[0].y;
+    fn start_root(&mut self, src: &RootMotion, dst: &RootMotion) {
+        let yaw_inv = yaw_rotation(dst.rotation).inverse();
+        let omega = Vec3::Y * dst.angular.y;
+        let alpha = Vec3::Y * dst.angular_acceleration.y;
         let to_frame = |r: Vec3, rd: Vec3, rdd: Vec3| {
             let x = yaw_inv * r;
             let rd_local = yaw_inv * rd;
@@ -411,18 +437,18 @@ impl Inertializer {
             (x, v, a)
         };
         let (x, v, a) = to_frame(
-            (src.pose.root - dst.pose.root).as_vec3(),
-            src.velocity.root - dst.velocity.root,
-            src.acceleration.root - dst.acceleration.root,
+            (src.position - dst.position).as_vec3(),
+            src.velocity - dst.velocity,
+            src.acceleration - dst.acceleration,
         );
         self.root_position = Decay::new(self.config.root, x, v, a);
         let (r, rd, rdd) = rotation_offset(
-            src.pose.rotations[0],
-            src.velocity.angular[0],
-            src.acceleration.angular[0],
-            dst.pose.rotations[0],
-            dst.velocity.angular[0],
-            dst.acceleration.angular[0],
+            src.rotation,
+            src.angular,
+            src.angular_acceleration,
+            dst.rotation,
+            dst.angular,
+            dst.angular_acceleration,
         );
         let (x, v, a) = to_frame(r, rd, rdd);
         self.root_rotation = Decay::new(self.config.root, x, v, a);
@@ -453,12 +479,17 @@ impl Inertializer {
             return false;
         }
         let t = self.elapsed;
-        let yaw = yaw_rotation(dst.rotations[0]);
-        out.root = dst.root + (yaw * self.root_position.at(t)).as_dvec3();
+        let (position, rotation) = world_transform(dst, self.hips);
+        let yaw = yaw_rotation(rotation);
         // Products of unit quaternions: no renormalising (each tick starts
         // afresh from `dst`, so rounding cannot build up).
-        out.rotations[0] = from_rotation_vector(yaw * self.root_rotation.at(t)) * dst.rotations[0];
-        for j in 1..n {
+        place_root(
+            out,
+            self.hips,
+            position + (yaw * self.root_position.at(t)).as_dvec3(),
+            from_rotation_vector(yaw * self.root_rotation.at(t)) * rotation,
+        );
+        for j in (1..n).filter(|&j| j != self.hips) {
             out.rotations[j] = from_rotation_vector(self.rotations[j].at(t)) * dst.rotations[j];
             if !matches!(self.translations[j], Decay::None) {
                 out.translations[j] = dst.translations[j] + self.translations[j].at(t);

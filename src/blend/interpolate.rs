@@ -21,11 +21,18 @@
 //!
 //! `h₁₀ = s³ − 2s² + s`, `h₁₁ = s³ − s²` (the Hermite tangent bases, zero at
 //! both ends). Animated translations get the same Hermite form.
+//!
+//! With a motion root below the root joint
+//! ([`Interpolation::with_motion_root`]) the hips' world transform takes the
+//! root's place in all of this, and the root joint is placed back above the
+//! hips in each in-between.
 
+use super::motion_root::{RootMotion, place_root};
 use super::rotation_math::smootherstep;
 use super::{BlendError, MotionState, copy_pose};
 use crate::interp::{from_scaled_angle_axis, scaled_angle_axis, slerp};
 use crate::pose::Pose;
+use crate::skeleton::Skeleton;
 use glam::{DVec3, Vec3};
 
 /// N in-between frames from a source pose to a destination pose.
@@ -43,6 +50,9 @@ pub struct Interpolation {
     done: usize,
     dt: f32,
     root: DVec3,
+    /// The motion root ([`Skeleton::hips`]): 0, or a child of the root.
+    /// `src` and `dst` hold its world transform in their root channel.
+    hips: usize,
 }
 
 impl Interpolation {
@@ -61,7 +71,17 @@ impl Interpolation {
             done: 0,
             dt: 0.0,
             root: DVec3::ZERO,
+            hips: 0,
         }
+    }
+
+    /// Interpolates the skeleton's hips ([`Skeleton::hips`]) as the root
+    /// channel instead of the root joint. A rig whose hips are its root is
+    /// unchanged.
+    #[must_use]
+    pub fn with_motion_root(mut self, skeleton: &Skeleton) -> Interpolation {
+        self.hips = skeleton.hips();
+        self
     }
 
     /// Begins `frames` in-betweens, one per step of `dt` seconds, from `src`
@@ -79,21 +99,28 @@ impl Interpolation {
                 "interpolation needs frames > 0 and dt > 0, found {frames} and {dt}"
             )));
         }
+        let (src_root, dst_root) = (
+            RootMotion::of(src, self.hips),
+            RootMotion::of(dst, self.hips),
+        );
         copy_pose(&src.pose, &mut self.src);
         copy_pose(&dst.pose, &mut self.dst);
-        self.src_velocity = src.velocity.root;
-        self.dst_velocity = dst.velocity.root;
+        (self.src.root, self.src.rotations[0]) = (src_root.position, src_root.rotation);
+        (self.dst.root, self.dst.rotations[0]) = (dst_root.position, dst_root.rotation);
+        self.src_velocity = src_root.velocity;
+        self.dst_velocity = dst_root.velocity;
         self.frames = frames;
         self.done = 0;
         self.dt = dt;
-        self.root = src.pose.root;
+        self.root = self.src.root;
         let span = dt * (frames + 1) as f32;
         for j in 0..self.src.len() {
-            let mean = scaled_angle_axis(dst.pose.rotations[j] * src.pose.rotations[j].inverse());
-            self.rotation_tangents[j] = [
-                span * src.velocity.angular[j] - mean,
-                span * dst.velocity.angular[j] - mean,
-            ];
+            let mean = scaled_angle_axis(self.dst.rotations[j] * self.src.rotations[j].inverse());
+            let (wa, wb) = match j {
+                0 => (src_root.angular, dst_root.angular),
+                _ => (src.velocity.angular[j], dst.velocity.angular[j]),
+            };
+            self.rotation_tangents[j] = [span * wa - mean, span * wb - mean];
             let mean = dst.pose.translations[j] - src.pose.translations[j];
             self.translation_tangents[j] = [
                 span * src.velocity.translations[j] - mean,
@@ -143,6 +170,10 @@ impl Interpolation {
             let [ta, tb] = self.translation_tangents[j];
             out.translations[j] =
                 self.src.translations[j].lerp(self.dst.translations[j], s) + h10 * ta + h11 * tb;
+        }
+        if self.hips != 0 {
+            let (position, rotation) = (out.root, out.rotations[0]);
+            place_root(out, self.hips, position, rotation);
         }
         true
     }

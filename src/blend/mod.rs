@@ -24,6 +24,7 @@ pub mod cut;
 pub mod dead_blend;
 pub mod inertialize;
 pub mod interpolate;
+pub mod motion_root;
 pub mod rotation_math;
 
 pub use concat::{Concatenation, blend_clips};

@@ -6,6 +6,7 @@
 use super::definition::ClipData;
 use super::placement::relative;
 use super::schema::ClipDef;
+use crate::blend::motion_root::clip_world_transform;
 use crate::clip::Clip;
 use crate::editing::resample;
 use crate::remap::{Renames, remap};
@@ -207,15 +208,19 @@ pub const FACING_SMOOTHING: f64 = 0.5;
 
 /// The root frame of every frame and the root motion of every frame step.
 ///
-/// The origin is the root joint on the floor. The yaw is the root joint's
-/// facing averaged over ±[`FACING_SMOOTHING`] seconds (a circular mean,
+/// The origin is the hips ([`Skeleton::hips`]) on the floor, so a rig that
+/// moves its hips under a static ROOT has root motion too. The yaw is the
+/// hips' facing averaged over ±[`FACING_SMOOTHING`] seconds (a circular mean,
 /// wrapping around a loop), so that the frame follows the heading and not the
 /// sway of each step: steering then turns the heading, and the sway stays in
 /// the pose.
 #[must_use]
 pub fn clip_data(name: &str, file: &Path, clip: Clip, looping: bool) -> ClipData {
     let raw: Vec<RootFrame> = (0..clip.frame_count())
-        .map(|f| RootFrame::from_hips(clip.root_position(f), clip.rotations(f)[0], Vec3::Z))
+        .map(|f| {
+            let (position, rotation) = clip_world_transform(&clip, f);
+            RootFrame::from_hips(position, rotation, Vec3::Z)
+        })
         .collect();
     let half = (FACING_SMOOTHING / clip.frame_time()).round() as isize;
     let root_frames: Vec<RootFrame> = (0..raw.len())
