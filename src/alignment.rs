@@ -10,6 +10,12 @@
 //!
 //! The same [`RootAlignment`] works on a whole clip ([`align_clip`]) and, for a
 //! state machine, per tick on each sampled pose ([`RootAlignment::apply_pose`]).
+//!
+//! Root frames come from the motion root, [`crate::Skeleton::hips`], which is
+//! the root joint for most rigs and the joint below a static ROOT for others
+//! (the Bandai rigs). An alignment is a rigid motion of the whole figure, so
+//! it is applied to the root joint and the hips, and every joint above or
+//! below them, move with it.
 
 use crate::clip::Clip;
 use crate::fk::{ModelPose, clip_frame_to_model};
@@ -80,7 +86,8 @@ impl RootAlignment {
     }
 
     /// Moves a sampled pose: the root position and the root's world
-    /// orientation. Allocation-free, for per-tick use.
+    /// orientation, which carries every other joint (the hips included)
+    /// rigidly along. Allocation-free, for per-tick use.
     pub fn apply_pose(&self, pose: &mut Pose) {
         pose.root = self.apply_point(pose.root);
         pose.rotations[0] = self.apply_rotation(pose.rotations[0]);
@@ -191,6 +198,40 @@ mod tests {
         // B keeps walking straight on from A's frame: frame j+1 is ahead.
         let ahead = fa.point_to_local(moved.root_position(j + 1));
         assert!(ahead.z > 0.0 && ahead.x.abs() < 1e-5);
+    }
+
+    #[test]
+    fn hips_below_a_static_root_land_on_the_target_frame() {
+        let a = walker(DVec3::new(1.0, 0.0, 2.0), 0.3, 0.9);
+        let skeleton = Arc::new(Skeleton {
+            names: vec!["joint_Root".into(), "Hips".into(), "Head".into()],
+            parents: vec![None, Some(0), Some(1)],
+            offsets: vec![Vec3::ZERO, Vec3::Y * 0.9, Vec3::Y * 0.7],
+            end_sites: vec![],
+            channels: vec![Default::default(); 3],
+        });
+        let q = Quat::from_rotation_y(-1.2);
+        let hips: Vec<Vec3> = (0..10)
+            .map(|f| Vec3::new(4.0, 0.9, -3.0) + q * Vec3::Z * 0.02 * f as f32)
+            .collect();
+        let translations = hips
+            .iter()
+            .flat_map(|h| [Vec3::ZERO, *h, Vec3::Y * 0.7])
+            .collect();
+        let rotations = (0..10).flat_map(|_| [Quat::IDENTITY, q, Quat::IDENTITY]);
+        let b = Clip::new(
+            skeleton,
+            1.0 / 60.0,
+            vec![DVec3::ZERO; 10],
+            rotations.collect(),
+            Some(translations),
+        )
+        .unwrap();
+        assert_eq!(b.skeleton().hips(), 1);
+        let moved = align_clip(&b, &alignment_between(&a, 7, &b, 2));
+        let (fa, fb) = (clip_root_frame(&a, 7), clip_root_frame(&moved, 2));
+        assert!(fa.origin.abs_diff_eq(fb.origin, 1e-6), "{fa:?} {fb:?}");
+        assert!((fa.yaw - fb.yaw).abs() < 1e-5);
     }
 
     #[test]

@@ -7,6 +7,7 @@
 
 use clipgraph::Clip;
 use clipgraph::blend::BlendKind;
+use clipgraph::blend::motion_root::world_transform;
 use clipgraph::machine::{Controller, InputFrame, Trace};
 use clipgraph::matching::MatchConfig;
 use clipgraph::quality::{percentile, world_positions};
@@ -125,9 +126,16 @@ fn the_walk_controller_travels_the_clip_and_steers() {
             .all(|f| f.stick == glam::Vec2::ZERO)
     );
     let start = c.root_frame();
+    let own = percentile(hip_steps(&data.clip, 0..data.frames()), 0.99);
+    let mut hips = world_transform(c.pose(), c.skeleton().hips()).0;
+    let mut worst_step = 0.0f64;
     for input in &frames[..straight] {
         c.tick(input);
+        let now = world_transform(c.pose(), c.skeleton().hips()).0;
+        worst_step = worst_step.max((now - hips).length());
+        hips = now;
     }
+    println!("largest hip step {:.2} × the clip's p99", worst_step / own);
     let walked = c.root_frame();
     let travelled = (walked.origin - start.origin).length();
     println!(

@@ -175,3 +175,82 @@ pub fn extended_pose(clip: &Clip, frame: usize, out: &mut Pose) {
         out.root += v * (frame - last) as f64;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::blend::InertializeConfig;
+    use crate::quality::world_positions;
+    use crate::rotation::{Axis, RotationOrder};
+    use crate::skeleton::{ChannelLayout, Skeleton};
+    use crate::synthetic::walk;
+    use glam::{DVec3, Quat, Vec3};
+    use std::sync::Arc;
+
+    /// The same motion on a rig with a static ROOT at the origin and the
+    /// walk's root joint, renamed `Hips`, moving below it.
+    fn on_static_root(clip: &Clip) -> Clip {
+        let inner = clip.skeleton();
+        let order = RotationOrder([Axis::Z, Axis::X, Axis::Y]);
+        let mut names = vec!["joint_Root".to_string(), "Hips".to_string()];
+        names.extend(inner.names[1..].iter().cloned());
+        let mut parents = vec![None, Some(0)];
+        parents.extend(inner.parents[1..].iter().map(|p| p.map(|p| p + 1)));
+        let mut offsets = vec![Vec3::ZERO];
+        offsets.extend(inner.offsets.iter().copied());
+        let skeleton = Arc::new(Skeleton {
+            names,
+            parents,
+            offsets,
+            end_sites: vec![],
+            channels: (0..=inner.len())
+                .map(|j| ChannelLayout::standard(j <= 1, order))
+                .collect(),
+        });
+        let (mut rotations, mut translations) = (Vec::new(), Vec::new());
+        for f in 0..clip.frame_count() {
+            rotations.push(Quat::IDENTITY);
+            rotations.extend_from_slice(clip.rotations(f));
+            translations.extend([Vec3::ZERO, clip.root_position(f).as_vec3()]);
+            translations.extend_from_slice(&inner.offsets[1..]);
+        }
+        let roots = vec![DVec3::ZERO; clip.frame_count()];
+        Clip::new(
+            skeleton,
+            clip.frame_time(),
+            roots,
+            rotations,
+            Some(translations),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_static_root_above_the_hips_changes_nothing_the_hips_do() {
+        let (a, b) = (walk(90, 1.3, 0.2, 0.0, 0.5), walk(90, 1.1, -2.0, 1.4, 0.6));
+        let (sa, sb) = (on_static_root(&a), on_static_root(&b));
+        assert_eq!(sa.skeleton().hips(), 1);
+        let n = a.joint_count();
+        for kind in [
+            BlendKind::Cut,
+            BlendKind::Interpolate { frames: 6 },
+            BlendKind::Crossfade { duration: 0.3 },
+            BlendKind::Inertialize(InertializeConfig::default()),
+            BlendKind::DeadBlend {
+                duration: 0.3,
+                halflife: 0.1,
+            },
+        ] {
+            let plain = blend_clips(&a, 60, &b, 20, &kind).unwrap();
+            let rooted = blend_clips(&sa, 60, &sb, 20, &kind).unwrap();
+            assert_eq!(plain.transition, rooted.transition);
+            let (p, q) = (world_positions(&plain.clip), world_positions(&rooted.clip));
+            for f in 0..plain.clip.frame_count() {
+                for j in 0..n {
+                    let d = (p[f * n + j] - q[f * (n + 1) + j + 1]).length();
+                    assert!(d < 1e-4, "{kind:?} frame {f} joint {j}: {d} m apart");
+                }
+            }
+        }
+    }
+}
