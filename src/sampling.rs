@@ -80,14 +80,17 @@ pub struct FrameRef {
 }
 
 /// The horizontal root travel over one cycle of a looping clip:
-/// `D = root(n−1) − root(0)` with `y = 0`.
+/// `D = hips(n−1) − hips(0)` with `y = 0`, the hips being the joint that
+/// carries the travel ([`crate::Skeleton::hips`]).
 #[must_use]
 pub fn cycle_displacement(clip: &Clip) -> DVec3 {
     let n = clip.frame_count();
     if n < 2 {
         return DVec3::ZERO;
     }
-    let d = clip.root_position(n - 1) - clip.root_position(0);
+    // The hips carry the travel: a static root above them (Bandai) does not.
+    let at = |f: usize| crate::blend::motion_root::clip_world_transform(clip, f).0;
+    let d = at(n - 1) - at(0);
     DVec3::new(d.x, 0.0, d.z)
 }
 

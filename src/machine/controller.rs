@@ -160,7 +160,8 @@ impl Controller {
             inertializers: make_inertializers(&def),
             reload_inertializer: Settle::Inertial(
                 Inertializer::new(n, InertializeConfig::spring(RELOAD_BLEND))
-                    .expect("the reload halflife is positive"),
+                    .expect("the reload halflife is positive")
+                    .with_motion_root(&def.skeleton),
             ),
             active_inertializer: None,
             tick: 0,
@@ -681,7 +682,9 @@ impl Controller {
             }
             Some(BlendSpec::Crossfade { duration }) => {
                 let mut layer = target;
-                let mut fade = Crossfade::new(duration).expect("validated at load");
+                let mut fade = Crossfade::new(duration)
+                    .expect("validated at load")
+                    .with_motion_root(&def.skeleton);
                 fade.start();
                 layer.fade = Some(fade);
                 self.layers[self.layer_count] = layer;
@@ -786,10 +789,14 @@ fn make_inertializers(def: &Definition) -> Vec<Option<Settle>> {
         .iter()
         .map(|t| match t.blend {
             BlendSpec::Inertialize(config) => Some(Settle::Inertial(
-                Inertializer::new(n, config).expect("validated at load"),
+                Inertializer::new(n, config)
+                    .expect("validated at load")
+                    .with_motion_root(&def.skeleton),
             )),
             BlendSpec::Dead { duration, halflife } => Some(Settle::Dead(
-                DeadBlend::new(n, duration, halflife).expect("validated at load"),
+                DeadBlend::new(n, duration, halflife)
+                    .expect("validated at load")
+                    .with_motion_root(&def.skeleton),
             )),
             _ => None,
         })
