@@ -240,7 +240,7 @@ impl Decay {
 
 /// `Σ c[k] tᵏ` per component, and zero where `t` has reached the
 /// component's duration.
-fn polynomial(c: &[Vec3; 6], t: f32, duration: Vec3) -> Vec3 {
+pub(crate) fn polynomial(c: &[Vec3; 6], t: f32, duration: Vec3) -> Vec3 {
     let poly = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
     Vec3::select(Vec3::splat(t).cmplt(duration), poly, Vec3::ZERO)
 }
@@ -261,7 +261,13 @@ fn spring_state(x0: Vec3, v0: Vec3, y: f32, t: f32) -> (Vec3, Vec3, Vec3) {
 }
 
 /// Per-component quintics (see [`quintic`]) and the durations they end at.
-fn quintic_vec(x0: Vec3, v0: Vec3, a0: Vec3, duration: Vec3, clamp: bool) -> ([Vec3; 6], Vec3) {
+pub(crate) fn quintic_vec(
+    x0: Vec3,
+    v0: Vec3,
+    a0: Vec3,
+    duration: Vec3,
+    clamp: bool,
+) -> ([Vec3; 6], Vec3) {
     let mut c = [Vec3::ZERO; 6];
     let mut durations = Vec3::ZERO;
     for k in 0..3 {
@@ -283,7 +289,7 @@ fn quintic_vec(x0: Vec3, v0: Vec3, a0: Vec3, duration: Vec3, clamp: bool) -> ([V
 /// With `clamp`, in the frame where `x₀ ≥ 0`: `v₀ ← min(v₀, 0)`, the
 /// duration shortens to `−5x₀/v₀` when that is sooner, and
 /// `a₀ ← max(a₀, (−8v₀T − 20x₀)/T²)`, so the curve never crosses zero.
-fn quintic(x0: f32, v0: f32, a0: f32, duration: f32, clamp: bool) -> ([f32; 6], f32) {
+pub(crate) fn quintic(x0: f32, v0: f32, a0: f32, duration: f32, clamp: bool) -> ([f32; 6], f32) {
     let (mut x0, mut v0, mut a0, mut t1) = (x0, v0, a0, duration);
     let sign = if x0 < 0.0 { -1.0 } else { 1.0 };
     if clamp {

@@ -218,6 +218,8 @@ pub struct FootLocking {
     /// Per clip, whether each foot is in contact at each frame: frame-major,
     /// `frames × feet`.
     pub contacts: Vec<Vec<bool>>,
+    /// Per foot, its floor: the lowest its toe goes in any clip (world y).
+    pub floors: Vec<f32>,
 }
 
 impl FootLocking {

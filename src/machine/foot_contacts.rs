@@ -17,6 +17,7 @@ use super::diagnostics::Reporter;
 use super::schema::FootLockingDef;
 use crate::body_parts::contact_joints;
 use crate::features::{FeatureConfig, Side, compute};
+use crate::fk::{ModelPose, clip_frame_to_model};
 use crate::sampling::Wrap;
 use crate::skeleton::Skeleton;
 
@@ -65,7 +66,11 @@ pub fn check(r: &mut Reporter<'_>, def: &FootLockingDef, skeleton: &Skeleton) ->
         value.value
     };
     FootSettings {
-        release_distance: number(&def.release_distance, "release_distance (metres)", (0.0, 10.0)),
+        release_distance: number(
+            &def.release_distance,
+            "release_distance (metres)",
+            (0.0, 10.0),
+        ),
         reach: number(&def.reach, "reach (a fraction of the leg)", (0.5, 1.0)),
         blend_out: number(&def.blend_out, "blend_out (seconds)", (0.0, 10.0)),
         feet,
@@ -137,7 +142,13 @@ pub fn prepare(settings: FootSettings, clips: &[ClipData]) -> FootLocking {
         .iter()
         .map(|c| clip_contacts(c, &settings.feet))
         .collect();
+    let floors = settings
+        .feet
+        .iter()
+        .map(|foot| floor(clips, foot.toe))
+        .collect();
     FootLocking {
+        floors,
         feet: settings.feet,
         release_distance: settings.release_distance,
         reach: settings.reach,
@@ -146,12 +157,30 @@ pub fn prepare(settings: FootSettings, clips: &[ClipData]) -> FootLocking {
     }
 }
 
+/// The lowest a joint goes in any of the clips, in world y.
+fn floor(clips: &[ClipData], joint: usize) -> f32 {
+    let joints = clips.first().map_or(0, |c| c.clip.joint_count());
+    let mut model = ModelPose::new(joints);
+    let mut lowest = f64::INFINITY;
+    for data in clips {
+        for f in 0..data.frames() {
+            clip_frame_to_model(&data.clip, f, &mut model);
+            lowest = lowest.min(model.world_position(joint).y);
+        }
+    }
+    lowest as f32
+}
+
 /// One clip's contacts, frame-major, one per foot (the feature code keeps
 /// the order of the names it is given). A clip it cannot measure counts as
 /// never in contact, so its feet are never locked.
 fn clip_contacts(data: &ClipData, feet: &[LockedFoot]) -> Vec<bool> {
     let config = FeatureConfig {
-        wrap: if data.looping { Wrap::Loop } else { Wrap::Clamp },
+        wrap: if data.looping {
+            Wrap::Loop
+        } else {
+            Wrap::Clamp
+        },
         feet: Some(feet.iter().map(|f| f.name.clone()).collect()),
         ..FeatureConfig::default()
     };

@@ -8,10 +8,12 @@
 //!   while in contact  o = locked point − animated toe, δ = locked − animated yaw;
 //!                   IK puts the ankle at toe + o − R(δ)(toe − ankle) and
 //!                   turns it by δ, so the toe lands on the locked point
-//!   release         contact ends, or |o| > release distance, or the ankle
-//!                   would lie beyond `reach` of the straight leg:
-//!                   o and δ decay to zero (a critically damped spring from
-//!                   their last value and rate) over `blend_out`
+//!   release         the animation lifts the foot (contact ends and the toe
+//!                   is off the floor), or |o| > release distance, or the
+//!                   ankle would lie beyond `reach` of the straight leg:
+//!                   o and δ follow Bollo's quintic from their last value
+//!                   and rate to zero over `blend_out`; a foot let go on
+//!                   the floor steps (lifts and sets down) on its way back
 //! ```
 //!
 //! The lock runs after blending, on the pose that leaves the tick; the
@@ -24,6 +26,7 @@
 //! products. Allocation-free.
 
 use super::definition::{FootLocking, LockedFoot};
+use crate::blend::inertialize::{polynomial, quintic_vec};
 use crate::ik::Limb;
 use crate::pose::Pose;
 use crate::root_frame::wrap_angle;
@@ -52,10 +55,16 @@ enum Phase {
         /// The foot's locked yaw.
         yaw: f32,
     },
-    /// Fading back to the animation, for this many seconds so far.
+    /// Fading back to the animation along Bollo's quintic (value, rate and
+    /// zero acceleration at the release; zero value, rate and acceleration
+    /// `blend_out` later).
     Releasing {
         /// Seconds since the release.
         elapsed: f32,
+        /// The offset's quintic coefficients.
+        curve: [Vec3; 6],
+        /// The yaw's quintic coefficients (in `x`).
+        yaw_curve: [Vec3; 6],
     },
 }
 
@@ -74,6 +83,13 @@ struct FootState {
     yaw_rate: f32,
     /// Whether the animation had the foot in contact last tick.
     was_in_contact: bool,
+    /// How high a foot let go on the ground steps while it returns to the
+    /// animation (0 for one let go in the air).
+    step_height: f32,
+    /// The animated toe's world position last tick (for its speed).
+    last_toe: Option<DVec3>,
+    /// The swing clearance lift applied last tick, metres.
+    lift: f32,
 }
 
 impl FootState {
@@ -84,7 +100,26 @@ impl FootState {
         yaw: 0.0,
         yaw_rate: 0.0,
         was_in_contact: false,
+        step_height: 0.0,
+        last_toe: None,
+        lift: 0.0,
     };
+
+    /// The offset the IK applies now: the held or fading offset, and during
+    /// a release on the ground a step up and down, `h · 16 s²(1 − s)²` over
+    /// the release's progress `s` (flat at both ends), so that the foot is
+    /// lifted while it moves instead of sliding along the floor.
+    fn shown_offset(&self, blend_out: f32) -> Vec3 {
+        let lift = match self.phase {
+            Phase::Releasing { elapsed, .. } => {
+                let s = (elapsed / blend_out).clamp(0.0, 1.0);
+                let bump = 4.0 * s * (1.0 - s);
+                self.step_height * bump * bump
+            }
+            _ => 0.0,
+        };
+        self.offset + Vec3::Y * lift
+    }
 }
 
 /// The legs as forward kinematics places them, for one foot.
@@ -140,33 +175,80 @@ impl FootLocker {
         for (k, foot) in settings.feet.iter().enumerate() {
             let leg = place_leg(skeleton, animated, foot);
             let state = &mut self.feet[k];
-            let in_contact = contact(k);
-            if let Some(change) = state.step(settings, animated.root, &leg, in_contact, dt) {
-                changed(k, change);
-            }
-            if state.offset != Vec3::ZERO || state.yaw != 0.0 {
-                solve_leg(settings, foot, &leg, state.offset, state.yaw, out);
+            let animated_toe = animated.root + leg.toe.as_dvec3();
+            let ground = Ground {
+                contact: contact(k),
+                low: animated_toe.y - f64::from(settings.floors[k]) < f64::from(LIFT_HEIGHT),
+            };
+            state.step(settings, animated.root, &leg, ground, dt, &mut |c| {
+                changed(k, c)
+            });
+            let floor = f64::from(settings.floors[k]);
+            let offset = state.shown_offset(settings.blend_out)
+                + Vec3::Y * state.clearance(animated_toe, floor, dt);
+            if offset != Vec3::ZERO || state.yaw != 0.0 {
+                solve_leg(settings, foot, &leg, offset, state.yaw, out);
             }
         }
     }
 }
 
+/// Metres above its floor (the lowest the foot's toe goes in any clip)
+/// below which an animated toe counts as on the ground. A foot is locked
+/// only where the clip says it is in contact and it is this low (not in
+/// mid-air while a blend brings it down), and a locked foot is held until
+/// the animation lifts it above this, even where the clip playing says it
+/// is already in the air, so that a blend out of a stance lifts the foot
+/// before moving it instead of sliding it along the floor.
+pub const LIFT_HEIGHT: f32 = 0.03;
+
+/// How high a foot let go on the ground steps, per metre it has to travel
+/// back to the animation...
+const STEP_RISE: f32 = 0.4;
+
+/// ...and at most, in metres.
+const MAX_STEP_HEIGHT: f32 = 0.06;
+
+/// Metres a swinging toe is kept above its floor (Winter's minimum toe
+/// clearance is 1.3 ± 0.5 cm; this keeps it clear of the skating measure's
+/// 2.5 cm band).
+const SWING_CLEARANCE: f32 = 0.025;
+
+/// The toe speed, metres per second, from which a swinging foot is kept
+/// fully clear of the floor.
+const SWING_SPEED: f32 = 1.5;
+
+/// How fast the swing clearance lift may change, metres per second.
+const LIFT_RATE: f32 = 0.3;
+
+/// What the animation says about a foot this tick.
+#[derive(Debug, Clone, Copy)]
+struct Ground {
+    /// The clip playing has the foot in contact.
+    contact: bool,
+    /// The animated toe is within [`LIFT_HEIGHT`] of its floor.
+    low: bool,
+}
+
 impl FootState {
-    /// Advances the lock one tick and updates the offset the IK applies.
+    /// Advances the lock one tick and updates the offset the IK applies;
+    /// `changed` hears of each lock and release.
     fn step(
         &mut self,
         settings: &FootLocking,
         root: DVec3,
         leg: &Leg,
-        in_contact: bool,
+        ground: Ground,
         dt: f32,
-    ) -> Option<FootChange> {
-        let touched_down = in_contact && !self.was_in_contact;
-        self.was_in_contact = in_contact;
+        changed: &mut impl FnMut(FootChange),
+    ) {
+        let touched_down = ground.contact && ground.low && !self.was_in_contact;
+        self.was_in_contact = ground.contact && ground.low;
         let animated_toe = root + leg.toe.as_dvec3();
         let animated_yaw = foot_yaw(leg);
-        let mut change = None;
-        if in_contact && (touched_down || self.phase == Phase::Free) {
+        let locked = matches!(self.phase, Phase::Locked { .. });
+        let lands = ground.contact && ground.low;
+        if lands && !locked && (touched_down || self.phase == Phase::Free) {
             // Lock where the foot is shown now (animated plus whatever
             // offset is still fading), so the lock itself never moves it.
             let shown = animated_toe + self.offset.as_dvec3();
@@ -174,38 +256,101 @@ impl FootState {
                 point: DVec3::new(shown.x, 0.0, shown.z),
                 yaw: wrap_angle(animated_yaw + self.yaw),
             };
-            change = Some(FootChange::Locked);
+            changed(FootChange::Locked);
         }
         match self.phase {
             Phase::Locked { point, yaw } => {
-                let offset = DVec3::new(point.x - animated_toe.x, 0.0, point.z - animated_toe.z)
-                    .as_vec3();
+                let offset =
+                    DVec3::new(point.x - animated_toe.x, 0.0, point.z - animated_toe.z).as_vec3();
                 let turn = wrap_angle(yaw - animated_yaw);
-                let holds = in_contact
+                // Past reach, a foot still on the ground stays held: the IK
+                // stops the ankle at the reach, which lifts the foot as a
+                // trailing foot lifts, and it is let go once the animation
+                // lifts it. A foot already off the ground is let go.
+                let stretched = ankle_target(leg, offset, turn).distance(leg.hip)
+                    > allowed_reach(settings, leg) + REACH_SLACK * leg_length(leg);
+                let holds = (ground.contact || ground.low)
                     && offset.length() <= settings.release_distance
-                    && within_reach(settings, leg, offset, turn);
+                    && (ground.low || !stretched);
                 if holds {
+                    // What the IK can reach: past reach, the ankle stops on
+                    // it and the toe with it, and that is the offset a later
+                    // release fades from.
+                    let offset = reachable_offset(settings, leg, offset, turn);
                     self.offset_rate = (offset - self.offset) / dt;
                     self.yaw_rate = wrap_angle(turn - self.yaw) / dt;
                     self.offset = offset;
                     self.yaw = turn;
                 } else {
-                    self.phase = Phase::Releasing { elapsed: 0.0 };
-                    change = Some(FootChange::Unlocked);
+                    self.release(settings, ground.low);
+                    changed(FootChange::Unlocked);
                     self.decay(settings, dt);
                 }
             }
             Phase::Releasing { .. } => self.decay(settings, dt),
             Phase::Free => {}
         }
-        change
     }
 
-    /// One tick of the release: the offset and yaw decay as a critically
-    /// damped spring whose halflife is a sixth of `blend_out`, and are zero
-    /// from `blend_out` on (by then 0.2% of the offset is left).
+    /// How far to raise a fast-moving foot so that its toe clears the
+    /// floor by [`SWING_CLEARANCE`]: blends between two clips can bring a
+    /// swinging foot lower than either clip does, and a toe brushing the
+    /// floor at walking speed is what a player sees as a scuff. Full for
+    /// toes moving faster than [`SWING_SPEED`], none below a third of it
+    /// (a landing foot) or for a locked one, smooth in between.
+    fn clearance(&mut self, animated_toe: DVec3, floor: f64, dt: f32) -> f32 {
+        let last = self.last_toe.replace(animated_toe);
+        let wanted = match last {
+            Some(last) if !matches!(self.phase, Phase::Locked { .. }) => {
+                let step = animated_toe - last;
+                let speed = (step.x.hypot(step.z) / f64::from(dt)) as f32;
+                let low = (floor + f64::from(SWING_CLEARANCE) - animated_toe.y) as f32;
+                let t = ((speed / SWING_SPEED - 1.0 / 3.0) * 1.5).clamp(0.0, 1.0);
+                low.max(0.0) * t * t * (3.0 - 2.0 * t)
+            }
+            _ => 0.0,
+        };
+        // The lift itself changes at most LIFT_RATE, so that a foot whose
+        // speed jumps (a blend starting) is not jerked up or down.
+        let most = LIFT_RATE * dt;
+        self.lift += (wanted - self.lift).clamp(-most, most);
+        self.lift
+    }
+
+    /// Lets the foot go: its offset and yaw will follow quintics from their
+    /// value and rate now to zero over `blend_out`, and a foot let go on
+    /// the ground steps on its way.
+    fn release(&mut self, settings: &FootLocking, on_ground: bool) {
+        let duration = Vec3::splat(settings.blend_out);
+        let (curve, _) = quintic_vec(self.offset, self.offset_rate, Vec3::ZERO, duration, false);
+        let (yaw_curve, _) = quintic_vec(
+            Vec3::X * self.yaw,
+            Vec3::X * self.yaw_rate,
+            Vec3::ZERO,
+            duration,
+            false,
+        );
+        self.phase = Phase::Releasing {
+            elapsed: 0.0,
+            curve,
+            yaw_curve,
+        };
+        self.step_height = if on_ground {
+            (STEP_RISE * self.offset.length()).min(MAX_STEP_HEIGHT)
+        } else {
+            0.0
+        };
+    }
+
+    /// One tick of a release; the foot is free (exactly the animation)
+    /// once `blend_out` has passed.
     fn decay(&mut self, settings: &FootLocking, dt: f32) {
-        let Phase::Releasing { elapsed } = self.phase else {
+        let Phase::Releasing {
+            elapsed,
+            curve,
+            yaw_curve,
+        } = self.phase
+        else {
             return;
         };
         let elapsed = elapsed + dt;
@@ -216,27 +361,15 @@ impl FootState {
             };
             return;
         }
-        let halflife = settings.blend_out / 6.0;
-        (self.offset, self.offset_rate) = spring_decay(self.offset, self.offset_rate, halflife, dt);
-        (self.yaw, self.yaw_rate) = spring_decay_scalar(self.yaw, self.yaw_rate, halflife, dt);
-        self.phase = Phase::Releasing { elapsed };
+        let duration = Vec3::splat(settings.blend_out);
+        self.offset = polynomial(&curve, elapsed, duration);
+        self.yaw = polynomial(&yaw_curve, elapsed, duration).x;
+        self.phase = Phase::Releasing {
+            elapsed,
+            curve,
+            yaw_curve,
+        };
     }
-}
-
-/// A critically damped spring toward zero, advanced exactly by `dt`:
-/// with `y = 2 ln 2 / h` and `j = v + y x`,
-/// `x' = e^{−y dt} (x + j dt)`, `v' = e^{−y dt} (v − y j dt)`.
-fn spring_decay(x: Vec3, v: Vec3, halflife: f32, dt: f32) -> (Vec3, Vec3) {
-    let y = 2.0 * std::f32::consts::LN_2 / halflife;
-    let j = v + y * x;
-    let e = (-y * dt).exp();
-    (e * (x + j * dt), e * (v - y * dt * j))
-}
-
-/// [`spring_decay`] for one number.
-fn spring_decay_scalar(x: f32, v: f32, halflife: f32, dt: f32) -> (f32, f32) {
-    let (x, v) = spring_decay(Vec3::new(x, 0.0, 0.0), Vec3::new(v, 0.0, 0.0), halflife, dt);
-    (x.x, v.x)
 }
 
 /// The foot's heading: the yaw of the ankle → toe direction on the floor.
@@ -251,11 +384,37 @@ fn ankle_target(leg: &Leg, offset: Vec3, turn: f32) -> Vec3 {
     toe - Quat::from_rotation_y(turn) * (leg.toe - leg.ankle)
 }
 
-/// Whether the ankle target lies within `reach` of the leg's straight
-/// length.
-fn within_reach(settings: &FootLocking, leg: &Leg, offset: Vec3, turn: f32) -> bool {
-    let length = leg.hip.distance(leg.knee) + leg.knee.distance(leg.ankle);
-    ankle_target(leg, offset, turn).distance(leg.hip) <= settings.reach * length
+/// How far past [`allowed_reach`] (as a fraction of the leg) a lock that is
+/// off the ground may ask for before it is let go: a lock on a leg the
+/// animation holds nearly straight (standing) needs a little more now and
+/// then, and the IK's clamp absorbs it.
+const REACH_SLACK: f32 = 0.01;
+
+/// The leg's straight length, hip to ankle.
+fn leg_length(leg: &Leg) -> f32 {
+    leg.hip.distance(leg.knee) + leg.knee.distance(leg.ankle)
+}
+
+/// How far from the hip a lock may put the ankle: `reach` of the leg's
+/// straight length, or as far as the animation itself puts it where that is
+/// further (a standing leg is nearly straight), so that the limit never
+/// moves a foot the animation placed.
+fn allowed_reach(settings: &FootLocking, leg: &Leg) -> f32 {
+    (settings.reach * leg_length(leg)).max(leg.ankle.distance(leg.hip))
+}
+
+/// The toe offset the IK achieves for a wanted one: the ankle target pulled
+/// back onto [`allowed_reach`] of the hip where it lies beyond, the foot
+/// kept turned by `turn`.
+fn reachable_offset(settings: &FootLocking, leg: &Leg, offset: Vec3, turn: f32) -> Vec3 {
+    let target = ankle_target(leg, offset, turn);
+    let reach = target - leg.hip;
+    let allowed = allowed_reach(settings, leg);
+    if reach.length() <= allowed {
+        return offset;
+    }
+    let ankle = leg.hip + reach * (allowed / reach.length());
+    ankle + Quat::from_rotation_y(turn) * (leg.toe - leg.ankle) - leg.toe
 }
 
 /// Places one leg by forward kinematics down its chain alone.
@@ -293,7 +452,7 @@ fn place_leg(skeleton: &Skeleton, pose: &Pose, foot: &LockedFoot) -> Leg {
 /// Solves one leg so that its toe lies `offset` from the animated toe and
 /// the foot is turned by `turn` about the vertical: two-bone IK on
 /// hip–knee–ankle (bending towards the animated knee), the ankle kept
-/// within `reach` of the straight leg, then the ankle's rotation turned.
+/// within [`allowed_reach`], then the ankle's rotation turned.
 fn solve_leg(
     settings: &FootLocking,
     foot: &LockedFoot,
@@ -302,11 +461,11 @@ fn solve_leg(
     turn: f32,
     out: &mut Pose,
 ) {
-    let length = leg.hip.distance(leg.knee) + leg.knee.distance(leg.ankle);
+    let allowed = allowed_reach(settings, leg);
     let mut target = ankle_target(leg, offset, turn);
     let reach = target - leg.hip;
-    if reach.length() > settings.reach * length {
-        target = leg.hip + reach * (settings.reach * length / reach.length());
+    if reach.length() > allowed {
+        target = leg.hip + reach * (allowed / reach.length());
     }
     // The pole: the animated knee pushed out from the hip–ankle line, so
     // the knee keeps the plane the animation bends it in.
@@ -365,6 +524,9 @@ mod tests {
             reach: 0.97,
             blend_out: 0.2,
             contacts: vec![],
+            // Far below the leg: the toe is never low enough to be held
+            // without contact.
+            floors: vec![-10.0],
         }
     }
 
@@ -396,9 +558,17 @@ mod tests {
         let mut locked_at = None;
         for tick in 0..20 {
             let animated = pose(&skeleton, 0.01 * f64::from(tick));
-            locker.apply(&settings, &skeleton, &animated, |_| true, dt, &mut out, |k, c| {
-                changes.push((tick, k, c));
-            });
+            locker.apply(
+                &settings,
+                &skeleton,
+                &animated,
+                |_| true,
+                dt,
+                &mut out,
+                |k, c| {
+                    changes.push((tick, k, c));
+                },
+            );
             let held = toe(&skeleton, &out);
             let at = *locked_at.get_or_insert(held);
             assert!(
@@ -412,15 +582,31 @@ mod tests {
         let mut last = toe(&skeleton, &out);
         for tick in 20..40 {
             let animated = pose(&skeleton, 0.01 * f64::from(tick));
-            locker.apply(&settings, &skeleton, &animated, |_| false, dt, &mut out, |k, c| {
-                changes.push((tick, k, c));
-            });
+            locker.apply(
+                &settings,
+                &skeleton,
+                &animated,
+                |_| false,
+                dt,
+                &mut out,
+                |k, c| {
+                    changes.push((tick, k, c));
+                },
+            );
             let now = toe(&skeleton, &out);
-            assert!(now.distance(last) < 0.02, "tick {tick}: stepped {}", now.distance(last));
+            assert!(
+                now.distance(last) < 0.02,
+                "tick {tick}: stepped {}",
+                now.distance(last)
+            );
             last = now;
         }
         assert_eq!(changes[1], (20, 0, FootChange::Unlocked));
-        assert_eq!(out, pose(&skeleton, 0.39), "free again: exactly the animation");
+        assert_eq!(
+            out,
+            pose(&skeleton, 0.39),
+            "free again: exactly the animation"
+        );
     }
 
     #[test]
@@ -433,11 +619,19 @@ mod tests {
         for tick in 0..60 {
             // The body runs away at 3 cm a tick while the foot is held.
             let animated = pose(&skeleton, 0.03 * f64::from(tick));
-            locker.apply(&settings, &skeleton, &animated, |_| true, 1.0 / 60.0, &mut out, |_, c| {
-                if c == FootChange::Unlocked {
-                    released.get_or_insert(tick);
-                }
-            });
+            locker.apply(
+                &settings,
+                &skeleton,
+                &animated,
+                |_| true,
+                1.0 / 60.0,
+                &mut out,
+                |_, c| {
+                    if c == FootChange::Unlocked {
+                        released.get_or_insert(tick);
+                    }
+                },
+            );
             let mut model = ModelPose::new(5);
             local_to_model(&skeleton, &out, &mut model);
             let (hip, ankle) = (model.positions[1], model.positions[3]);
