@@ -40,6 +40,18 @@ pub enum EditError {
         /// Frames in the clip.
         frames: usize,
     },
+    /// The edit would make a clip larger than [`MAX_EDIT_BYTES`].
+    #[error(
+        "the edit would make {frames:.0} frames ({mib:.1} MiB), over the {limit} MiB an edit may make"
+    )]
+    TooLarge {
+        /// Frames it would make.
+        frames: f64,
+        /// Their size in MiB.
+        mib: f64,
+        /// The limit in MiB.
+        limit: u64,
+    },
     /// The rebuilt clip is inconsistent (a bug, reported rather than panicking).
     #[error(transparent)]
     Clip(#[from] ClipError),
@@ -51,6 +63,32 @@ fn positive(what: &'static str, value: f64) -> Result<f64, EditError> {
         Ok(value)
     } else {
         Err(EditError::NotPositive { what, value })
+    }
+}
+
+/// The most bytes of poses one edit may make (4 GiB): checked before
+/// anything is allocated, so that a rate of 10¹⁵ fps is an error and not an
+/// abort.
+pub const MAX_EDIT_BYTES: u64 = 1 << 32;
+
+/// `frames` frames of `clip`'s skeleton as a count, if they fit
+/// [`MAX_EDIT_BYTES`].
+fn checked_frames(clip: &Clip, frames: f64) -> Result<usize, EditError> {
+    let translations = if clip.translations(0).is_some() {
+        12
+    } else {
+        0
+    };
+    let per_frame = (clip.joint_count() * (16 + translations) + 24) as f64;
+    let bytes = frames * per_frame;
+    if bytes.is_finite() && bytes <= MAX_EDIT_BYTES as f64 {
+        Ok(frames as usize)
+    } else {
+        Err(EditError::TooLarge {
+            frames,
+            mib: bytes / f64::from(1u32 << 20),
+            limit: MAX_EDIT_BYTES >> 20,
+        })
     }
 }
 
@@ -152,7 +190,8 @@ pub fn resample_step(clip: &Clip, fps: f64) -> (f64, f64) {
 /// pair.
 ///
 /// # Errors
-/// If the clip is empty or `fps` is not positive.
+/// If the clip is empty, `fps` is not positive, or the result would be
+/// larger than [`MAX_EDIT_BYTES`].
 pub fn resample(clip: &Clip, fps: f64, interp: Interp) -> Result<Clip, EditError> {
     positive("fps", fps)?;
     if clip.frame_count() == 0 {
@@ -160,7 +199,7 @@ pub fn resample(clip: &Clip, fps: f64, interp: Interp) -> Result<Clip, EditError
     }
     let (step, frame_time) = resample_step(clip, fps);
     let last = (clip.frame_count() - 1) as f64;
-    let frames = (last / step + 1e-6).floor() as usize + 1;
+    let frames = checked_frames(clip, (last / step + 1e-6).floor() + 1.0)?;
     let mut builder = ClipBuilder::new(clip, frames);
     let mut pose = Pose::identity(clip.joint_count());
     for o in 0..frames {
@@ -246,9 +285,12 @@ impl KeyframeSpec {
 /// for tangents, clamped at the ends).
 ///
 /// # Errors
-/// If the clip is empty or the step is zero.
+/// If the clip is empty, the step is zero, or the result would be larger
+/// than [`MAX_EDIT_BYTES`].
 pub fn keyframe(clip: &Clip, spec: &KeyframeSpec) -> Result<Clip, EditError> {
     let keys = key_clip(clip, spec.step)?;
+    let m = spec.key_count(clip.frame_count()) as f64;
+    checked_frames(clip, (m - 1.0).max(0.0) * (spec.between as f64 + 1.0) + 1.0)?;
     let frames = spec.output_frames(clip.frame_count());
     let mut builder = ClipBuilder::new(clip, frames);
     let mut pose = Pose::identity(clip.joint_count());
@@ -363,6 +405,22 @@ mod tests {
     use super::*;
     use crate::sampling::tests::wavy_clip;
     use proptest::prelude::*;
+
+    #[test]
+    fn huge_rates_and_in_betweens_are_errors_not_aborts() {
+        let clip = wavy_clip(4, 10, 60.0, 20.0, 1.0);
+        for fps in [1e15, 1e300] {
+            let e = resample(&clip, fps, Interp::Slerp).unwrap_err();
+            assert!(matches!(e, EditError::TooLarge { .. }), "{e}");
+        }
+        let spec = KeyframeSpec {
+            step: 1,
+            between: usize::MAX / 2,
+            interp: Interp::Linear,
+        };
+        let e = keyframe(&clip, &spec).unwrap_err();
+        assert!(e.to_string().contains("over the 4096 MiB"), "{e}");
+    }
 
     fn max_pose_difference(a: &Clip, b: &Clip) -> f64 {
         assert_eq!(a.frame_count(), b.frame_count());

@@ -288,10 +288,10 @@ impl MatchFeatures {
         match config.metric {
             Metric::Features => build_features(clips, &joints, &config.weights),
             Metric::PointCloud { window } => {
-                if window == 0 {
-                    return Err(MatchError::Parameter(
-                        "point-cloud window must be > 0".into(),
-                    ));
+                if !(1..=MAX_WINDOW).contains(&window) {
+                    return Err(MatchError::Parameter(format!(
+                        "point-cloud window must be 1 to {MAX_WINDOW} frames, found {window}"
+                    )));
                 }
                 Ok(clips
                     .iter()
@@ -337,6 +337,48 @@ struct RawGroups {
     groups: Vec<Vec<f32>>,
 }
 
+/// The longest point-cloud window, in frames: 4 s at 1000 frames per
+/// second; longer ones make every feature row megabytes long.
+pub const MAX_WINDOW: usize = 4096;
+
+/// Checks that every weight is finite and not negative: a NaN weight makes
+/// every cost NaN, and a search over NaN costs picks its first pair.
+///
+/// # Errors
+/// [`MatchError::Parameter`] naming the first bad weight.
+pub fn check_weights(weights: &FeatureWeights) -> Result<(), MatchError> {
+    let named = [
+        ("position", weights.position),
+        ("velocity", weights.velocity),
+        ("root_velocity", weights.root_velocity),
+        ("turning", weights.turning),
+        ("rotation", weights.rotation),
+    ];
+    match named.iter().find(|(_, w)| !(w.is_finite() && *w >= 0.0)) {
+        Some((name, w)) => Err(MatchError::Parameter(format!(
+            "weight {name} must be finite and 0 or more, found {w}"
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// An upper bound on the bytes that building the features of one frame
+/// takes (world positions, raw groups and the finished row), for a
+/// skeleton of `joints` joints: what a loader checks against its memory
+/// budget before building.
+#[must_use]
+pub fn feature_bytes_per_frame(config: &MatchConfig, joints: usize) -> f64 {
+    let n = joints as f64;
+    let world = 24.0 * n;
+    match config.metric {
+        // Raw groups (five vectors) and the row: 6 values per tracked
+        // joint, 4 for the root, 9 per joint for rotations, in f32.
+        Metric::Features => world + 8.0 * (15.0 * n + 4.0 + 2.0 * LANES as f64) + 5.0 * 24.0,
+        // Heights and two floor blocks of every point of the window.
+        Metric::PointCloud { window } => world + 20.0 * (window as f64 * n + LANES as f64),
+    }
+}
+
 /// Builds raw groups per clip, measures each group's spread over all of
 /// them, and writes normalised padded rows.
 fn build_features(
@@ -351,6 +393,7 @@ fn build_features(
         weights.turning,
         weights.rotation,
     ];
+    check_weights(weights)?;
     if group_weights.iter().all(|&w| w <= 0.0) {
         return Err(MatchError::NoFeatures);
     }

@@ -404,6 +404,11 @@ fn read_channels(lexer: &mut Lexer) -> Result<ChannelLayout, (TextPos, String)> 
     Ok(ChannelLayout(channels))
 }
 
+/// The frame times a BVH file may give, in seconds: from 100,000 frames a
+/// second to one frame a minute. Outside them, resampling to a tick rate
+/// makes no frames or billions of them.
+pub const FRAME_TIMES: std::ops::RangeInclusive<f64> = 1e-5..=60.0;
+
 fn parse_motion_header(lexer: &mut Lexer) -> Result<(usize, f64), (TextPos, String)> {
     lexer.expect("MOTION", "after the hierarchy")?;
     let frames_pos = lexer.expect("Frames:", "after MOTION")?;
@@ -425,10 +430,14 @@ fn parse_motion_header(lexer: &mut Lexer) -> Result<(usize, f64), (TextPos, Stri
     lexer.expect("Time:", "after `Frame`")?;
     let time_pos = lexer.end_pos();
     let frame_time = lexer.number("Frame Time")?;
-    if frame_time <= 0.0 {
+    if !FRAME_TIMES.contains(&frame_time) {
         return Err((
             time_pos,
-            format!("expected a positive Frame Time, found {frame_time}"),
+            format!(
+                "expected a Frame Time between {} and {} seconds, found {frame_time}",
+                FRAME_TIMES.start(),
+                FRAME_TIMES.end()
+            ),
         ));
     }
     // The motion rows start on the next line.

@@ -52,7 +52,41 @@ impl Layer {
 
     /// Plays on `frames` frames; with `root_motion`, the placement moves by
     /// the clip's root motion over them (linearly within each frame step).
+    ///
+    /// The cost does not grow with the number of loops a step wraps: when a
+    /// looping clip plays two periods or more in one call, all whole periods
+    /// but one are taken at once (one period's root motion, raised to their
+    /// number by squaring), and at most two periods are stepped frame by
+    /// frame. Frames that are not finite or not positive play nothing.
     pub fn advance(&mut self, data: &ClipData, frames: f64, root_motion: bool) {
+        let last = (data.frames() - 1) as f64;
+        let mut remaining = if frames.is_finite() { frames } else { 0.0 };
+        if data.looping && last > 0.0 && remaining >= 2.0 * last {
+            let rest = remaining % last;
+            let skipped = (remaining - rest) / last - 1.0;
+            if root_motion {
+                let period = self.period_motion(data);
+                self.placement = compose(&self.placement, &repeat(&period, skipped));
+            }
+            self.ended = true;
+            remaining = rest + last;
+        }
+        self.step(data, remaining, root_motion);
+    }
+
+    /// The root motion of one whole period of a looping clip from the
+    /// layer's frame position, as a delta.
+    fn period_motion(&self, data: &ClipData) -> RootFrame {
+        let mut probe = Layer {
+            placement: RootFrame::IDENTITY,
+            ..*self
+        };
+        probe.step(data, (data.frames() - 1) as f64, true);
+        probe.placement
+    }
+
+    /// Plays on `frames` frames one frame step at a time.
+    fn step(&mut self, data: &ClipData, frames: f64, root_motion: bool) {
         let last = (data.frames() - 1) as f64;
         let mut remaining = frames;
         while remaining > 1e-12 {
@@ -82,6 +116,22 @@ impl Layer {
     pub fn write_pose(&self, data: &ClipData, out: &mut Pose) {
         write_frame_pose(data, self.time, &self.placement, out);
     }
+}
+
+/// `delta` composed with itself `times` times (rounded down; a count past
+/// `u64::MAX` saturates), by squaring: 64 compositions at most.
+fn repeat(delta: &RootFrame, times: f64) -> RootFrame {
+    let mut n = times as u64;
+    let mut power = *delta;
+    let mut out = RootFrame::IDENTITY;
+    while n > 0 {
+        if n & 1 == 1 {
+            out = compose(&out, &power);
+        }
+        power = compose(&power, &power);
+        n >>= 1;
+    }
+    out
 }
 
 /// `F(p)`: root frames between frames, lerped.
@@ -145,4 +195,61 @@ pub fn write_neighbour_pose(
     };
     data.clip.write_pose(index, out);
     RootAlignment::between(&data.root_frames[index], &here).apply_pose(out);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::machine::clips::clip_data;
+    use std::path::Path;
+
+    fn walk(frames: usize) -> ClipData {
+        let clip = crate::synthetic::walk(frames, 1.2, 0.3, 0.0, 0.4);
+        clip_data("walk", Path::new("walk.bvh"), clip, true)
+    }
+
+    /// Stepping `frames` in calls of at most one frame: the frame-by-frame
+    /// reference the whole-loop shortcut must agree with.
+    fn stepped(data: &ClipData, frames: f64) -> Layer {
+        let mut layer = Layer::new(0, 0, 0.25, RootFrame::IDENTITY);
+        let mut left = frames;
+        while left > 0.0 {
+            layer.advance(data, left.min(0.5), true);
+            left -= 0.5;
+        }
+        layer
+    }
+
+    #[test]
+    fn many_loops_at_once_match_stepping_them() {
+        let data = walk(7);
+        for frames in [13.0, 40.5, 121.75] {
+            let mut layer = Layer::new(0, 0, 0.25, RootFrame::IDENTITY);
+            layer.advance(&data, frames, true);
+            let reference = stepped(&data, frames);
+            assert!((layer.time - reference.time).abs() < 1e-9, "{frames}");
+            let d = layer.placement.origin - reference.placement.origin;
+            // Yaw is f32: compositions in another order differ by its rounding.
+            assert!(d.length() < 1e-6 * frames, "{frames}: {d}");
+            assert!(wrap_yaw_gap(layer.placement.yaw, reference.placement.yaw) < 1e-4);
+            assert!(layer.ended);
+        }
+    }
+
+    fn wrap_yaw_gap(a: f32, b: f32) -> f32 {
+        crate::root_frame::wrap_angle(a - b).abs()
+    }
+
+    #[test]
+    fn huge_and_broken_steps_return_at_once() {
+        let data = walk(7);
+        let start = std::time::Instant::now();
+        for frames in [1e30, f64::MAX, f64::INFINITY, f64::NAN, -5.0] {
+            let mut layer = Layer::new(0, 0, 0.0, RootFrame::IDENTITY);
+            layer.advance(&data, frames, true);
+            assert!(layer.time.is_finite() && (0.0..6.0).contains(&layer.time));
+            assert!(layer.placement.origin.is_finite() && layer.placement.yaw.is_finite());
+        }
+        assert!(start.elapsed().as_secs_f64() < 0.1);
+    }
 }

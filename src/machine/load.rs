@@ -38,8 +38,65 @@ use std::sync::Arc;
 /// The name that means "any state" in a transition's `from`.
 pub const ANY_STATE: &str = "*";
 
+/// The tick rates a states file may ask for, per second. A tick of 1 ms is
+/// finer than any display or physics step needs, and the similarity
+/// matrices grow with the square of the rate: at 10,000 per second a pair
+/// of 30 s clips needs 3.6 GB.
+pub const TICK_RATES: std::ops::RangeInclusive<f64> = 1.0..=1000.0;
+
+/// The playback speeds a state may have. The top bound is also the most
+/// frames of its clip one tick may advance; the bottom keeps every pending
+/// transition's countdown (frames left ÷ speed ticks) finite and short.
+pub const SPEEDS: std::ops::RangeInclusive<f32> = 0.01..=100.0;
+
+/// The most frames a clip may have once resampled to the tick rate: about
+/// 17 minutes at 1000 per second, 4.9 hours at 60.
+pub const MAX_CLIP_FRAMES: usize = 1 << 20;
+
+/// The memory budget when neither the states file (`memory_budget_mb`) nor
+/// [`LoadOptions`] sets one: 1 GiB for the resampled clips, their matching
+/// features and the similarity matrices together.
+pub const DEFAULT_MEMORY_BUDGET: u64 = 1 << 30;
+
+/// How a states file is loaded from code.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// The most bytes the prepared clips, features and matrices may take;
+    /// it overrides the file's `memory_budget_mb`. `None`: the file's, or
+    /// [`DEFAULT_MEMORY_BUDGET`].
+    pub memory_budget: Option<u64>,
+}
+
+/// Bytes promised against the memory budget so far.
+struct Budget {
+    limit: f64,
+    used: f64,
+}
+
+impl Budget {
+    /// Takes `bytes` from the budget, or returns the total it would reach.
+    fn take(&mut self, bytes: f64) -> Result<(), f64> {
+        let total = self.used + bytes;
+        if total > self.limit {
+            return Err(total);
+        }
+        self.used = total;
+        Ok(())
+    }
+}
+
+/// Bytes as MiB, for messages.
+fn mib(bytes: f64) -> String {
+    format!("{:.1} MiB", bytes / f64::from(1u32 << 20))
+}
+
 /// Loads and validates a states file.
 pub fn load(path: &Path) -> Result<Definition, LoadErrors> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// Loads and validates a states file with options (a memory budget).
+pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Definition, LoadErrors> {
     let source = std::fs::read_to_string(path).map_err(|e| {
         LoadErrors(vec![Diagnostic {
             file: path.to_path_buf(),
@@ -48,16 +105,25 @@ pub fn load(path: &Path) -> Result<Definition, LoadErrors> {
             message: format!("cannot read states file: {e}"),
         }])
     })?;
-    load_source(path, &source)
+    load_source_with(path, &source, options)
 }
 
 /// Loads and validates states-file text; `path` names it in errors and
 /// anchors its relative clip paths.
 pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> {
+    load_source_with(path, source, &LoadOptions::default())
+}
+
+/// [`load_source`] with options (a memory budget).
+pub fn load_source_with(
+    path: &Path,
+    source: &str,
+    options: &LoadOptions,
+) -> Result<Definition, LoadErrors> {
     let mut r = Reporter::new(path, source);
-    let options =
+    let ron_options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let file: ControllerFile = match with_scanner(source, || options.from_str(source)) {
+    let file: ControllerFile = match with_scanner(source, || ron_options.from_str(source)) {
         Ok(file) => file,
         Err(e) => {
             r.error_at(e.span.start.line, e.span.start.col, e.code.to_string());
@@ -65,18 +131,24 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
         }
     };
     let tick_rate = file.tick_rate.value;
-    if !(tick_rate.is_finite() && tick_rate > 0.0 && tick_rate <= 10_000.0) {
+    if !TICK_RATES.contains(&tick_rate) {
         r.error(
             file.tick_rate.offset,
-            format!("tick_rate must be between 0 and 10000 per second, found {tick_rate}"),
+            format!(
+                "tick_rate must be between {} and {} per second, found {tick_rate}",
+                TICK_RATES.start(),
+                TICK_RATES.end()
+            ),
         );
     }
     let tick_rate = if r.has_errors() { 60.0 } else { tick_rate };
+    let mut budget = memory_budget(&mut r, &file, options);
+    check_weights(&mut r, &file);
     duplicates(&mut r, "clip", &file.clips);
     duplicates(&mut r, "state", &file.states);
     duplicates(&mut r, "parameter", &file.parameters);
     duplicates(&mut r, "button", &file.bindings.buttons);
-    let (skeleton, clips) = load_clips(&mut r, path, &file, tick_rate);
+    let (skeleton, clips) = load_clips(&mut r, path, &file, tick_rate, &mut budget);
     let bindings = check_bindings(&mut r, &file);
     let parameters = check_parameters(&mut r, &file, &bindings);
     let states = check_states(&mut r, &file, &clips);
@@ -106,6 +178,15 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
     let matching = file.matching.config();
+    check_matrix_budget(
+        path,
+        source,
+        &file,
+        &clips,
+        &states,
+        &transitions,
+        &mut budget,
+    )?;
     let (matrices, matrix_index) = super::matrices::build(&clips, &states, &transitions, &matching)
         .map_err(|message| {
             let mut r = Reporter::new(path, source);
@@ -130,6 +211,114 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
         matrix_spreads,
         foot_locking,
     })
+}
+
+/// The memory budget in bytes: the options', the file's or the default.
+fn memory_budget(r: &mut Reporter<'_>, file: &ControllerFile, options: &LoadOptions) -> Budget {
+    let written = file.memory_budget_mb.as_ref().and_then(|mb| {
+        let ok = mb.value.is_finite() && mb.value > 0.0;
+        if !ok {
+            r.error(
+                mb.offset,
+                format!(
+                    "memory_budget_mb must be a positive number of MiB, found {}",
+                    mb.value
+                ),
+            );
+        }
+        ok.then(|| mb.value * f64::from(1u32 << 20))
+    });
+    let limit = match options.memory_budget {
+        Some(bytes) => bytes as f64,
+        None => written.unwrap_or(DEFAULT_MEMORY_BUDGET as f64),
+    };
+    Budget { limit, used: 0.0 }
+}
+
+/// Matching weights must be finite and not negative.
+fn check_weights(r: &mut Reporter<'_>, file: &ControllerFile) {
+    for (name, weight) in file.matching.weights.written() {
+        if let Some(w) = weight.filter(|w| !(w.value.is_finite() && w.value >= 0.0)) {
+            r.error(
+                w.offset,
+                format!(
+                    "weight {name} must be finite and 0 or more, found {}",
+                    w.value
+                ),
+            );
+        }
+    }
+}
+
+/// Checks, before any is built, that the matching features and the
+/// similarity matrices fit the memory budget left after the clips; an error
+/// names the pair that does not fit, at the first transition needing it.
+fn check_matrix_budget(
+    path: &Path,
+    source: &str,
+    file: &ControllerFile,
+    clips: &[ClipData],
+    states: &[State],
+    transitions: &[Transition],
+    budget: &mut Budget,
+) -> Result<(), LoadErrors> {
+    let pairs = super::matrices::pairs(clips.len(), states, transitions);
+    let (features, matrices) = super::matrices::estimate(clips, &pairs, &file.matching.config());
+    let mut r = Reporter::new(path, source);
+    if let Err(total) = budget.take(features) {
+        r.error(
+            None,
+            format!(
+                "the matching features need {}, which brings the total to {}, over the memory budget of {}; trim the clips, lower tick_rate, or raise memory_budget_mb",
+                mib(features),
+                mib(total),
+                mib(budget.limit)
+            ),
+        );
+        return r.finish();
+    }
+    for (&(a, b), &bytes) in pairs.iter().zip(&matrices) {
+        if let Err(total) = budget.take(bytes) {
+            let at = first_transition_using(file, states, transitions, (a, b));
+            r.error(
+                at,
+                format!(
+                    "the similarity matrix of clips \"{}\" → \"{}\" ({} × {} frames) needs {}, which brings the total to {}, over the memory budget of {}; trim the clips, lower tick_rate, or raise memory_budget_mb",
+                    clips[a].name,
+                    clips[b].name,
+                    clips[a].frames(),
+                    clips[b].frames(),
+                    mib(bytes),
+                    mib(total),
+                    mib(budget.limit)
+                ),
+            );
+            return r.finish();
+        }
+    }
+    Ok(())
+}
+
+/// Where the first transition (in file order) that needs the matrix of a
+/// clip pair is written: its `to`.
+fn first_transition_using(
+    file: &ControllerFile,
+    states: &[State],
+    transitions: &[Transition],
+    (a, b): (usize, usize),
+) -> Option<usize> {
+    transitions
+        .iter()
+        .filter(|t| states[t.to].clip == b)
+        .filter(|t| {
+            states
+                .iter()
+                .enumerate()
+                .any(|(s, state)| state.clip == a && t.from.map_or(s != t.to, |f| f == s))
+        })
+        .map(|t| t.index)
+        .min()
+        .and_then(|i| file.transitions[i].to.offset)
 }
 
 /// Reports names that appear twice in a map.
@@ -166,6 +355,7 @@ fn load_clips(
     path: &Path,
     file: &ControllerFile,
     tick_rate: f64,
+    budget: &mut Budget,
 ) -> (Option<Arc<Skeleton>>, Vec<Option<ClipData>>) {
     let mut skeleton: Option<Arc<Skeleton>> = None;
     let mut out = Vec::with_capacity(file.clips.0.len());
@@ -194,6 +384,7 @@ fn load_clips(
                     .clone();
                 let clip = onto(&clip, &target, &table, def)?;
                 let clip = trim(&clip, def)?;
+                check_clip_size(&clip, tick_rate, budget, def)?;
                 let clip = at_tick_rate(clip, tick_rate, def)?;
                 Ok(clip_data(&name.value, &resolved, clip, def.looping))
             });
@@ -212,6 +403,44 @@ fn load_clips(
         r.error(Some(0), "the controller has no clips");
     }
     (skeleton, out)
+}
+
+/// Checks, before resampling, that a clip at the tick rate has at most
+/// [`MAX_CLIP_FRAMES`] frames and fits the memory budget.
+fn check_clip_size(
+    clip: &crate::Clip,
+    tick_rate: f64,
+    budget: &mut Budget,
+    def: &super::schema::ClipDef,
+) -> Result<(), ClipProblem> {
+    let problem = |message| ClipProblem {
+        offset: def.file.offset,
+        message,
+    };
+    let frames = ((clip.frame_count() - 1) as f64 * clip.frame_time() * tick_rate).floor() + 1.0;
+    if frames > MAX_CLIP_FRAMES as f64 {
+        return Err(problem(format!(
+            "the clip has {frames:.0} frames at {tick_rate} per second, more than the {MAX_CLIP_FRAMES} a clip may have; trim it or lower tick_rate"
+        )));
+    }
+    let joints = clip.joint_count() as f64;
+    // Rotations, translations where the file has them, the root position,
+    // and the root frame and root motion of every frame.
+    let translations = if clip.translations(0).is_some() {
+        12.0
+    } else {
+        0.0
+    };
+    let bytes = frames * (joints * (16.0 + translations) + 24.0 + 64.0);
+    budget.take(bytes).map_err(|total| {
+        problem(format!(
+            "the clip at {tick_rate} per second ({frames:.0} frames of {} joints) needs {}, which brings the clips to {}, over the memory budget of {}; trim it, lower tick_rate, or raise memory_budget_mb",
+            clip.joint_count(),
+            mib(bytes),
+            mib(total),
+            mib(budget.limit)
+        ))
+    })
 }
 
 /// Compiles the bindings, checking key names, the dead zone and the
@@ -331,10 +560,14 @@ fn check_states(
         .map(|(name, def)| {
             let clip = find(r, "clip", &def.clip, &file.clips);
             let speed = def.speed.value;
-            if !(speed.is_finite() && speed > 0.0) {
+            if !SPEEDS.contains(&speed) {
                 r.error(
                     def.speed.offset,
-                    format!("speed must be positive, found {speed}"),
+                    format!(
+                        "speed must be between {} and {} (frames of the clip per tick), found {speed}",
+                        SPEEDS.start(),
+                        SPEEDS.end()
+                    ),
                 );
             }
             let clip = clip.filter(|&c| clips[c].is_some())?;

@@ -4,7 +4,7 @@
 //! that costs compare across pairs.
 
 use super::definition::{ClipData, State, Transition};
-use crate::matching::{MatchConfig, MatchFeatures};
+use crate::matching::{MatchConfig, MatchFeatures, feature_bytes_per_frame};
 use crate::similarity::SimilarityMatrix;
 
 /// The clip pairs the transitions can use, in a fixed order.
@@ -24,6 +24,31 @@ pub fn pairs(clips: usize, states: &[State], transitions: &[Transition]) -> Vec<
         .filter(|&k| needed[k])
         .map(|k| (k / clips, k % clips))
         .collect()
+}
+
+/// The bytes of one pair's matrix: one f32 per (source, target) frame.
+#[must_use]
+pub fn matrix_bytes(source_frames: usize, target_frames: usize) -> f64 {
+    4.0 * source_frames as f64 * target_frames as f64
+}
+
+/// What [`build`] will allocate, estimated before it does: the features of
+/// every clip, then each needed pair's matrix in [`pairs`] order.
+#[must_use]
+pub fn estimate(
+    clips: &[ClipData],
+    pairs: &[(usize, usize)],
+    config: &MatchConfig,
+) -> (f64, Vec<f64>) {
+    let features = clips
+        .iter()
+        .map(|c| c.frames() as f64 * feature_bytes_per_frame(config, c.clip.joint_count()))
+        .sum();
+    let matrices = pairs
+        .iter()
+        .map(|&(a, b)| matrix_bytes(clips[a].frames(), clips[b].frames()))
+        .collect();
+    (features, matrices)
 }
 
 /// Builds every needed matrix; entry `a * clips + b` of the index points

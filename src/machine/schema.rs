@@ -78,6 +78,12 @@ pub struct ControllerFile {
     /// out, off.
     #[serde(default)]
     pub foot_locking: Option<FootLockingDef>,
+    /// The most memory the loaded clips, their matching features and the
+    /// similarity matrices may take, in MiB (2²⁰ bytes); left out,
+    /// [`super::load::DEFAULT_MEMORY_BUDGET`]. Loading checks the estimate
+    /// before it allocates.
+    #[serde(default)]
+    pub memory_budget_mb: Option<Spanned<f64>>,
 }
 
 fn default_tick_rate() -> Spanned<f64> {
@@ -342,11 +348,25 @@ pub struct MatchingDef {
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct WeightsDef {
-    pub position: Option<f32>,
-    pub velocity: Option<f32>,
-    pub root_velocity: Option<f32>,
-    pub turning: Option<f32>,
-    pub rotation: Option<f32>,
+    pub position: Option<Spanned<f32>>,
+    pub velocity: Option<Spanned<f32>>,
+    pub root_velocity: Option<Spanned<f32>>,
+    pub turning: Option<Spanned<f32>>,
+    pub rotation: Option<Spanned<f32>>,
+}
+
+impl WeightsDef {
+    /// The weights written, with their names.
+    #[must_use]
+    pub fn written(&self) -> [(&'static str, Option<&Spanned<f32>>); 5] {
+        [
+            ("position", self.position.as_ref()),
+            ("velocity", self.velocity.as_ref()),
+            ("root_velocity", self.root_velocity.as_ref()),
+            ("turning", self.turning.as_ref()),
+            ("rotation", self.rotation.as_ref()),
+        ]
+    }
 }
 
 impl MatchingDef {
@@ -355,15 +375,17 @@ impl MatchingDef {
     pub fn config(&self) -> MatchConfig {
         let d = MatchConfig::default();
         let w = &self.weights;
+        let value =
+            |w: &Option<Spanned<f32>>, default: f32| w.as_ref().map_or(default, |s| s.value);
         MatchConfig {
             metric: self.metric.unwrap_or(d.metric),
             joints: self.joints.clone().unwrap_or(d.joints),
             weights: FeatureWeights {
-                position: w.position.unwrap_or(d.weights.position),
-                velocity: w.velocity.unwrap_or(d.weights.velocity),
-                root_velocity: w.root_velocity.unwrap_or(d.weights.root_velocity),
-                turning: w.turning.unwrap_or(d.weights.turning),
-                rotation: w.rotation.unwrap_or(d.weights.rotation),
+                position: value(&w.position, d.weights.position),
+                velocity: value(&w.velocity, d.weights.velocity),
+                root_velocity: value(&w.root_velocity, d.weights.root_velocity),
+                turning: value(&w.turning, d.weights.turning),
+                rotation: value(&w.rotation, d.weights.rotation),
             },
         }
     }
