@@ -32,6 +32,7 @@ use super::source::{Spanned, with_scanner};
 use crate::blend::InertializeConfig;
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::Skeleton;
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -52,6 +53,10 @@ pub const SPEEDS: std::ops::RangeInclusive<f32> = 0.01..=100.0;
 /// The most frames a clip may have once resampled to the tick rate: about
 /// 17 minutes at 1000 per second, 4.9 hours at 60.
 pub const MAX_CLIP_FRAMES: usize = 1 << 20;
+
+/// The largest states file, in bytes (4 MiB): a file of 10,000 states is
+/// about 0.6 MiB.
+pub const MAX_SOURCE_BYTES: usize = 4 << 20;
 
 /// The memory budget when neither the states file (`memory_budget_mb`) nor
 /// [`LoadOptions`] sets one: 1 GiB for the resampled clips, their matching
@@ -85,6 +90,20 @@ impl Budget {
     }
 }
 
+/// The error for a states file of `bytes` bytes, over [`MAX_SOURCE_BYTES`].
+fn too_large(path: &Path, bytes: u64) -> LoadErrors {
+    LoadErrors(vec![Diagnostic {
+        file: path.to_path_buf(),
+        line: 0,
+        column: 0,
+        message: format!(
+            "the states file is {}, larger than the {} a states file may be",
+            mib(bytes as f64),
+            mib(MAX_SOURCE_BYTES as f64)
+        ),
+    }])
+}
+
 /// Bytes as MiB, for messages.
 fn mib(bytes: f64) -> String {
     format!("{:.1} MiB", bytes / f64::from(1u32 << 20))
@@ -97,6 +116,13 @@ pub fn load(path: &Path) -> Result<Definition, LoadErrors> {
 
 /// Loads and validates a states file with options (a memory budget).
 pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Definition, LoadErrors> {
+    if let Some(bytes) = std::fs::metadata(path)
+        .map(|m| m.len())
+        .ok()
+        .filter(|&b| b > MAX_SOURCE_BYTES as u64)
+    {
+        return Err(too_large(path, bytes));
+    }
     let source = std::fs::read_to_string(path).map_err(|e| {
         LoadErrors(vec![Diagnostic {
             file: path.to_path_buf(),
@@ -120,6 +146,9 @@ pub fn load_source_with(
     source: &str,
     options: &LoadOptions,
 ) -> Result<Definition, LoadErrors> {
+    if source.len() > MAX_SOURCE_BYTES {
+        return Err(too_large(path, source.len() as u64));
+    }
     let mut r = Reporter::new(path, source);
     let ron_options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
@@ -143,7 +172,7 @@ pub fn load_source_with(
     }
     let tick_rate = if r.has_errors() { 60.0 } else { tick_rate };
     let mut budget = memory_budget(&mut r, &file, options);
-    check_weights(&mut r, &file);
+    check_weights(&mut r, &file, source);
     duplicates(&mut r, "clip", &file.clips);
     duplicates(&mut r, "state", &file.states);
     duplicates(&mut r, "parameter", &file.parameters);
@@ -151,9 +180,18 @@ pub fn load_source_with(
     let (skeleton, clips) = load_clips(&mut r, path, &file, tick_rate, &mut budget);
     let bindings = check_bindings(&mut r, &file);
     let parameters = check_parameters(&mut r, &file, &bindings);
+    let state_index = NameIndex::of(&file.states);
     let states = check_states(&mut r, &file, &clips);
-    let initial = find(&mut r, "state", &file.initial, &file.states);
-    let transitions = check_transitions(&mut r, &file, &states, &clips, &parameters, tick_rate);
+    always_cycles(&mut r, &file, &state_index);
+    let initial = find(&mut r, "state", &file.initial, (&file.states, &state_index));
+    let transitions = check_transitions(
+        &mut r,
+        (&file, &state_index),
+        &states,
+        &clips,
+        &parameters,
+        tick_rate,
+    );
     let turn_rate = file.locomotion.turn_rate.value;
     if !(turn_rate.is_finite() && turn_rate >= 0.0) {
         r.error(
@@ -162,7 +200,7 @@ pub fn load_source_with(
         );
     }
     if let Some(initial) = initial {
-        unreachable_states(&mut r, &file, initial);
+        unreachable_states(&mut r, &file, &state_index, initial);
     }
     let feet = file
         .foot_locking
@@ -236,11 +274,11 @@ fn memory_budget(r: &mut Reporter<'_>, file: &ControllerFile, options: &LoadOpti
 }
 
 /// Matching weights must be finite and not negative.
-fn check_weights(r: &mut Reporter<'_>, file: &ControllerFile) {
+fn check_weights(r: &mut Reporter<'_>, file: &ControllerFile, source: &str) {
     for (name, weight) in file.matching.weights.written() {
         if let Some(w) = weight.filter(|w| !(w.value.is_finite() && w.value >= 0.0)) {
             r.error(
-                w.offset,
+                w.offset.or_else(|| key_offset(source, name)),
                 format!(
                     "weight {name} must be finite and 0 or more, found {}",
                     w.value
@@ -248,6 +286,22 @@ fn check_weights(r: &mut Reporter<'_>, file: &ControllerFile) {
             );
         }
     }
+}
+
+/// Where the value of the field `key:` is written, for a value no token holds (`NaN`
+/// and `inf` are not numbers to the span scanner): the first occurrence of
+/// the key not inside a name or a string and followed by a colon. The
+/// weight names are fields nowhere else in a states file.
+fn key_offset(source: &str, key: &str) -> Option<usize> {
+    source.match_indices(key).find_map(|(at, _)| {
+        let before = source[..at].chars().next_back();
+        let word = |c: char| c.is_alphanumeric() || c == '_' || c == '"';
+        let after = source[at + key.len()..].trim_start().strip_prefix(':')?;
+        let value = after.trim_start();
+        before
+            .is_none_or(|c| !word(c))
+            .then(|| source.len() - value.len())
+    })
 }
 
 /// Checks, before any is built, that the matching features and the
@@ -323,8 +377,9 @@ fn first_transition_using(
 
 /// Reports names that appear twice in a map.
 fn duplicates<T>(r: &mut Reporter<'_>, what: &str, named: &Named<T>) {
+    let index = NameIndex::of(named);
     for (i, (name, _)) in named.0.iter().enumerate() {
-        if named.0[..i].iter().any(|(n, _)| n.value == name.value) {
+        if index.get(&name.value) != Some(i) {
             r.error(
                 name.offset,
                 format!("{what} \"{}\" is defined twice", name.value),
@@ -333,19 +388,64 @@ fn duplicates<T>(r: &mut Reporter<'_>, what: &str, named: &Named<T>) {
     }
 }
 
+/// The position of each name in a map (its first entry), so that a file
+/// of thousands of states is looked up in linear time.
+struct NameIndex<'a>(HashMap<&'a str, usize>);
+
+impl<'a> NameIndex<'a> {
+    fn of<T>(named: &'a Named<T>) -> NameIndex<'a> {
+        let mut index = HashMap::with_capacity(named.0.len());
+        for (i, (name, _)) in named.0.iter().enumerate() {
+            index.entry(name.value.as_str()).or_insert(i);
+        }
+        NameIndex(index)
+    }
+
+    fn get(&self, name: &str) -> Option<usize> {
+        self.0.get(name).copied()
+    }
+}
+
 /// The index of a name in a map, or an "unknown" error with a suggestion.
 fn find<T>(
     r: &mut Reporter<'_>,
     what: &str,
     name: &Spanned<String>,
-    named: &Named<T>,
+    (named, index): (&Named<T>, &NameIndex<'_>),
 ) -> Option<usize> {
-    let found = named.0.iter().position(|(n, _)| n.value == name.value);
+    let found = index.get(&name.value);
     if found.is_none() {
         let known = named.0.iter().map(|(n, _)| n.value.as_str());
-        r.error(name.offset, unknown_name(what, &name.value, known));
+        r.error(name.offset, unknown(what, &name.value, known));
     }
     found
+}
+
+/// Names longer than this are not compared for a did-you-mean (the
+/// comparison costs the product of the lengths) and are shortened in
+/// messages.
+const LONG_NAME: usize = 256;
+
+/// `unknown {what} "name"`, as [`unknown_name`] says it, but without a
+/// suggestion and shortened for a name longer than [`LONG_NAME`].
+fn unknown<'c>(
+    what: &str,
+    name: &str,
+    candidates: impl IntoIterator<Item = &'c str> + Clone,
+) -> String {
+    if name.len() <= LONG_NAME {
+        return unknown_name(what, name, candidates);
+    }
+    let start: String = name.chars().take(32).collect();
+    format!("unknown {what} \"{start}…\" ({} bytes long)", name.len())
+}
+
+/// A did-you-mean for names up to [`LONG_NAME`] bytes.
+fn suggestion<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> Option<&'c str> {
+    if name.len() > LONG_NAME {
+        return None;
+    }
+    super::diagnostics::did_you_mean(name, candidates)
 }
 
 /// Reads, converts, maps and resamples every clip. The first clip that
@@ -451,7 +551,7 @@ fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
         if !keys.contains(&k.value) {
             r.error(
                 k.offset,
-                unknown_name("key", &k.value, keys.iter().map(String::as_str)),
+                unknown("key", &k.value, keys.iter().map(String::as_str)),
             );
         }
         k.value.clone()
@@ -532,7 +632,7 @@ fn check_parameters(
                             b.value
                         );
                         let names = bindings.buttons.iter().map(|b| b.name.as_str());
-                        if let Some(best) = super::diagnostics::did_you_mean(&b.value, names) {
+                        if let Some(best) = suggestion(&b.value, names) {
                             message.push_str(&format!("; did you mean \"{best}\"?"));
                         }
                         r.error(b.offset, message);
@@ -554,11 +654,12 @@ fn check_states(
     file: &ControllerFile,
     clips: &[Option<ClipData>],
 ) -> Vec<Option<State>> {
+    let clip_index = NameIndex::of(&file.clips);
     file.states
         .0
         .iter()
         .map(|(name, def)| {
-            let clip = find(r, "clip", &def.clip, &file.clips);
+            let clip = find(r, "clip", &def.clip, (&file.clips, &clip_index));
             let speed = def.speed.value;
             if !SPEEDS.contains(&speed) {
                 r.error(
@@ -585,7 +686,7 @@ fn check_states(
 /// Compiles every transition, reporting what is wrong with each.
 fn check_transitions(
     r: &mut Reporter<'_>,
-    file: &ControllerFile,
+    (file, state_index): (&ControllerFile, &NameIndex<'_>),
     states: &[Option<State>],
     clips: &[Option<ClipData>],
     parameters: &[Parameter],
@@ -598,9 +699,9 @@ fn check_transitions(
             let from = if t.from.value == ANY_STATE {
                 Some(None)
             } else {
-                find(r, "state", &t.from, &file.states).map(Some)
+                find(r, "state", &t.from, (&file.states, state_index)).map(Some)
             };
-            let to = find(r, "state", &t.to, &file.states);
+            let to = find(r, "state", &t.to, (&file.states, state_index));
             let condition = compile_condition(r, &t.when, parameters);
             let blend = check_blend(r, t.blend.as_ref());
             let target = to
@@ -635,10 +736,8 @@ fn compile_condition(
                 "parameter \"{}\" is used but never bound (declare it under parameters)",
                 name.value
             );
-            if let Some(best) = super::diagnostics::did_you_mean(
-                &name.value,
-                parameters.iter().map(|p| p.name.as_str()),
-            ) {
+            if let Some(best) = suggestion(&name.value, parameters.iter().map(|p| p.name.as_str()))
+            {
                 message.push_str(&format!("; did you mean \"{best}\"?"));
             }
             r.error(name.offset, message);
@@ -795,53 +894,129 @@ fn check_search(
 
 /// Reports states that no chain of transitions reaches from the initial one.
 /// Works on the names as written, so that a transition with some other
-/// problem still counts as an edge (one mistake gives one error).
-fn unreachable_states(r: &mut Reporter<'_>, file: &ControllerFile, initial: usize) {
+/// problem still counts as an edge (one mistake gives one error). Linear in
+/// states and transitions: an any-state transition is reached from the
+/// initial state itself (or leads to it), so its target is always reached.
+fn unreachable_states(
+    r: &mut Reporter<'_>,
+    file: &ControllerFile,
+    index: &NameIndex<'_>,
+    initial: usize,
+) {
     let n = file.states.0.len();
-    let index = |name: &str| file.states.0.iter().position(|(s, _)| s.value == name);
-    let edges: Vec<(Option<usize>, usize)> = file
-        .transitions
-        .iter()
-        .filter_map(|t| {
-            let to = index(&t.to.value)?;
-            let from = if t.from.value == ANY_STATE {
-                None
-            } else {
-                Some(index(&t.from.value)?)
-            };
-            Some((from, to))
-        })
-        .collect();
     let mut reached = vec![false; n];
-    reached[initial] = true;
-    let mut changed = true;
-    while changed {
-        changed = false;
-        for &(from, to) in &edges {
-            let from_reached = match from {
-                Some(f) => reached[f],
-                None => (0..n).any(|s| s != to && reached[s]),
-            };
-            if from_reached && !reached[to] {
-                reached[to] = true;
-                changed = true;
-            }
+    let mut out: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut queue = vec![initial];
+    for t in &file.transitions {
+        let Some(to) = index.get(&t.to.value) else {
+            continue;
+        };
+        if t.from.value == ANY_STATE {
+            queue.push(to);
+        } else if let Some(from) = index.get(&t.from.value) {
+            out[from].push(to);
+        }
+    }
+    while let Some(s) = queue.pop() {
+        if !std::mem::replace(&mut reached[s], true) {
+            queue.extend_from_slice(&out[s]);
         }
     }
     let initial_name = &file.initial.value;
-    for (s, (name, _)) in file.states.0.iter().enumerate() {
-        if !reached[s]
-            && file.states.0[..s]
-                .iter()
-                .all(|(n, _)| n.value != name.value)
-        {
-            r.error(
-                name.offset,
-                format!(
-                    "state \"{}\" is unreachable: no chain of transitions leads to it from the initial state \"{initial_name}\"",
-                    name.value
-                ),
-            );
+    let unreached: Vec<usize> = (0..n)
+        .filter(|&s| !reached[s] && index.get(&file.states.0[s].0.value) == Some(s))
+        .collect();
+    for &s in unreached.iter().take(MAX_UNREACHABLE_REPORTS) {
+        let name = &file.states.0[s].0;
+        r.error(
+            name.offset,
+            format!(
+                "state \"{}\" is unreachable: no chain of transitions leads to it from the initial state \"{initial_name}\"",
+                name.value
+            ),
+        );
+    }
+    if let Some(&s) = unreached.get(MAX_UNREACHABLE_REPORTS) {
+        r.error(
+            file.states.0[s].0.offset,
+            format!(
+                "and {} more unreachable states from here on",
+                unreached.len() - MAX_UNREACHABLE_REPORTS
+            ),
+        );
+    }
+}
+
+/// The most unreachable states reported one by one; the rest are counted.
+const MAX_UNREACHABLE_REPORTS: usize = 100;
+
+/// Reports transitions whose condition is `Always` and that form a cycle
+/// (self-transitions aside): the character would move on from every state
+/// of it as soon as it arrived, and never settle. An any-state one leads
+/// from every state but its target, so two of them to different targets
+/// are a cycle, and so is one with an `Always` transition out of its
+/// target.
+fn always_cycles(r: &mut Reporter<'_>, file: &ControllerFile, index: &NameIndex<'_>) {
+    let n = file.states.0.len();
+    let always = file
+        .transitions
+        .iter()
+        .filter(|t| matches!(t.when, ConditionDef::Always) && t.from.value != t.to.value);
+    let mut out: Vec<Vec<(usize, &TransitionDef)>> = vec![Vec::new(); n];
+    let mut any: Vec<(usize, &TransitionDef)> = Vec::new();
+    for t in always {
+        let Some(to) = index.get(&t.to.value) else {
+            continue;
+        };
+        if t.from.value == ANY_STATE {
+            any.push((to, t));
+        } else if let Some(from) = index.get(&t.from.value) {
+            out[from].push((to, t));
         }
     }
+    let found = any
+        .iter()
+        .find(|(to, _)| any.iter().any(|(other, _)| other != to))
+        .or_else(|| any.iter().find(|(to, _)| !out[*to].is_empty()))
+        .map(|(_, t)| *t)
+        .or_else(|| explicit_cycle(&out));
+    if let Some(t) = found {
+        r.error(
+            t.to.offset,
+            format!(
+                "transitions that are Always taken form a cycle through \"{}\": the character would never settle in a state; give one of them a condition",
+                t.to.value
+            ),
+        );
+    }
+}
+
+/// A transition on a cycle of the graph `out` (state → (target, transition)),
+/// found by an iterative depth-first search.
+fn explicit_cycle<'t>(out: &[Vec<(usize, &'t TransitionDef)>]) -> Option<&'t TransitionDef> {
+    // 0: not seen, 1: on the current path, 2: done.
+    let mut mark = vec![0u8; out.len()];
+    for start in 0..out.len() {
+        if mark[start] != 0 {
+            continue;
+        }
+        let mut stack = vec![(start, 0usize)];
+        mark[start] = 1;
+        while let Some((s, next)) = stack.pop() {
+            let Some(&(to, t)) = out[s].get(next) else {
+                mark[s] = 2;
+                continue;
+            };
+            stack.push((s, next + 1));
+            match mark[to] {
+                1 => return Some(t),
+                0 => {
+                    mark[to] = 1;
+                    stack.push((to, 0));
+                }
+                _ => {}
+            }
+        }
+    }
+    None
 }
