@@ -334,7 +334,7 @@ mod games105 {
         assert_visits(&out, &[("walk", 66), ("idle", 1506)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_seams_near_floor(&out);
+        assert!(assert_seams_near_floor(&out) > 0);
         assert_eq!(out.hash.hex(), "aafb0fedce6a28b5");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");

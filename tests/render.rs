@@ -13,10 +13,22 @@ fn gpu_or_skip() -> Option<Gpu> {
     match Gpu::headless() {
         Ok(gpu) => Some(gpu),
         Err(err) => {
-            eprintln!("note: skipping the rendering test: {err}");
+            skip(&format!("no GPU adapter: {err}"));
             None
         }
     }
+}
+
+/// The variable CI sets so that a test that would skip for want of a GPU,
+/// Xvfb or a screenshot fails instead.
+const REQUIRE_GPU: &str = "CLIPGRAPH_REQUIRE_GPU";
+
+/// Notes that a test skips, or fails when [`REQUIRE_GPU`] is set (to
+/// anything but `0`).
+fn skip(why: &str) {
+    let required = std::env::var(REQUIRE_GPU).is_ok_and(|v| !v.is_empty() && v != "0");
+    assert!(!required, "{REQUIRE_GPU} is set, but {why}");
+    eprintln!("note: skipping the rendering test: {why}");
 }
 
 /// The demo controller with `count` characters, and a trace that walks
@@ -168,14 +180,32 @@ fn assert_screenshot_not_blank(path: &std::path::Path) {
     assert!(dark > total / 200, "{shown}: the overlay panel is drawn");
 }
 
-/// Checks a screenshot made elsewhere: set `CLIPGRAPH_SCREENSHOT` to the PNG.
+/// Checks the screenshot named by `CLIPGRAPH_SCREENSHOT`; unset, one that
+/// `clipgraph render --at` makes here of the demo (which needs a GPU).
 #[test]
-#[ignore = "checks the PNG named by CLIPGRAPH_SCREENSHOT"]
+#[ignore = "renders with the built binary (needs a GPU adapter)"]
 fn given_screenshot_is_not_blank() {
-    match std::env::var_os("CLIPGRAPH_SCREENSHOT") {
-        Some(path) => assert_screenshot_not_blank(std::path::Path::new(&path)),
-        None => eprintln!("note: CLIPGRAPH_SCREENSHOT not set; nothing to check"),
+    if let Some(path) = std::env::var_os("CLIPGRAPH_SCREENSHOT") {
+        assert_screenshot_not_blank(std::path::Path::new(&path));
+        return;
     }
+    if gpu_or_skip().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let states = demo::write_demo(dir.path()).unwrap();
+    let shot = dir.path().join("render.png");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_clipgraph"))
+        .arg("render")
+        .arg(&states)
+        .arg(dir.path().join("demo_trace.ron"))
+        .args(["--at", "60", "--overlay", "-o"])
+        .arg(&shot)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "clipgraph render failed: {err}");
+    assert_screenshot_not_blank(&shot);
 }
 
 /// Starts Xvfb, runs `clipgraph play` on the demo with a replayed trace,
@@ -199,7 +229,7 @@ fn play_under_xvfb_exits_after_ticks_with_a_screenshot() {
         .stderr(Stdio::null())
         .spawn();
     let Ok(mut xvfb) = xvfb else {
-        eprintln!("note: skipping: Xvfb is not installed");
+        skip("Xvfb is not installed");
         return;
     };
     let mut display = String::new();
