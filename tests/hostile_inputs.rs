@@ -258,3 +258,25 @@ fn a_clip_of_one_frame_is_refused() {
     assert!(err.contains(&format!(":{line}:{column}: ")), "{err}");
     assert!(err.contains("fewer than 2 frames"), "{err}");
 }
+
+#[test]
+fn replaying_a_billion_ticks_to_a_file_is_refused_up_front() {
+    let (dir, path) = controller_dir(STATES);
+    let trace = dir.path().join("long.ron");
+    let text = "Trace(tick_rate: 60, ticks: 1000000000, events: [(tick: 0, stick: (0.0, 1.0))])";
+    std::fs::write(&trace, text).unwrap();
+    let out = dir.path().join("out.bvh");
+    let err = refused(&[
+        "replay".as_ref(),
+        path.as_os_str(),
+        trace.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(
+        err.contains("1000000000 ticks would write about 245.9 GiB"),
+        "{err}"
+    );
+    assert!(err.contains("--allow-large-output"), "{err}");
+    assert!(!out.exists());
+}

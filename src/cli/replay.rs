@@ -24,6 +24,21 @@ pub struct Args {
     /// Print only the `hash: <hex>` line (it is printed in any case).
     #[arg(long)]
     pub hash: bool,
+    /// Write `-o` even when its estimated size is over 1 GiB (the poses are
+    /// also held in memory until written).
+    #[arg(long)]
+    pub allow_large_output: bool,
+}
+
+/// The estimated BVH size above which `-o` is refused without
+/// `--allow-large-output`: 1 GiB.
+pub const LARGE_OUTPUT_BYTES: f64 = (1u64 << 30) as f64;
+
+/// The estimated bytes of the BVH `-o` writes: a motion row per tick of
+/// three values for each joint's rotation and three for the root's
+/// position, about 11 characters each, and the hierarchy (a rounding).
+fn estimated_output(ticks: u64, joints: usize) -> f64 {
+    ticks as f64 * (3.0 * joints as f64 + 3.0) * 11.0
 }
 
 /// Replays the trace and writes what was asked for.
@@ -35,6 +50,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let inputs = trace
         .player(&def.button_names(), def.tick_rate)
         .map_err(|e| CliError::Input(format!("{}: {e}", args.trace.display())))?;
+    if let Some(path) = args.output.as_ref().filter(|_| !args.allow_large_output) {
+        let bytes = estimated_output(trace.ticks, def.skeleton.len());
+        if bytes > LARGE_OUTPUT_BYTES {
+            return Err(CliError::Input(format!(
+                "{}: {} ticks would write about {:.1} GiB of BVH (and hold every pose in memory); pass --allow-large-output to write it anyway",
+                path.display(),
+                trace.ticks,
+                bytes / LARGE_OUTPUT_BYTES
+            )));
+        }
+    }
     let options = ReplayOptions {
         keep_poses: args.output.is_some(),
         seams: args.timeline.is_some(),
