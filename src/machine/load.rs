@@ -32,14 +32,97 @@ use super::source::{Spanned, with_scanner};
 use crate::blend::InertializeConfig;
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::Skeleton;
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
 /// The name that means "any state" in a transition's `from`.
 pub const ANY_STATE: &str = "*";
 
+/// The tick rates a states file may ask for, per second. A tick of 1 ms is
+/// finer than any display or physics step needs, and the similarity
+/// matrices grow with the square of the rate: at 10,000 per second a pair
+/// of 30 s clips needs 3.6 GB.
+pub const TICK_RATES: std::ops::RangeInclusive<f64> = 1.0..=1000.0;
+
+/// The playback speeds a state may have. The top bound is also the most
+/// frames of its clip one tick may advance; the bottom keeps every pending
+/// transition's countdown (frames left ÷ speed ticks) finite and short.
+pub const SPEEDS: std::ops::RangeInclusive<f32> = 0.01..=100.0;
+
+/// The most frames a clip may have once resampled to the tick rate: about
+/// 17 minutes at 1000 per second, 4.9 hours at 60.
+pub const MAX_CLIP_FRAMES: usize = 1 << 20;
+
+/// The largest states file, in bytes (4 MiB): a file of 10,000 states is
+/// about 0.6 MiB.
+pub const MAX_SOURCE_BYTES: usize = 4 << 20;
+
+/// The memory budget when neither the states file (`memory_budget_mb`) nor
+/// [`LoadOptions`] sets one: 1 GiB for the resampled clips, their matching
+/// features and the similarity matrices together.
+pub const DEFAULT_MEMORY_BUDGET: u64 = 1 << 30;
+
+/// How a states file is loaded from code.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// The most bytes the prepared clips, features and matrices may take;
+    /// it overrides the file's `memory_budget_mb`. `None`: the file's, or
+    /// [`DEFAULT_MEMORY_BUDGET`].
+    pub memory_budget: Option<u64>,
+}
+
+/// Bytes promised against the memory budget so far.
+struct Budget {
+    limit: f64,
+    used: f64,
+}
+
+impl Budget {
+    /// Takes `bytes` from the budget, or returns the total it would reach.
+    fn take(&mut self, bytes: f64) -> Result<(), f64> {
+        let total = self.used + bytes;
+        if total > self.limit {
+            return Err(total);
+        }
+        self.used = total;
+        Ok(())
+    }
+}
+
+/// The error for a states file of `bytes` bytes, over [`MAX_SOURCE_BYTES`].
+fn too_large(path: &Path, bytes: u64) -> LoadErrors {
+    LoadErrors(vec![Diagnostic {
+        file: path.to_path_buf(),
+        line: 0,
+        column: 0,
+        message: format!(
+            "the states file is {}, larger than the {} a states file may be",
+            mib(bytes as f64),
+            mib(MAX_SOURCE_BYTES as f64)
+        ),
+    }])
+}
+
+/// Bytes as MiB, for messages.
+fn mib(bytes: f64) -> String {
+    format!("{:.1} MiB", bytes / f64::from(1u32 << 20))
+}
+
 /// Loads and validates a states file.
 pub fn load(path: &Path) -> Result<Definition, LoadErrors> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// Loads and validates a states file with options (a memory budget).
+pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Definition, LoadErrors> {
+    if let Some(bytes) = std::fs::metadata(path)
+        .map(|m| m.len())
+        .ok()
+        .filter(|&b| b > MAX_SOURCE_BYTES as u64)
+    {
+        return Err(too_large(path, bytes));
+    }
     let source = std::fs::read_to_string(path).map_err(|e| {
         LoadErrors(vec![Diagnostic {
             file: path.to_path_buf(),
@@ -48,16 +131,28 @@ pub fn load(path: &Path) -> Result<Definition, LoadErrors> {
             message: format!("cannot read states file: {e}"),
         }])
     })?;
-    load_source(path, &source)
+    load_source_with(path, &source, options)
 }
 
 /// Loads and validates states-file text; `path` names it in errors and
 /// anchors its relative clip paths.
 pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> {
+    load_source_with(path, source, &LoadOptions::default())
+}
+
+/// [`load_source`] with options (a memory budget).
+pub fn load_source_with(
+    path: &Path,
+    source: &str,
+    options: &LoadOptions,
+) -> Result<Definition, LoadErrors> {
+    if source.len() > MAX_SOURCE_BYTES {
+        return Err(too_large(path, source.len() as u64));
+    }
     let mut r = Reporter::new(path, source);
-    let options =
+    let ron_options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let file: ControllerFile = match with_scanner(source, || options.from_str(source)) {
+    let file: ControllerFile = match with_scanner(source, || ron_options.from_str(source)) {
         Ok(file) => file,
         Err(e) => {
             r.error_at(e.span.start.line, e.span.start.col, e.code.to_string());
@@ -65,23 +160,38 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
         }
     };
     let tick_rate = file.tick_rate.value;
-    if !(tick_rate.is_finite() && tick_rate > 0.0 && tick_rate <= 10_000.0) {
+    if !TICK_RATES.contains(&tick_rate) {
         r.error(
             file.tick_rate.offset,
-            format!("tick_rate must be between 0 and 10000 per second, found {tick_rate}"),
+            format!(
+                "tick_rate must be between {} and {} per second, found {tick_rate}",
+                TICK_RATES.start(),
+                TICK_RATES.end()
+            ),
         );
     }
     let tick_rate = if r.has_errors() { 60.0 } else { tick_rate };
+    let mut budget = memory_budget(&mut r, &file, options);
+    check_weights(&mut r, &file, source);
     duplicates(&mut r, "clip", &file.clips);
     duplicates(&mut r, "state", &file.states);
     duplicates(&mut r, "parameter", &file.parameters);
     duplicates(&mut r, "button", &file.bindings.buttons);
-    let (skeleton, clips) = load_clips(&mut r, path, &file, tick_rate);
+    let (skeleton, clips) = load_clips(&mut r, path, &file, tick_rate, &mut budget);
     let bindings = check_bindings(&mut r, &file);
     let parameters = check_parameters(&mut r, &file, &bindings);
+    let state_index = NameIndex::of(&file.states);
     let states = check_states(&mut r, &file, &clips);
-    let initial = find(&mut r, "state", &file.initial, &file.states);
-    let transitions = check_transitions(&mut r, &file, &states, &clips, &parameters, tick_rate);
+    always_cycles(&mut r, &file, &state_index);
+    let initial = find(&mut r, "state", &file.initial, (&file.states, &state_index));
+    let transitions = check_transitions(
+        &mut r,
+        (&file, &state_index),
+        &states,
+        &clips,
+        &parameters,
+        tick_rate,
+    );
     let turn_rate = file.locomotion.turn_rate.value;
     if !(turn_rate.is_finite() && turn_rate >= 0.0) {
         r.error(
@@ -90,7 +200,7 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
         );
     }
     if let Some(initial) = initial {
-        unreachable_states(&mut r, &file, initial);
+        unreachable_states(&mut r, &file, &state_index, initial);
     }
     let feet = file
         .foot_locking
@@ -106,6 +216,15 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
     let matching = file.matching.config();
+    check_matrix_budget(
+        path,
+        source,
+        &file,
+        &clips,
+        &states,
+        &transitions,
+        &mut budget,
+    )?;
     let (matrices, matrix_index) = super::matrices::build(&clips, &states, &transitions, &matching)
         .map_err(|message| {
             let mut r = Reporter::new(path, source);
@@ -132,10 +251,135 @@ pub fn load_source(path: &Path, source: &str) -> Result<Definition, LoadErrors> 
     })
 }
 
+/// The memory budget in bytes: the options', the file's or the default.
+fn memory_budget(r: &mut Reporter<'_>, file: &ControllerFile, options: &LoadOptions) -> Budget {
+    let written = file.memory_budget_mb.as_ref().and_then(|mb| {
+        let ok = mb.value.is_finite() && mb.value > 0.0;
+        if !ok {
+            r.error(
+                mb.offset,
+                format!(
+                    "memory_budget_mb must be a positive number of MiB, found {}",
+                    mb.value
+                ),
+            );
+        }
+        ok.then(|| mb.value * f64::from(1u32 << 20))
+    });
+    let limit = match options.memory_budget {
+        Some(bytes) => bytes as f64,
+        None => written.unwrap_or(DEFAULT_MEMORY_BUDGET as f64),
+    };
+    Budget { limit, used: 0.0 }
+}
+
+/// Matching weights must be finite and not negative.
+fn check_weights(r: &mut Reporter<'_>, file: &ControllerFile, source: &str) {
+    for (name, weight) in file.matching.weights.written() {
+        if let Some(w) = weight.filter(|w| !(w.value.is_finite() && w.value >= 0.0)) {
+            r.error(
+                w.offset.or_else(|| key_offset(source, name)),
+                format!(
+                    "weight {name} must be finite and 0 or more, found {}",
+                    w.value
+                ),
+            );
+        }
+    }
+}
+
+/// Where the value of the field `key:` is written, for a value no token holds (`NaN`
+/// and `inf` are not numbers to the span scanner): the first occurrence of
+/// the key not inside a name or a string and followed by a colon. The
+/// weight names are fields nowhere else in a states file.
+fn key_offset(source: &str, key: &str) -> Option<usize> {
+    source.match_indices(key).find_map(|(at, _)| {
+        let before = source[..at].chars().next_back();
+        let word = |c: char| c.is_alphanumeric() || c == '_' || c == '"';
+        let after = source[at + key.len()..].trim_start().strip_prefix(':')?;
+        let value = after.trim_start();
+        before
+            .is_none_or(|c| !word(c))
+            .then(|| source.len() - value.len())
+    })
+}
+
+/// Checks, before any is built, that the matching features and the
+/// similarity matrices fit the memory budget left after the clips; an error
+/// names the pair that does not fit, at the first transition needing it.
+fn check_matrix_budget(
+    path: &Path,
+    source: &str,
+    file: &ControllerFile,
+    clips: &[ClipData],
+    states: &[State],
+    transitions: &[Transition],
+    budget: &mut Budget,
+) -> Result<(), LoadErrors> {
+    let pairs = super::matrices::pairs(clips.len(), states, transitions);
+    let (features, matrices) = super::matrices::estimate(clips, &pairs, &file.matching.config());
+    let mut r = Reporter::new(path, source);
+    if let Err(total) = budget.take(features) {
+        r.error(
+            None,
+            format!(
+                "the matching features need {}, which brings the total to {}, over the memory budget of {}; trim the clips, lower tick_rate, or raise memory_budget_mb",
+                mib(features),
+                mib(total),
+                mib(budget.limit)
+            ),
+        );
+        return r.finish();
+    }
+    for (&(a, b), &bytes) in pairs.iter().zip(&matrices) {
+        if let Err(total) = budget.take(bytes) {
+            let at = first_transition_using(file, states, transitions, (a, b));
+            r.error(
+                at,
+                format!(
+                    "the similarity matrix of clips \"{}\" → \"{}\" ({} × {} frames) needs {}, which brings the total to {}, over the memory budget of {}; trim the clips, lower tick_rate, or raise memory_budget_mb",
+                    clips[a].name,
+                    clips[b].name,
+                    clips[a].frames(),
+                    clips[b].frames(),
+                    mib(bytes),
+                    mib(total),
+                    mib(budget.limit)
+                ),
+            );
+            return r.finish();
+        }
+    }
+    Ok(())
+}
+
+/// Where the first transition (in file order) that needs the matrix of a
+/// clip pair is written: its `to`.
+fn first_transition_using(
+    file: &ControllerFile,
+    states: &[State],
+    transitions: &[Transition],
+    (a, b): (usize, usize),
+) -> Option<usize> {
+    transitions
+        .iter()
+        .filter(|t| states[t.to].clip == b)
+        .filter(|t| {
+            states
+                .iter()
+                .enumerate()
+                .any(|(s, state)| state.clip == a && t.from.map_or(s != t.to, |f| f == s))
+        })
+        .map(|t| t.index)
+        .min()
+        .and_then(|i| file.transitions[i].to.offset)
+}
+
 /// Reports names that appear twice in a map.
 fn duplicates<T>(r: &mut Reporter<'_>, what: &str, named: &Named<T>) {
+    let index = NameIndex::of(named);
     for (i, (name, _)) in named.0.iter().enumerate() {
-        if named.0[..i].iter().any(|(n, _)| n.value == name.value) {
+        if index.get(&name.value) != Some(i) {
             r.error(
                 name.offset,
                 format!("{what} \"{}\" is defined twice", name.value),
@@ -144,19 +388,64 @@ fn duplicates<T>(r: &mut Reporter<'_>, what: &str, named: &Named<T>) {
     }
 }
 
+/// The position of each name in a map (its first entry), so that a file
+/// of thousands of states is looked up in linear time.
+struct NameIndex<'a>(HashMap<&'a str, usize>);
+
+impl<'a> NameIndex<'a> {
+    fn of<T>(named: &'a Named<T>) -> NameIndex<'a> {
+        let mut index = HashMap::with_capacity(named.0.len());
+        for (i, (name, _)) in named.0.iter().enumerate() {
+            index.entry(name.value.as_str()).or_insert(i);
+        }
+        NameIndex(index)
+    }
+
+    fn get(&self, name: &str) -> Option<usize> {
+        self.0.get(name).copied()
+    }
+}
+
 /// The index of a name in a map, or an "unknown" error with a suggestion.
 fn find<T>(
     r: &mut Reporter<'_>,
     what: &str,
     name: &Spanned<String>,
-    named: &Named<T>,
+    (named, index): (&Named<T>, &NameIndex<'_>),
 ) -> Option<usize> {
-    let found = named.0.iter().position(|(n, _)| n.value == name.value);
+    let found = index.get(&name.value);
     if found.is_none() {
         let known = named.0.iter().map(|(n, _)| n.value.as_str());
-        r.error(name.offset, unknown_name(what, &name.value, known));
+        r.error(name.offset, unknown(what, &name.value, known));
     }
     found
+}
+
+/// Names longer than this are not compared for a did-you-mean (the
+/// comparison costs the product of the lengths) and are shortened in
+/// messages.
+const LONG_NAME: usize = 256;
+
+/// `unknown {what} "name"`, as [`unknown_name`] says it, but without a
+/// suggestion and shortened for a name longer than [`LONG_NAME`].
+fn unknown<'c>(
+    what: &str,
+    name: &str,
+    candidates: impl IntoIterator<Item = &'c str> + Clone,
+) -> String {
+    if name.len() <= LONG_NAME {
+        return unknown_name(what, name, candidates);
+    }
+    let start: String = name.chars().take(32).collect();
+    format!("unknown {what} \"{start}…\" ({} bytes long)", name.len())
+}
+
+/// A did-you-mean for names up to [`LONG_NAME`] bytes.
+fn suggestion<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> Option<&'c str> {
+    if name.len() > LONG_NAME {
+        return None;
+    }
+    super::diagnostics::did_you_mean(name, candidates)
 }
 
 /// Reads, converts, maps and resamples every clip. The first clip that
@@ -166,6 +455,7 @@ fn load_clips(
     path: &Path,
     file: &ControllerFile,
     tick_rate: f64,
+    budget: &mut Budget,
 ) -> (Option<Arc<Skeleton>>, Vec<Option<ClipData>>) {
     let mut skeleton: Option<Arc<Skeleton>> = None;
     let mut out = Vec::with_capacity(file.clips.0.len());
@@ -194,6 +484,7 @@ fn load_clips(
                     .clone();
                 let clip = onto(&clip, &target, &table, def)?;
                 let clip = trim(&clip, def)?;
+                check_clip_size(&clip, tick_rate, budget, def)?;
                 let clip = at_tick_rate(clip, tick_rate, def)?;
                 Ok(clip_data(&name.value, &resolved, clip, def.looping))
             });
@@ -214,6 +505,44 @@ fn load_clips(
     (skeleton, out)
 }
 
+/// Checks, before resampling, that a clip at the tick rate has at most
+/// [`MAX_CLIP_FRAMES`] frames and fits the memory budget.
+fn check_clip_size(
+    clip: &crate::Clip,
+    tick_rate: f64,
+    budget: &mut Budget,
+    def: &super::schema::ClipDef,
+) -> Result<(), ClipProblem> {
+    let problem = |message| ClipProblem {
+        offset: def.file.offset,
+        message,
+    };
+    let frames = ((clip.frame_count() - 1) as f64 * clip.frame_time() * tick_rate).floor() + 1.0;
+    if frames > MAX_CLIP_FRAMES as f64 {
+        return Err(problem(format!(
+            "the clip has {frames:.0} frames at {tick_rate} per second, more than the {MAX_CLIP_FRAMES} a clip may have; trim it or lower tick_rate"
+        )));
+    }
+    let joints = clip.joint_count() as f64;
+    // Rotations, translations where the file has them, the root position,
+    // and the root frame and root motion of every frame.
+    let translations = if clip.translations(0).is_some() {
+        12.0
+    } else {
+        0.0
+    };
+    let bytes = frames * (joints * (16.0 + translations) + 24.0 + 64.0);
+    budget.take(bytes).map_err(|total| {
+        problem(format!(
+            "the clip at {tick_rate} per second ({frames:.0} frames of {} joints) needs {}, which brings the clips to {}, over the memory budget of {}; trim it, lower tick_rate, or raise memory_budget_mb",
+            clip.joint_count(),
+            mib(bytes),
+            mib(total),
+            mib(budget.limit)
+        ))
+    })
+}
+
 /// Compiles the bindings, checking key names, the dead zone and the
 /// button count.
 fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
@@ -222,7 +551,7 @@ fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
         if !keys.contains(&k.value) {
             r.error(
                 k.offset,
-                unknown_name("key", &k.value, keys.iter().map(String::as_str)),
+                unknown("key", &k.value, keys.iter().map(String::as_str)),
             );
         }
         k.value.clone()
@@ -303,7 +632,7 @@ fn check_parameters(
                             b.value
                         );
                         let names = bindings.buttons.iter().map(|b| b.name.as_str());
-                        if let Some(best) = super::diagnostics::did_you_mean(&b.value, names) {
+                        if let Some(best) = suggestion(&b.value, names) {
                             message.push_str(&format!("; did you mean \"{best}\"?"));
                         }
                         r.error(b.offset, message);
@@ -325,16 +654,21 @@ fn check_states(
     file: &ControllerFile,
     clips: &[Option<ClipData>],
 ) -> Vec<Option<State>> {
+    let clip_index = NameIndex::of(&file.clips);
     file.states
         .0
         .iter()
         .map(|(name, def)| {
-            let clip = find(r, "clip", &def.clip, &file.clips);
+            let clip = find(r, "clip", &def.clip, (&file.clips, &clip_index));
             let speed = def.speed.value;
-            if !(speed.is_finite() && speed > 0.0) {
+            if !SPEEDS.contains(&speed) {
                 r.error(
                     def.speed.offset,
-                    format!("speed must be positive, found {speed}"),
+                    format!(
+                        "speed must be between {} and {} (frames of the clip per tick), found {speed}",
+                        SPEEDS.start(),
+                        SPEEDS.end()
+                    ),
                 );
             }
             let clip = clip.filter(|&c| clips[c].is_some())?;
@@ -352,7 +686,7 @@ fn check_states(
 /// Compiles every transition, reporting what is wrong with each.
 fn check_transitions(
     r: &mut Reporter<'_>,
-    file: &ControllerFile,
+    (file, state_index): (&ControllerFile, &NameIndex<'_>),
     states: &[Option<State>],
     clips: &[Option<ClipData>],
     parameters: &[Parameter],
@@ -365,9 +699,9 @@ fn check_transitions(
             let from = if t.from.value == ANY_STATE {
                 Some(None)
             } else {
-                find(r, "state", &t.from, &file.states).map(Some)
+                find(r, "state", &t.from, (&file.states, state_index)).map(Some)
             };
-            let to = find(r, "state", &t.to, &file.states);
+            let to = find(r, "state", &t.to, (&file.states, state_index));
             let condition = compile_condition(r, &t.when, parameters);
             let blend = check_blend(r, t.blend.as_ref());
             let target = to
@@ -402,10 +736,8 @@ fn compile_condition(
                 "parameter \"{}\" is used but never bound (declare it under parameters)",
                 name.value
             );
-            if let Some(best) = super::diagnostics::did_you_mean(
-                &name.value,
-                parameters.iter().map(|p| p.name.as_str()),
-            ) {
+            if let Some(best) = suggestion(&name.value, parameters.iter().map(|p| p.name.as_str()))
+            {
                 message.push_str(&format!("; did you mean \"{best}\"?"));
             }
             r.error(name.offset, message);
@@ -562,53 +894,129 @@ fn check_search(
 
 /// Reports states that no chain of transitions reaches from the initial one.
 /// Works on the names as written, so that a transition with some other
-/// problem still counts as an edge (one mistake gives one error).
-fn unreachable_states(r: &mut Reporter<'_>, file: &ControllerFile, initial: usize) {
+/// problem still counts as an edge (one mistake gives one error). Linear in
+/// states and transitions: an any-state transition is reached from the
+/// initial state itself (or leads to it), so its target is always reached.
+fn unreachable_states(
+    r: &mut Reporter<'_>,
+    file: &ControllerFile,
+    index: &NameIndex<'_>,
+    initial: usize,
+) {
     let n = file.states.0.len();
-    let index = |name: &str| file.states.0.iter().position(|(s, _)| s.value == name);
-    let edges: Vec<(Option<usize>, usize)> = file
-        .transitions
-        .iter()
-        .filter_map(|t| {
-            let to = index(&t.to.value)?;
-            let from = if t.from.value == ANY_STATE {
-                None
-            } else {
-                Some(index(&t.from.value)?)
-            };
-            Some((from, to))
-        })
-        .collect();
     let mut reached = vec![false; n];
-    reached[initial] = true;
-    let mut changed = true;
-    while changed {
-        changed = false;
-        for &(from, to) in &edges {
-            let from_reached = match from {
-                Some(f) => reached[f],
-                None => (0..n).any(|s| s != to && reached[s]),
-            };
-            if from_reached && !reached[to] {
-                reached[to] = true;
-                changed = true;
-            }
+    let mut out: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut queue = vec![initial];
+    for t in &file.transitions {
+        let Some(to) = index.get(&t.to.value) else {
+            continue;
+        };
+        if t.from.value == ANY_STATE {
+            queue.push(to);
+        } else if let Some(from) = index.get(&t.from.value) {
+            out[from].push(to);
+        }
+    }
+    while let Some(s) = queue.pop() {
+        if !std::mem::replace(&mut reached[s], true) {
+            queue.extend_from_slice(&out[s]);
         }
     }
     let initial_name = &file.initial.value;
-    for (s, (name, _)) in file.states.0.iter().enumerate() {
-        if !reached[s]
-            && file.states.0[..s]
-                .iter()
-                .all(|(n, _)| n.value != name.value)
-        {
-            r.error(
-                name.offset,
-                format!(
-                    "state \"{}\" is unreachable: no chain of transitions leads to it from the initial state \"{initial_name}\"",
-                    name.value
-                ),
-            );
+    let unreached: Vec<usize> = (0..n)
+        .filter(|&s| !reached[s] && index.get(&file.states.0[s].0.value) == Some(s))
+        .collect();
+    for &s in unreached.iter().take(MAX_UNREACHABLE_REPORTS) {
+        let name = &file.states.0[s].0;
+        r.error(
+            name.offset,
+            format!(
+                "state \"{}\" is unreachable: no chain of transitions leads to it from the initial state \"{initial_name}\"",
+                name.value
+            ),
+        );
+    }
+    if let Some(&s) = unreached.get(MAX_UNREACHABLE_REPORTS) {
+        r.error(
+            file.states.0[s].0.offset,
+            format!(
+                "and {} more unreachable states from here on",
+                unreached.len() - MAX_UNREACHABLE_REPORTS
+            ),
+        );
+    }
+}
+
+/// The most unreachable states reported one by one; the rest are counted.
+const MAX_UNREACHABLE_REPORTS: usize = 100;
+
+/// Reports transitions whose condition is `Always` and that form a cycle
+/// (self-transitions aside): the character would move on from every state
+/// of it as soon as it arrived, and never settle. An any-state one leads
+/// from every state but its target, so two of them to different targets
+/// are a cycle, and so is one with an `Always` transition out of its
+/// target.
+fn always_cycles(r: &mut Reporter<'_>, file: &ControllerFile, index: &NameIndex<'_>) {
+    let n = file.states.0.len();
+    let always = file
+        .transitions
+        .iter()
+        .filter(|t| matches!(t.when, ConditionDef::Always) && t.from.value != t.to.value);
+    let mut out: Vec<Vec<(usize, &TransitionDef)>> = vec![Vec::new(); n];
+    let mut any: Vec<(usize, &TransitionDef)> = Vec::new();
+    for t in always {
+        let Some(to) = index.get(&t.to.value) else {
+            continue;
+        };
+        if t.from.value == ANY_STATE {
+            any.push((to, t));
+        } else if let Some(from) = index.get(&t.from.value) {
+            out[from].push((to, t));
         }
     }
+    let found = any
+        .iter()
+        .find(|(to, _)| any.iter().any(|(other, _)| other != to))
+        .or_else(|| any.iter().find(|(to, _)| !out[*to].is_empty()))
+        .map(|(_, t)| *t)
+        .or_else(|| explicit_cycle(&out));
+    if let Some(t) = found {
+        r.error(
+            t.to.offset,
+            format!(
+                "transitions that are Always taken form a cycle through \"{}\": the character would never settle in a state; give one of them a condition",
+                t.to.value
+            ),
+        );
+    }
+}
+
+/// A transition on a cycle of the graph `out` (state → (target, transition)),
+/// found by an iterative depth-first search.
+fn explicit_cycle<'t>(out: &[Vec<(usize, &'t TransitionDef)>]) -> Option<&'t TransitionDef> {
+    // 0: not seen, 1: on the current path, 2: done.
+    let mut mark = vec![0u8; out.len()];
+    for start in 0..out.len() {
+        if mark[start] != 0 {
+            continue;
+        }
+        let mut stack = vec![(start, 0usize)];
+        mark[start] = 1;
+        while let Some((s, next)) = stack.pop() {
+            let Some(&(to, t)) = out[s].get(next) else {
+                mark[s] = 2;
+                continue;
+            };
+            stack.push((s, next + 1));
+            match mark[to] {
+                1 => return Some(t),
+                0 => {
+                    mark[to] = 1;
+                    stack.push((to, 0));
+                }
+                _ => {}
+            }
+        }
+    }
+    None
 }
