@@ -90,9 +90,25 @@ fn replay_writes_motion_timeline_and_hash() {
     // The timeline: the keys the issue names, seams on finished transitions.
     let timeline: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let entries = timeline.as_array().unwrap();
+    let all = timeline.as_array().unwrap();
+    // Foot locks and releases: their own three keys, in tick order with the
+    // rest.
+    let feet: Vec<&serde_json::Value> = all
+        .iter()
+        .filter(|e| e["event"] == "foot_lock" || e["event"] == "foot_unlock")
+        .collect();
+    assert!(feet.len() >= 4, "the feet lock as the character walks");
+    for e in &feet {
+        assert!(e["tick"].is_u64() && e["foot"].is_string(), "{e}");
+    }
+    let ticks: Vec<u64> = all.iter().map(|e| e["tick"].as_u64().unwrap()).collect();
+    assert!(ticks.windows(2).all(|w| w[0] <= w[1]), "in tick order");
+    let entries: Vec<&serde_json::Value> = all
+        .iter()
+        .filter(|e| !feet.contains(e))
+        .collect();
     assert!(entries.len() >= 12);
-    for e in entries {
+    for e in &entries {
         for key in [
             "tick",
             "event",

@@ -94,7 +94,7 @@ fn every_problem_is_reported_at_once() {
     assert_reported(
         &found,
         position(&text, "-0.5", 0),
-        "look_ahead must be 0 or more seconds, found -0.5",
+        "max_wait must be 0 or more seconds, found -0.5",
     );
     assert_reported(
         &found,

@@ -438,7 +438,6 @@ impl Controller {
             return;
         };
         let top = *self.top();
-        let (tick, events, dropped) = (self.tick, &mut self.foot_events, &mut self.dropped_events);
         self.foot_locker.apply(
             settings,
             &def.skeleton,
@@ -446,14 +445,19 @@ impl Controller {
             |k| settings.contact(top.clip, top.time, k),
             def.dt() as f32,
             &mut self.output,
-            |foot, change| {
-                if events.len() < EVENT_CAPACITY {
-                    events.push(FootEvent { tick, foot, change });
-                } else {
-                    *dropped += 1;
-                }
-            },
         );
+        for &(foot, change) in self.foot_locker.changes() {
+            let event = FootEvent {
+                tick: self.tick,
+                foot,
+                change,
+            };
+            if self.foot_events.len() < EVENT_CAPACITY {
+                self.foot_events.push(event);
+            } else {
+                self.dropped_events += 1;
+            }
+        }
     }
 
     /// Parameters from input: the stick after the dead zone, its angle from

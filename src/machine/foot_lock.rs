@@ -140,6 +140,8 @@ struct Leg {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FootLocker {
     feet: Vec<FootState>,
+    /// The locks and releases of the last [`FootLocker::apply`], by foot.
+    changes: Vec<(usize, FootChange)>,
 }
 
 impl FootLocker {
@@ -148,7 +150,16 @@ impl FootLocker {
     pub fn new(feet: usize) -> FootLocker {
         FootLocker {
             feet: vec![FootState::FREE; feet],
+            // A foot can lock and be let go again in one tick.
+            changes: Vec::with_capacity(2 * feet),
         }
+    }
+
+    /// The locks and releases of the last [`FootLocker::apply`]: foot index
+    /// and what happened, in foot order.
+    #[must_use]
+    pub fn changes(&self) -> &[(usize, FootChange)] {
+        &self.changes
     }
 
     /// Whether foot `k` is locked now.
@@ -159,8 +170,8 @@ impl FootLocker {
 
     /// Writes `animated` with the locks applied into `out`, one tick of `dt`
     /// seconds on; `contact(k)` says whether the animation has foot `k` on
-    /// the floor now. `changed` hears of every lock and release.
-    /// Allocation-free.
+    /// the floor now. [`FootLocker::changes`] then lists this tick's locks
+    /// and releases. Allocation-free.
     pub fn apply(
         &mut self,
         settings: &FootLocking,
@@ -169,9 +180,9 @@ impl FootLocker {
         contact: impl Fn(usize) -> bool,
         dt: f32,
         out: &mut Pose,
-        mut changed: impl FnMut(usize, FootChange),
     ) {
         crate::blend::copy_pose(animated, out);
+        self.changes.clear();
         for (k, foot) in settings.feet.iter().enumerate() {
             let leg = place_leg(skeleton, animated, foot);
             let state = &mut self.feet[k];
@@ -180,8 +191,9 @@ impl FootLocker {
                 contact: contact(k),
                 low: animated_toe.y - f64::from(settings.floors[k]) < f64::from(LIFT_HEIGHT),
             };
+            let changes = &mut self.changes;
             state.step(settings, animated.root, &leg, ground, dt, &mut |c| {
-                changed(k, c)
+                changes.push((k, c));
             });
             let floor = f64::from(settings.floors[k]);
             let offset = state.shown_offset(settings.blend_out)
