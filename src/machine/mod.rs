@@ -46,7 +46,8 @@
 //! [`load`] (validation), [`clips`] (clip preparation), [`matrices`],
 //! [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
 //! [`search`], [`placement`], [`layer`], [`settle`], [`controller`], [`events`],
-//! [`hash`], [`replay`].
+//! [`hash`], [`replay`], [`replay_figures`] (foot skating in and out of
+//! blends, response delay and knee rates of a replay).
 
 pub mod bindings;
 pub mod clips;
@@ -63,6 +64,7 @@ pub mod matrices;
 pub mod paths;
 pub mod placement;
 pub mod replay;
+pub mod replay_figures;
 pub mod schema;
 pub mod search;
 pub mod settle;
