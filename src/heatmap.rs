@@ -32,7 +32,7 @@ pub enum HeatmapError {
 const SIZE: (u32, u32) = (900, 800);
 
 /// The font family name the heatmap registers its embedded font under.
-const FONT: &str = "clipgraph-hack";
+pub(crate) const FONT: &str = "clipgraph-hack";
 
 fn draw_error(e: impl std::fmt::Display) -> HeatmapError {
     HeatmapError::Draw(e.to_string())
@@ -46,16 +46,31 @@ pub fn heatmap_png(
     minima: &[Match],
     title: &str,
 ) -> Result<Vec<u8>, HeatmapError> {
-    plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::HACK_REGULAR)
-        .map_err(|_| HeatmapError::Draw("the embedded font does not load".into()))?;
-    let (w, h) = SIZE;
-    let mut rgb = vec![0u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_error)?;
-        draw(&root, matrix, best, minima, title)?;
-        root.present().map_err(draw_error)?;
+    if !register_font() {
+        return Err(HeatmapError::Draw("the embedded font does not load".into()));
     }
+    render_png(SIZE, |root| {
+        root.fill(&WHITE).map_err(draw_error)?;
+        draw(root, matrix, best, minima, title)?;
+        root.present().map_err(draw_error)
+    })
+}
+
+/// Registers the embedded Hack font as [`FONT`]; false if it does not load.
+pub(crate) fn register_font() -> bool {
+    plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::HACK_REGULAR)
+        .is_ok()
+}
+
+/// Paints a picture of `size` pixels on an RGB bitmap with `paint` and
+/// encodes it as PNG.
+pub(crate) fn render_png<E: From<png::EncodingError>>(
+    size: (u32, u32),
+    paint: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<(), E>,
+) -> Result<Vec<u8>, E> {
+    let (w, h) = size;
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    paint(&BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area())?;
     let mut bytes = Vec::new();
     {
         let mut encoder = png::Encoder::new(&mut bytes, w, h);

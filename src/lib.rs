@@ -30,6 +30,7 @@ pub mod synth;
 #[cfg(test)]
 pub(crate) mod synthetic;
 pub mod testdata;
+pub mod tradeoff_plot;
 pub mod transition;
 pub mod units;
 

@@ -7,8 +7,8 @@
 use clipgraph::Clip;
 use clipgraph::machine::definition::BlendSpec;
 use clipgraph::machine::replay_figures::{
-    DelayStats, Leg, ReplayFigures, clip_knee_extremes, clip_skating, joint_floors, knee_angle,
-    legs, measure_replay, response_delays, skating_step,
+    DelayStats, Leg, ReplayFigures, clip_knee_extremes, clip_skating, clip_sliding, joint_floors,
+    knee_angle, legs, measure_replay, response_delays, skating_step,
 };
 use clipgraph::machine::search::SearchWindow;
 use clipgraph::machine::{Controller, Event, EventKind, InputFrame, Trace};
@@ -87,10 +87,27 @@ fn a_clip_skates_against_each_joints_own_floor() {
     assert!((floors[0] - (0.9 - 0.05 - 0.8 - 0.05)).abs() < 1e-6);
     assert!(clip_skating(&standing, &feet, &floors).abs() < 1e-9);
     assert!((clip_skating(&sliding, &feet, &floors) - 100.0).abs() < 1e-6);
+    assert!((clip_sliding(&sliding, &feet, &floors) - 100.0).abs() < 1e-6);
     // Another clip 5 cm lower sets the floor: the slide is now in the air.
     let lower = leg_clip(30, |_| DVec3::new(0.0, 0.85, 0.0), |_| 0.0);
     let floors = joint_floors(&[&sliding, &lower], &feet);
     assert!(clip_skating(&sliding, &feet, &floors).abs() < 1e-9);
+    assert!(clip_sliding(&sliding, &feet, &floors).abs() < 1e-9);
+}
+
+#[test]
+fn sliding_is_not_diluted_by_steps_in_the_air() {
+    // Half the steps slide on the floor at 1 m/s, half fly 10 cm up.
+    let root = |f: usize| DVec3::new(0.0, 0.9 + if f >= 15 { 0.1 } else { 0.0 }, f as f64 * DT);
+    let hop = leg_clip(30, root, |_| 0.0);
+    let feet = toes(&hop);
+    let floors = joint_floors(&[&hop], &feet);
+    let (skating, sliding) = (
+        clip_skating(&hop, &feet, &floors),
+        clip_sliding(&hop, &feet, &floors),
+    );
+    assert!((sliding - 100.0).abs() < 1e-6, "{sliding}");
+    assert!((skating - 100.0 * 14.0 / 29.0).abs() < 1e-6, "{skating}");
 }
 
 #[test]
@@ -218,6 +235,19 @@ fn locomotion_toggling_figures_are_finite_and_split_the_whole() {
     assert!(f.skating_clips > 0.0 && f.skating > 0.0);
     assert!(f.delay.count > 10 && f.delay.median <= f.delay.p95 && f.delay.p95 <= f.delay.max);
     assert!(f.knee.clips_max_rate > 0.0 && f.knee.max_rate >= f.knee.clips_max_rate * 0.5);
+    assert!(f.sliding >= f.skating && f.sliding_clips >= f.skating_clips);
+    assert_eq!(f.delays.len(), f.delay.count);
+    let twice = ReplayFigures::pooled(&[f.clone(), f.clone()]).unwrap();
+    assert_eq!(
+        (twice.ticks, twice.blend_ticks),
+        (2 * f.ticks, 2 * f.blend_ticks)
+    );
+    assert!((twice.skating_in_blends - f.skating_in_blends).abs() < 1e-9);
+    assert_eq!(
+        (twice.delay.count, twice.delay.median),
+        (2 * f.delay.count, f.delay.median)
+    );
+    assert!(ReplayFigures::pooled(&[]).is_none());
 }
 
 #[test]
@@ -233,12 +263,16 @@ fn print_figures_of_every_trace() {
             let f = figures(states, trace);
             println!(
                 "{states:15} {trace:16} skating whole {:6.2} in blends {:6.2} outside {:6.2} \
-                 clips {:6.2} cm/s | delay median {:4.1} p95 {:4.1} max {:4.1} (n {:3}) | \
+                 clips {:6.2} | sliding {:6.2} / {:6.2} / {:6.2} clips {:6.2} cm/s | delay median {:4.1} p95 {:4.1} max {:4.1} (n {:3}) | \
                  knee {:5.2} vs clips {:5.2} °/tick, from straight {:5.2}° (clips {:5.2}°)",
                 f.skating,
                 f.skating_in_blends,
                 f.skating_outside,
                 f.skating_clips,
+                f.sliding,
+                f.sliding_in_blends,
+                f.sliding_outside,
+                f.sliding_clips,
                 f.delay.median,
                 f.delay.p95,
                 f.delay.max,

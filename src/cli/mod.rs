@@ -7,6 +7,7 @@ mod check;
 mod concat;
 mod convert;
 mod features;
+mod figures;
 mod fk;
 mod inspect;
 mod keyframe;
@@ -16,6 +17,7 @@ mod resample;
 mod retime;
 mod similarity;
 mod synth;
+mod tradeoff;
 
 #[cfg(feature = "viewer")]
 mod demo;
@@ -66,6 +68,8 @@ enum Command {
     Keyframe(keyframe::Args),
     /// Print a clip's motion features (velocities, root motion, contacts).
     Features(features::Args),
+    /// Sweep the wait penalty; plot response delay against seams and skating.
+    Tradeoff(tradeoff::Args),
     /// Generate a procedural idle, walk or run clip as BVH.
     Synth(synth::Args),
     /// Write a demo controller (procedural clips, states file, trace) to try without mocap.
@@ -116,6 +120,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Keyframe(args)) => keyframe::run(args),
         Some(Command::Features(args)) => features::run(args),
         Some(Command::Synth(args)) => synth::run(args),
+        Some(Command::Tradeoff(args)) => tradeoff::run(args),
         #[cfg(feature = "viewer")]
         Some(Command::Demo(args)) => demo::run(args),
         #[cfg(feature = "viewer")]

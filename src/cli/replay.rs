@@ -1,5 +1,5 @@
-//! `clipgraph replay STATES.ron TRACE.ron [-o OUT.bvh] [--timeline FILE.json] [--hash]`:
-//! run a controller headless over an input trace.
+//! `clipgraph replay STATES.ron TRACE.ron [-o OUT.bvh] [--timeline FILE.json] [--hash]
+//! [--figures] [--figures-json FILE.json]`: run a controller headless over an input trace.
 
 use super::CliError;
 use clipgraph::Clip;
@@ -24,6 +24,13 @@ pub struct Args {
     /// Print only the `hash: <hex>` line (it is printed in any case).
     #[arg(long)]
     pub hash: bool,
+    /// Print the figures a player sees after the replay: foot skating in and
+    /// out of blends against the clips' own, response delay, knee rates.
+    #[arg(long)]
+    pub figures: bool,
+    /// Write the figures as JSON (implies `--figures`).
+    #[arg(long)]
+    pub figures_json: Option<PathBuf>,
 }
 
 /// Replays the trace and writes what was asked for.
@@ -75,5 +82,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         );
     }
     println!("hash: {}", out.hash.hex());
+    if args.figures || args.figures_json.is_some() {
+        let inputs = trace.player(&def.button_names(), def.tick_rate);
+        let inputs = inputs.map_err(|e| CliError::Input(e.to_string()))?;
+        super::figures::report(&def, inputs, args.figures_json.as_deref())?;
+    }
     Ok(())
 }

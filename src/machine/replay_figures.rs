@@ -52,11 +52,69 @@ pub struct ReplayFigures {
     /// the ticks the replay spent in states playing it, cm/s: the reference
     /// the replay's figures compare with.
     pub skating_clips: f64,
+    /// Foot sliding over the whole replay, cm/s: the contact-weighted mean
+    /// speed `Σ w·v / Σ w` ([`crate::quality::foot_sliding`]), which steps in
+    /// the air do not dilute (0 where no foot comes near its floor).
+    pub sliding: f64,
+    /// Foot sliding over the ticks inside blend windows, cm/s.
+    pub sliding_in_blends: f64,
+    /// Foot sliding over the ticks outside blend windows, cm/s.
+    pub sliding_outside: f64,
+    /// The clips' own foot sliding ([`clip_sliding`]), weighted by the ticks
+    /// spent in states playing each, cm/s.
+    pub sliding_clips: f64,
     /// Ticks from `requested` to `started` of the transitions between
     /// different states that started.
     pub delay: DelayStats,
+    /// Every response delay, ticks, in the order the transitions started.
+    pub delays: Vec<u64>,
     /// Knee angles: the replay's fastest change and the clips' own.
     pub knee: KneeFigures,
+}
+
+impl ReplayFigures {
+    /// The figures of several replays of one definition taken together:
+    /// ticks and delays pooled, each mean weighted by the ticks it covers
+    /// (exact for skating; for sliding, whose weights are not kept, an
+    /// approximation), the knee extremes over all. `None` for no replays.
+    #[must_use]
+    pub fn pooled(all: &[ReplayFigures]) -> Option<ReplayFigures> {
+        let first = all.first()?;
+        let sum = |f: fn(&ReplayFigures) -> u64| all.iter().map(f).sum::<u64>();
+        let mean = |value: fn(&ReplayFigures) -> f64, weight: fn(&ReplayFigures) -> u64| {
+            let total = all.iter().map(|r| value(r) * weight(r) as f64).sum::<f64>();
+            let weight = sum(weight);
+            if weight == 0 {
+                0.0
+            } else {
+                total / weight as f64
+            }
+        };
+        let delays: Vec<u64> = all.iter().flat_map(|r| r.delays.iter().copied()).collect();
+        let extreme = |value: fn(&ReplayFigures) -> f64, pick: fn(f64, f64) -> f64| {
+            all.iter().map(value).fold(value(first), pick)
+        };
+        Some(ReplayFigures {
+            ticks: sum(|r| r.ticks),
+            blend_ticks: sum(|r| r.blend_ticks),
+            skating: mean(|r| r.skating, |r| r.ticks),
+            skating_in_blends: mean(|r| r.skating_in_blends, |r| r.blend_ticks),
+            skating_outside: mean(|r| r.skating_outside, |r| r.ticks - r.blend_ticks),
+            skating_clips: mean(|r| r.skating_clips, |r| r.ticks),
+            sliding: mean(|r| r.sliding, |r| r.ticks),
+            sliding_in_blends: mean(|r| r.sliding_in_blends, |r| r.blend_ticks),
+            sliding_outside: mean(|r| r.sliding_outside, |r| r.ticks - r.blend_ticks),
+            sliding_clips: mean(|r| r.sliding_clips, |r| r.ticks),
+            delay: DelayStats::of(&delays),
+            delays,
+            knee: KneeFigures {
+                max_rate: extreme(|r| r.knee.max_rate, f64::max),
+                clips_max_rate: extreme(|r| r.knee.clips_max_rate, f64::max),
+                min_from_straight: extreme(|r| r.knee.min_from_straight, f64::min),
+                clips_min_from_straight: extreme(|r| r.knee.clips_min_from_straight, f64::min),
+            },
+        })
+    }
 }
 
 /// Statistics of response delays, in ticks.
@@ -149,9 +207,15 @@ pub fn knee_angle(hip: DVec3, knee: DVec3, ankle: DVec3) -> f64 {
 /// height over `floor` ([`contact_weight`]).
 #[must_use]
 pub fn skating_step(from: DVec3, to: DVec3, floor: f64, dt: f64) -> f64 {
+    let (weight, speed) = contact_step(from, to, floor, dt);
+    weight * speed
+}
+
+/// One step's contact weight `w(h)` and horizontal speed in cm/s.
+fn contact_step(from: DVec3, to: DVec3, floor: f64, dt: f64) -> (f64, f64) {
     let h = 0.5 * (from.y + to.y) - floor;
     let speed = DVec2::new(to.x - from.x, to.z - from.z).length() / dt;
-    100.0 * contact_weight(h) * speed
+    (contact_weight(h), 100.0 * speed)
 }
 
 /// Every clip's world joint positions, frame-major, with its joint count.
@@ -188,24 +252,32 @@ fn floors_of(positions: &[(usize, Vec<DVec3>)], joints: &[usize]) -> Vec<f64> {
 /// real and the wrap from the last frame back to frame 0 is none.
 #[must_use]
 pub fn clip_skating(clip: &Clip, joints: &[usize], floors: &[f64]) -> f64 {
-    skating_of(
-        clip.joint_count(),
-        &world_positions(clip),
-        clip.frame_time(),
-        joints,
-        floors,
-    )
+    clip_steps(clip, joints, floors).skating()
 }
 
-fn skating_of(n: usize, p: &[DVec3], dt: f64, joints: &[usize], floors: &[f64]) -> f64 {
+/// A clip's own foot sliding over its whole length, cm/s: like
+/// [`clip_skating`] but divided by the contact weight rather than the steps
+/// (`Σ w·v / Σ w`, as [`crate::quality::foot_sliding`]), so that steps in
+/// the air do not dilute it.
+#[must_use]
+pub fn clip_sliding(clip: &Clip, joints: &[usize], floors: &[f64]) -> f64 {
+    clip_steps(clip, joints, floors).sliding()
+}
+
+fn clip_steps(clip: &Clip, joints: &[usize], floors: &[f64]) -> Steps {
+    let p = world_positions(clip);
+    steps_of(clip.joint_count(), &p, clip.frame_time(), joints, floors)
+}
+
+fn steps_of(n: usize, p: &[DVec3], dt: f64, joints: &[usize], floors: &[f64]) -> Steps {
     let frames = p.len() / n.max(1);
-    let mut sum = Mean::default();
+    let mut steps = Steps::default();
     for f in 1..frames {
         for (&j, &floor) in joints.iter().zip(floors) {
-            sum.add(skating_step(p[(f - 1) * n + j], p[f * n + j], floor, dt));
+            steps.add(contact_step(p[(f - 1) * n + j], p[f * n + j], floor, dt));
         }
     }
-    sum.mean()
+    steps
 }
 
 /// The largest change of a knee angle from one frame to the next, and the
@@ -233,26 +305,43 @@ fn knee_extremes_of(n: usize, p: &[DVec3], legs: &[Leg]) -> (f64, f64) {
     (rate, straight)
 }
 
-/// A running mean.
+/// Foot steps summed: `Σ w·v`, `Σ w` and the number of steps.
 #[derive(Debug, Clone, Copy, Default)]
-struct Mean {
-    total: f64,
+struct Steps {
+    weighted: f64,
+    weight: f64,
     count: usize,
 }
 
-impl Mean {
-    fn add(&mut self, value: f64) {
-        self.total += value;
+impl Steps {
+    fn add(&mut self, (weight, speed): (f64, f64)) {
+        self.weighted += weight * speed;
+        self.weight += weight;
         self.count += 1;
     }
 
-    fn mean(self) -> f64 {
-        if self.count == 0 {
-            0.0
-        } else {
-            self.total / self.count as f64
+    fn join(self, other: Steps) -> Steps {
+        Steps {
+            weighted: self.weighted + other.weighted,
+            weight: self.weight + other.weight,
+            count: self.count + other.count,
         }
     }
+
+    /// Skating: `Σ w·v / steps`, cm/s.
+    fn skating(self) -> f64 {
+        ratio(self.weighted, self.count as f64)
+    }
+
+    /// Sliding: `Σ w·v / Σ w`, cm/s.
+    fn sliding(self) -> f64 {
+        ratio(self.weighted, self.weight)
+    }
+}
+
+/// `a / b`, or 0 where `b` is 0.
+fn ratio(a: f64, b: f64) -> f64 {
+    if b > 0.0 { a / b } else { 0.0 }
 }
 
 /// What the definition's clips themselves show: the reference side of the
@@ -263,6 +352,8 @@ pub struct ClipReference {
     pub floors: Vec<f64>,
     /// Each clip's own foot skating, cm/s ([`clip_skating`]).
     pub skating: Vec<f64>,
+    /// Each clip's own foot sliding, cm/s ([`clip_sliding`]).
+    pub sliding: Vec<f64>,
     /// The largest knee angle change per frame over every clip, radians.
     pub knee_rate: f64,
     /// The smallest distance from full extension over every clip, radians.
@@ -278,10 +369,10 @@ impl ClipReference {
         let feet = contact_joints(&def.skeleton);
         let legs = legs(&def.skeleton);
         let floors = floors_of(&positions, &feet);
-        let skating = positions
+        let steps: Vec<Steps> = positions
             .iter()
             .zip(&clips)
-            .map(|((n, p), c)| skating_of(*n, p, c.frame_time(), &feet, &floors))
+            .map(|((n, p), c)| steps_of(*n, p, c.frame_time(), &feet, &floors))
             .collect();
         let (knee_rate, knee_from_straight) = positions
             .iter()
@@ -291,7 +382,8 @@ impl ClipReference {
             });
         ClipReference {
             floors,
-            skating,
+            skating: steps.iter().map(|s| s.skating()).collect(),
+            sliding: steps.iter().map(|s| s.sliding()).collect(),
             knee_rate,
             knee_from_straight,
         }
@@ -356,8 +448,8 @@ pub struct FigureRecorder {
     /// The knee angles at the last pose, radians.
     last_knees: Vec<f64>,
     /// Skating per foot step: inside blend windows, outside.
-    inside: Mean,
-    outside: Mean,
+    inside: Steps,
+    outside: Steps,
     blend_ticks: u64,
     /// Ticks spent in states playing each clip.
     clip_ticks: Vec<u64>,
@@ -380,8 +472,8 @@ impl FigureRecorder {
             model: ModelPose::new(skeleton.len()),
             last_feet: Vec::new(),
             last_knees: Vec::new(),
-            inside: Mean::default(),
-            outside: Mean::default(),
+            inside: Steps::default(),
+            outside: Steps::default(),
             blend_ticks: 0,
             clip_ticks: vec![0; def.clips.len()],
             delays: DelayTracker::default(),
@@ -433,7 +525,7 @@ impl FigureRecorder {
         };
         let steps = feet_before.iter().zip(&self.last_feet);
         for ((a, b), floor) in steps.zip(&self.reference.floors) {
-            sum.add(skating_step(*a, *b, *floor, self.dt));
+            sum.add(contact_step(*a, *b, *floor, self.dt));
         }
         for (a, b) in knees_before.iter().zip(&self.last_knees) {
             self.knee_rate = self.knee_rate.max((b - a).abs());
@@ -445,28 +537,24 @@ impl FigureRecorder {
     #[must_use]
     pub fn figures(&self) -> ReplayFigures {
         let ticks: u64 = self.clip_ticks.iter().sum();
-        let weighted: f64 = self
-            .clip_ticks
-            .iter()
-            .zip(&self.reference.skating)
-            .map(|(&t, s)| t as f64 * s)
-            .sum();
-        let whole = Mean {
-            total: self.inside.total + self.outside.total,
-            count: self.inside.count + self.outside.count,
+        let by_ticks = |per_clip: &[f64]| {
+            let weighted = self.clip_ticks.iter().zip(per_clip);
+            ratio(weighted.map(|(&t, s)| t as f64 * s).sum(), ticks as f64)
         };
+        let whole = self.inside.join(self.outside);
         ReplayFigures {
             ticks,
             blend_ticks: self.blend_ticks,
-            skating: whole.mean(),
-            skating_in_blends: self.inside.mean(),
-            skating_outside: self.outside.mean(),
-            skating_clips: if ticks == 0 {
-                0.0
-            } else {
-                weighted / ticks as f64
-            },
+            skating: whole.skating(),
+            skating_in_blends: self.inside.skating(),
+            skating_outside: self.outside.skating(),
+            skating_clips: by_ticks(&self.reference.skating),
+            sliding: whole.sliding(),
+            sliding_in_blends: self.inside.sliding(),
+            sliding_outside: self.outside.sliding(),
+            sliding_clips: by_ticks(&self.reference.sliding),
             delay: DelayStats::of(self.delays.delays()),
+            delays: self.delays.delays().to_vec(),
             knee: KneeFigures {
                 max_rate: self.knee_rate.to_degrees(),
                 clips_max_rate: self.reference.knee_rate.to_degrees(),
