@@ -75,7 +75,7 @@ pub fn tradeoff_png(points: &[TradeoffPoint], title: &str) -> Result<Vec<u8>, Pl
         let clips = points.iter().map(|p| p.skating_clips).sum::<f64>() / points.len() as f64;
         let skating = Panel {
             x: |p| p.skating_in_blends,
-            x_desc: "foot skating inside blends (cm/s)",
+            x_desc: "foot skating inside blend windows (cm/s, mean over steps and toes)",
             limit: Some((1.5 * clips, "1.5 × clips' own")),
         };
         seam.draw(&panels[0], points)?;
@@ -103,7 +103,8 @@ impl Panel {
     {
         let fold = |f: &dyn Fn(&TradeoffPoint) -> f64| points.iter().map(f).fold(0.0, f64::max);
         let x_top = fold(&self.x).max(self.limit.map_or(0.0, |l| l.0)) * 1.15;
-        let y_top = fold(&|p| p.delay_p95).max(1.0) * 1.15;
+        // Headroom above the points for the legend.
+        let y_top = fold(&|p| p.delay_p95).max(1.0) * 1.4;
         let mut chart = ChartBuilder::on(area)
             .margin(12)
             .x_label_area_size(48)
@@ -127,11 +128,14 @@ impl Panel {
                 .draw_series([Text::new(label, (x, y_top * 0.97), (FONT, 13))])
                 .map_err(draw_error)?;
         }
-        let series: [(&str, fn(&TradeoffPoint) -> f64, RGBColor); 2] = [
-            ("median", |p| p.delay_median, BLUE),
-            ("p95", |p| p.delay_p95, RED),
+        // Points this close share a label: about the size of one.
+        let near = (x_top * 0.04, y_top * 0.03);
+        // Median labels right of their points, p95 labels left.
+        let series: [(&str, fn(&TradeoffPoint) -> f64, RGBColor, bool); 2] = [
+            ("median", |p| p.delay_median, BLUE, false),
+            ("p95", |p| p.delay_p95, RED, true),
         ];
-        for (name, y, colour) in series {
+        for (name, y, colour, left) in series {
             let xy: Vec<(f64, f64)> = points.iter().map(|p| ((self.x)(p), y(p))).collect();
             chart
                 .draw_series([PathElement::new(xy.clone(), colour.stroke_width(2))])
@@ -144,21 +148,41 @@ impl Panel {
                 .draw_series(xy.iter().map(|&c| Circle::new(c, 5, colour.filled())))
                 .map_err(draw_error)?;
             chart
-                .draw_series(points.iter().zip(&xy).map(|(p, &(x, y))| {
-                    let at = (x, y + y_top * 0.015);
-                    Text::new(format!("λ={}", p.penalty), at, (FONT, 12).into_font())
+                .draw_series(labels(points, &xy, near).into_iter().map(|(c, label)| {
+                    let width = 7 * label.chars().count() as i32;
+                    let x = if left { -8 - width } else { 8 };
+                    EmptyElement::at(c) + Text::new(label, (x, -6), (FONT, 12).into_font())
                 }))
                 .map_err(draw_error)?;
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(SeriesLabelPosition::UpperLeft)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .label_font((FONT, 14))
             .draw()
             .map_err(draw_error)
     }
+}
+
+/// The points of one series with their penalty labels; points closer than
+/// `near` (in x and in y) to an earlier one share its label (`λ=10, 20`).
+fn labels(
+    points: &[TradeoffPoint],
+    xy: &[(f64, f64)],
+    near: (f64, f64),
+) -> Vec<((f64, f64), String)> {
+    let mut out: Vec<((f64, f64), String)> = Vec::new();
+    let close =
+        |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < near.0 && (a.1 - b.1).abs() < near.1;
+    for (p, &c) in points.iter().zip(xy) {
+        match out.iter_mut().find(|(at, _)| close(*at, c)) {
+            Some((_, label)) => *label += &format!(", {}", p.penalty),
+            None => out.push((c, format!("λ={}", p.penalty))),
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -183,5 +207,23 @@ mod tests {
             .read_info()
             .unwrap();
         assert_eq!((reader.info().width, reader.info().height), SIZE);
+    }
+
+    #[test]
+    fn points_close_together_share_a_label() {
+        let point = |penalty| TradeoffPoint {
+            penalty,
+            delay_median: 0.0,
+            delay_p95: 0.0,
+            worst_seam: 0.0,
+            skating_in_blends: 0.0,
+            skating_clips: 0.0,
+        };
+        let points = [point(0.5), point(10.0), point(20.0)];
+        let xy = [(1.0, 2.0), (3.0, 4.0), (3.05, 4.0)];
+        let labels = labels(&points, &xy, (0.1, 0.1));
+        assert_eq!(labels[0], ((1.0, 2.0), "λ=0.5".to_string()));
+        assert_eq!(labels[1], ((3.0, 4.0), "λ=10, 20".to_string()));
+        assert_eq!(labels.len(), 2);
     }
 }
