@@ -129,7 +129,7 @@ impl Panel {
                 .map_err(draw_error)?;
         }
         // Points this close share a label: about the size of one.
-        let near = (x_top * 0.04, y_top * 0.03);
+        let near = (x_top * 0.06, y_top * 0.03);
         // Median labels right of their points, p95 labels left.
         let series: [(&str, fn(&TradeoffPoint) -> f64, RGBColor, bool); 2] = [
             ("median", |p| p.delay_median, BLUE, false),
@@ -147,13 +147,24 @@ impl Panel {
             chart
                 .draw_series(xy.iter().map(|&c| Circle::new(c, 5, colour.filled())))
                 .map_err(draw_error)?;
-            chart
-                .draw_series(labels(points, &xy, near).into_iter().map(|(c, label)| {
+            let (pixels, _) = chart.plotting_area().get_pixel_range();
+            let placed: Vec<_> = labels(points, &xy, near)
+                .into_iter()
+                .map(|(c, label)| {
+                    // Hack at 12 px is 7 px a character; keep the label inside.
                     let width = 7 * label.chars().count() as i32;
-                    let x = if left { -8 - width } else { 8 };
+                    let at = chart.backend_coord(&c).0;
+                    let fits_left = at - 8 - width >= pixels.start;
+                    let fits_right = at + 8 + width <= pixels.end;
+                    let x = if (left && fits_left) || !fits_right {
+                        -8 - width
+                    } else {
+                        8
+                    };
                     EmptyElement::at(c) + Text::new(label, (x, -6), (FONT, 12).into_font())
-                }))
-                .map_err(draw_error)?;
+                })
+                .collect();
+            chart.draw_series(placed).map_err(draw_error)?;
         }
         chart
             .configure_series_labels()
