@@ -84,6 +84,31 @@ pub fn tradeoff_png(points: &[TradeoffPoint], title: &str) -> Result<Vec<u8>, Pl
     })
 }
 
+/// One delay series of a panel.
+struct Series {
+    name: &'static str,
+    y: fn(&TradeoffPoint) -> f64,
+    colour: RGBColor,
+    /// Labels go left of the points (where they fit).
+    left: bool,
+}
+
+/// The median with labels right of its points, the p95 with labels left.
+const SERIES: [Series; 2] = [
+    Series {
+        name: "median",
+        y: |p| p.delay_median,
+        colour: BLUE,
+        left: false,
+    },
+    Series {
+        name: "p95",
+        y: |p| p.delay_p95,
+        colour: RED,
+        left: true,
+    },
+];
+
 /// One panel: delay up, some figure across.
 struct Panel {
     x: fn(&TradeoffPoint) -> f64,
@@ -130,12 +155,13 @@ impl Panel {
         }
         // Points this close share a label: about the size of one.
         let near = (x_top * 0.06, y_top * 0.03);
-        // Median labels right of their points, p95 labels left.
-        let series: [(&str, fn(&TradeoffPoint) -> f64, RGBColor, bool); 2] = [
-            ("median", |p| p.delay_median, BLUE, false),
-            ("p95", |p| p.delay_p95, RED, true),
-        ];
-        for (name, y, colour, left) in series {
+        for Series {
+            name,
+            y,
+            colour,
+            left,
+        } in SERIES
+        {
             let xy: Vec<(f64, f64)> = points.iter().map(|p| ((self.x)(p), y(p))).collect();
             chart
                 .draw_series([PathElement::new(xy.clone(), colour.stroke_width(2))])
