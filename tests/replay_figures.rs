@@ -250,6 +250,64 @@ fn locomotion_toggling_figures_are_finite_and_split_the_whole() {
     assert!(ReplayFigures::pooled(&[]).is_none());
 }
 
+/// Runs the binary, asserts that it succeeds and returns its stdout.
+fn clipgraph(args: &[&std::ffi::OsStr]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_clipgraph"))
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn replay_prints_and_writes_the_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("figures.json");
+    let states = root().join("states/locomotion.ron");
+    let trace = root().join("tests/traces/walk_run.ron");
+    let args = ["replay".as_ref(), states.as_os_str(), trace.as_os_str()];
+    let out = clipgraph(&[&args[..], &["--figures-json".as_ref(), json.as_os_str()]].concat());
+    for line in [
+        "foot skating",
+        "foot sliding",
+        "response delay",
+        "knee angle",
+    ] {
+        assert!(out.contains(line), "{out}");
+    }
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let f = figures("locomotion.ron", "walk_run.ron");
+    assert_eq!(written["ticks"], f.ticks);
+    assert_eq!(written["delay"]["count"], f.delay.count);
+    assert_eq!(written["skating_in_blends"], f.skating_in_blends);
+}
+
+#[test]
+fn tradeoff_prints_a_row_per_penalty_and_writes_a_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("tradeoff.png");
+    let states = root().join("states/locomotion.ron");
+    let trace = root().join("tests/traces/walk_run.ron");
+    let out = clipgraph(&[
+        "tradeoff".as_ref(),
+        states.as_os_str(),
+        trace.as_os_str(),
+        "-o".as_ref(),
+        png.as_os_str(),
+        "--penalties".as_ref(),
+        "0,20".as_ref(),
+    ]);
+    let rows: Vec<&str> = out.lines().skip(1).take(2).collect();
+    assert!(
+        rows[0].trim_start().starts_with("0 ") && rows[1].trim_start().starts_with("20 "),
+        "{out}"
+    );
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+}
+
 #[test]
 #[ignore = "needs ../shared/mocap"]
 fn print_figures_of_every_trace() {
@@ -260,7 +318,7 @@ fn print_figures_of_every_trace() {
             "sharp_turns.ron",
             "toggling.ron",
         ] {
-            let f = figures(states, trace);
+            let f = figures(states, &trace);
             println!(
                 "{states:15} {trace:16} skating whole {:6.2} in blends {:6.2} outside {:6.2} \
                  clips {:6.2} | sliding {:6.2} / {:6.2} / {:6.2} clips {:6.2} cm/s | delay median {:4.1} p95 {:4.1} max {:4.1} (n {:3}) | \
