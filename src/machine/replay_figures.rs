@@ -12,7 +12,12 @@
 //! Foot skating is [`crate::quality`]'s measure, `w(h)·|Δp_xz|/dt` averaged
 //! over steps and feet in cm/s, on the contact joints (the toes), with `h`
 //! the height over *that joint's own floor*: the lowest it goes in any of the
-//! definition's clips. A tick is in a *blend window* when a transition is in
+//! definition's clips. Beside it, *sliding* divides by the contact weight
+//! instead of the steps (`Σ w·v / Σ w`, [`crate::quality::foot_sliding`]):
+//! how fast a foot that is down slides, however rarely it is down. A clip
+//! that stands higher than the others (games105's run is 5 cm above its
+//! turning walks) is mostly in the air on the shared floors and adds little
+//! to either. A tick is in a *blend window* when a transition is in
 //! flight after it, or one started in it (a cut blends for no tick at all,
 //! but its seam step is still a transition's step).
 //!
@@ -24,7 +29,7 @@ use super::controller::Controller;
 use super::definition::Definition;
 use super::events::{Event, EventKind};
 use super::input::InputFrame;
-use crate::body_parts::contact_joints;
+use crate::body_parts::{BodyPart, contact_joints};
 use crate::clip::Clip;
 use crate::fk::{ModelPose, local_to_model};
 use crate::quality::{contact_weight, percentile, world_positions};
@@ -174,13 +179,15 @@ pub struct Leg {
     pub toe: usize,
 }
 
-/// The legs of a skeleton: toe → ankle → knee → hip up from each contact
-/// joint ([`contact_joints`]) that has three ancestors.
+/// The legs of a skeleton: toe → ankle → knee → hip up from each toe joint
+/// ([`BodyPart::LeftToe`], [`BodyPart::RightToe`]) that has three
+/// ancestors. A rig without toe joints has none.
 #[must_use]
 pub fn legs(skeleton: &Skeleton) -> Vec<Leg> {
-    contact_joints(skeleton)
+    [BodyPart::LeftToe, BodyPart::RightToe]
         .into_iter()
-        .filter_map(|toe| {
+        .filter_map(|part| {
+            let toe = part.find(skeleton)?;
             let ankle = skeleton.parents[toe]?;
             let knee = skeleton.parents[ankle]?;
             let hip = skeleton.parents[knee]?;
