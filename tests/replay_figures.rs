@@ -312,12 +312,8 @@ fn tradeoff_prints_a_row_per_penalty_and_writes_a_png() {
 #[ignore = "needs ../shared/mocap"]
 fn print_figures_of_every_trace() {
     for states in ["locomotion.ron", "games105.ron"] {
-        for trace in [
-            "walk_run.ron",
-            "circles.ron",
-            "sharp_turns.ron",
-            "toggling.ron",
-        ] {
+        let traces = ["walk_run", "circles", "sharp_turns", "toggling", "one_hour"];
+        for trace in traces.map(|t| format!("{t}.ron")) {
             let f = figures(states, &trace);
             println!(
                 "{states:15} {trace:16} skating whole {:6.2} in blends {:6.2} outside {:6.2} \
