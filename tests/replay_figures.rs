@@ -165,7 +165,7 @@ fn event(tick: u64, kind: EventKind, transition: usize, from: usize, to: usize) 
 
 #[test]
 fn delays_pair_requests_with_starts_between_different_states() {
-    use EventKind::{Finished, Interrupted, Requested, Started};
+    use EventKind::{Cancelled, Finished, Interrupted, Requested, Started};
     let timeline = [
         event(10, Requested, 0, 0, 1),
         event(15, Started, 0, 0, 1),
@@ -176,10 +176,16 @@ fn delays_pair_requests_with_starts_between_different_states() {
         event(40, Requested, 2, 1, 2),
         event(40, Interrupted, 1, 1, 1),
         event(40, Started, 2, 1, 2),
-        // Asked again (a request dropped in between): the last one counts.
+        // Asked, dropped and asked again: the last request counts.
         event(50, Requested, 3, 2, 0),
+        event(52, Cancelled, 3, 2, 0),
         event(55, Requested, 3, 2, 0),
         event(60, Started, 3, 2, 0),
+        // Cancelled and never asked again, then started with no request of
+        // its own (not a real log): nothing to pair with.
+        event(62, Requested, 4, 0, 2),
+        event(63, Cancelled, 4, 0, 2),
+        event(64, Started, 4, 0, 2),
         // Never started.
         event(70, Requested, 0, 0, 1),
     ];

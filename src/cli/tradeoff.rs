@@ -29,7 +29,8 @@ pub struct Args {
     /// Where to write the PNG.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
-    /// The wait penalties to try, cost per second waited, comma separated.
+    /// The wait penalties to try, comma separated: cost per second waited,
+    /// in units of each matrix's spread, as a states file gives them.
     #[arg(long, value_delimiter = ',', default_value = "0,0.5,1,2,5,10,20")]
     pub penalties: Vec<f32>,
 }

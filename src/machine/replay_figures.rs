@@ -399,8 +399,8 @@ impl ClipReference {
 
 /// Pairs `requested` with `started` events and keeps the delays of the
 /// transitions between different states. A request is keyed by transition
-/// and source state; a later request of the same key replaces it (one that
-/// was dropped in between). Events of other kinds are ignored.
+/// and source state; `cancelled` drops it, and a later request of the same
+/// key replaces it. Events of other kinds are ignored.
 #[derive(Debug, Clone, Default)]
 pub struct DelayTracker {
     requested: BTreeMap<(usize, usize), u64>,
@@ -420,6 +420,9 @@ impl DelayTracker {
                 if let Some(tick) = asked.filter(|_| event.from != event.to) {
                     self.delays.push(event.tick.saturating_sub(tick));
                 }
+            }
+            EventKind::Cancelled => {
+                self.requested.remove(&key);
             }
             _ => {}
         }
