@@ -125,7 +125,12 @@ impl SimilarityMatrix {
     /// empty matrix.
     #[must_use]
     pub fn spread(&self) -> f32 {
-        let mut costs: Vec<f32> = self.costs.iter().copied().filter(|c| c.is_finite()).collect();
+        let mut costs: Vec<f32> = self
+            .costs
+            .iter()
+            .copied()
+            .filter(|c| c.is_finite())
+            .collect();
         if costs.is_empty() {
             return 0.0;
         }

@@ -150,7 +150,8 @@ impl Panel {
                 .draw_series([PathElement::new([(x, 0.0), (x, y_top)], style)])
                 .map_err(draw_error)?;
             chart
-                .draw_series([Text::new(label, (x, y_top * 0.97), (FONT, 13))])
+                // Below the legend, which sits in the top left corner.
+                .draw_series([Text::new(label, (x, y_top * 0.8), (FONT, 13))])
                 .map_err(draw_error)?;
         }
         // Points this close share a label: about the size of one.
@@ -187,7 +188,9 @@ impl Panel {
                     } else {
                         8
                     };
-                    EmptyElement::at(c) + Text::new(label, (x, -6), (FONT, 12).into_font())
+                    // p95 labels sit higher, clear of median ones on the same spot.
+                    let y = if left { -20 } else { -6 };
+                    EmptyElement::at(c) + Text::new(label, (x, y), (FONT, 12).into_font())
                 })
                 .collect();
             chart.draw_series(placed).map_err(draw_error)?;

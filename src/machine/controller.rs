@@ -390,7 +390,8 @@ impl Controller {
         let events = std::mem::take(&mut self.events);
         let foot_events = std::mem::take(&mut self.foot_events);
         let same_feet = same_skeleton
-            && old.foot_locking.as_ref().map(|f| &f.feet) == def.foot_locking.as_ref().map(|f| &f.feet);
+            && old.foot_locking.as_ref().map(|f| &f.feet)
+                == def.foot_locking.as_ref().map(|f| &f.feet);
         let locks = same_feet.then(|| {
             (
                 std::mem::replace(&mut self.foot_locker, FootLocker::new(0)),
@@ -539,9 +540,9 @@ impl Controller {
         } else {
             (first as usize).min(last.saturating_sub(1))
         };
-        let matrix = def.matrix_position(top.clip, target_clip).expect(
-            "a matrix exists for every pair a transition can use",
-        );
+        let matrix = def
+            .matrix_position(top.clip, target_clip)
+            .expect("a matrix exists for every pair a transition can use");
         let window = SearchWindow {
             first_source,
             // Waiting longer than one pass of the source revisits the same
@@ -823,7 +824,13 @@ fn advance_layers(def: &Definition, layers: &mut [Layer], stick: Vec2, turning: 
         return;
     }
     let before = layers[top].placement.yaw;
-    steer(&mut layers[top].placement, turning, stick, def.turn_rate, dt);
+    steer(
+        &mut layers[top].placement,
+        turning,
+        stick,
+        def.turn_rate,
+        dt,
+    );
     let turn = wrap_angle(layers[top].placement.yaw - before);
     for layer in layers[..top].iter_mut() {
         if def.states[layer.state].steer {

@@ -65,7 +65,11 @@ pub fn check(r: &mut Reporter<'_>, def: &FootLockingDef, skeleton: &Skeleton) ->
         value.value
     };
     FootSettings {
-        release_distance: number(&def.release_distance, "release_distance (metres)", (0.0, 10.0)),
+        release_distance: number(
+            &def.release_distance,
+            "release_distance (metres)",
+            (0.0, 10.0),
+        ),
         reach: number(&def.reach, "reach (a fraction of the leg)", (0.5, 1.0)),
         blend_out: number(&def.blend_out, "blend_out (seconds)", (0.0, 10.0)),
         feet,
@@ -151,7 +155,11 @@ pub fn prepare(settings: FootSettings, clips: &[ClipData]) -> FootLocking {
 /// never in contact, so its feet are never locked.
 fn clip_contacts(data: &ClipData, feet: &[LockedFoot]) -> Vec<bool> {
     let config = FeatureConfig {
-        wrap: if data.looping { Wrap::Loop } else { Wrap::Clamp },
+        wrap: if data.looping {
+            Wrap::Loop
+        } else {
+            Wrap::Clamp
+        },
         feet: Some(feet.iter().map(|f| f.name.clone()).collect()),
         ..FeatureConfig::default()
     };

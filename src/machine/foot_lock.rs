@@ -178,8 +178,8 @@ impl FootState {
         }
         match self.phase {
             Phase::Locked { point, yaw } => {
-                let offset = DVec3::new(point.x - animated_toe.x, 0.0, point.z - animated_toe.z)
-                    .as_vec3();
+                let offset =
+                    DVec3::new(point.x - animated_toe.x, 0.0, point.z - animated_toe.z).as_vec3();
                 let turn = wrap_angle(yaw - animated_yaw);
                 let holds = in_contact
                     && offset.length() <= settings.release_distance
@@ -396,9 +396,17 @@ mod tests {
         let mut locked_at = None;
         for tick in 0..20 {
             let animated = pose(&skeleton, 0.01 * f64::from(tick));
-            locker.apply(&settings, &skeleton, &animated, |_| true, dt, &mut out, |k, c| {
-                changes.push((tick, k, c));
-            });
+            locker.apply(
+                &settings,
+                &skeleton,
+                &animated,
+                |_| true,
+                dt,
+                &mut out,
+                |k, c| {
+                    changes.push((tick, k, c));
+                },
+            );
             let held = toe(&skeleton, &out);
             let at = *locked_at.get_or_insert(held);
             assert!(
@@ -412,15 +420,31 @@ mod tests {
         let mut last = toe(&skeleton, &out);
         for tick in 20..40 {
             let animated = pose(&skeleton, 0.01 * f64::from(tick));
-            locker.apply(&settings, &skeleton, &animated, |_| false, dt, &mut out, |k, c| {
-                changes.push((tick, k, c));
-            });
+            locker.apply(
+                &settings,
+                &skeleton,
+                &animated,
+                |_| false,
+                dt,
+                &mut out,
+                |k, c| {
+                    changes.push((tick, k, c));
+                },
+            );
             let now = toe(&skeleton, &out);
-            assert!(now.distance(last) < 0.02, "tick {tick}: stepped {}", now.distance(last));
+            assert!(
+                now.distance(last) < 0.02,
+                "tick {tick}: stepped {}",
+                now.distance(last)
+            );
             last = now;
         }
         assert_eq!(changes[1], (20, 0, FootChange::Unlocked));
-        assert_eq!(out, pose(&skeleton, 0.39), "free again: exactly the animation");
+        assert_eq!(
+            out,
+            pose(&skeleton, 0.39),
+            "free again: exactly the animation"
+        );
     }
 
     #[test]
@@ -433,11 +457,19 @@ mod tests {
         for tick in 0..60 {
             // The body runs away at 3 cm a tick while the foot is held.
             let animated = pose(&skeleton, 0.03 * f64::from(tick));
-            locker.apply(&settings, &skeleton, &animated, |_| true, 1.0 / 60.0, &mut out, |_, c| {
-                if c == FootChange::Unlocked {
-                    released.get_or_insert(tick);
-                }
-            });
+            locker.apply(
+                &settings,
+                &skeleton,
+                &animated,
+                |_| true,
+                1.0 / 60.0,
+                &mut out,
+                |_, c| {
+                    if c == FootChange::Unlocked {
+                        released.get_or_insert(tick);
+                    }
+                },
+            );
             let mut model = ModelPose::new(5);
             local_to_model(&skeleton, &out, &mut model);
             let (hip, ankle) = (model.positions[1], model.positions[3]);

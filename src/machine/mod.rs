@@ -79,10 +79,10 @@ pub mod trace;
 
 pub use bindings::Bindings;
 pub use controller::{Controller, EVENT_CAPACITY, FootEvent, TransitionInFlight};
-pub use foot_lock::FootChange;
 pub use definition::{BlendSpec, Definition};
 pub use diagnostics::{Diagnostic, LoadErrors};
 pub use events::{Event, EventKind};
+pub use foot_lock::FootChange;
 pub use hash::PoseHash;
 pub use input::{Buttons, InputFrame};
 pub use trace::{Trace, TraceError, TracePlayer, TraceRecorder};

@@ -15,9 +15,9 @@
 //! frame on): ordinary motion is not perfectly smooth either.
 
 use super::controller::{Controller, FootEvent};
-use super::foot_lock::FootChange;
 use super::definition::ClipData;
 use super::events::{Event, EventKind};
+use super::foot_lock::FootChange;
 use super::hash::PoseHash;
 use super::input::InputFrame;
 use crate::clip::Clip;
@@ -186,7 +186,12 @@ pub fn replay(
             }
             timeline.push(entry);
         }
-        foot_timeline.extend(controller.foot_events().iter().map(|e| foot_entry(controller, e)));
+        foot_timeline.extend(
+            controller
+                .foot_events()
+                .iter()
+                .map(|e| foot_entry(controller, e)),
+        );
         controller.clear_events();
         let done = tick;
         jobs.retain(|job| {
