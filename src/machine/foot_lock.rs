@@ -577,10 +577,8 @@ mod tests {
                 |_| true,
                 dt,
                 &mut out,
-                |k, c| {
-                    changes.push((tick, k, c));
-                },
             );
+            changes.extend(locker.changes().iter().map(|&(k, c)| (tick, k, c)));
             let held = toe(&skeleton, &out);
             let at = *locked_at.get_or_insert(held);
             assert!(
@@ -601,10 +599,8 @@ mod tests {
                 |_| false,
                 dt,
                 &mut out,
-                |k, c| {
-                    changes.push((tick, k, c));
-                },
             );
+            changes.extend(locker.changes().iter().map(|&(k, c)| (tick, k, c)));
             let now = toe(&skeleton, &out);
             assert!(
                 now.distance(last) < 0.02,
@@ -638,12 +634,10 @@ mod tests {
                 |_| true,
                 1.0 / 60.0,
                 &mut out,
-                |_, c| {
-                    if c == FootChange::Unlocked {
-                        released.get_or_insert(tick);
-                    }
-                },
             );
+            if locker.changes().iter().any(|&(_, c)| c == FootChange::Unlocked) {
+                released.get_or_insert(tick);
+            }
             let mut model = ModelPose::new(5);
             local_to_model(&skeleton, &out, &mut model);
             let (hip, ankle) = (model.positions[1], model.positions[3]);

@@ -50,7 +50,8 @@
 //! [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
 //! [`search`], [`placement`], [`layer`], [`settle`], [`controller`], [`events`],
 //! [`foot_contacts`] (load), [`foot_lock`] (tick),
-//! [`hash`], [`replay`].
+//! [`hash`], [`replay`], [`replay_figures`] (foot skating in and out of
+//! blends, response delay and knee rates of a replay).
 
 pub mod bindings;
 pub mod clips;
@@ -69,6 +70,7 @@ pub mod matrices;
 pub mod paths;
 pub mod placement;
 pub mod replay;
+pub mod replay_figures;
 pub mod schema;
 pub mod search;
 pub mod settle;
