@@ -103,10 +103,7 @@ fn replay_writes_motion_timeline_and_hash() {
     }
     let ticks: Vec<u64> = all.iter().map(|e| e["tick"].as_u64().unwrap()).collect();
     assert!(ticks.windows(2).all(|w| w[0] <= w[1]), "in tick order");
-    let entries: Vec<&serde_json::Value> = all
-        .iter()
-        .filter(|e| !feet.contains(e))
-        .collect();
+    let entries: Vec<&serde_json::Value> = all.iter().filter(|e| !feet.contains(e)).collect();
     assert!(entries.len() >= 12);
     for e in &entries {
         for key in [

@@ -231,6 +231,15 @@ impl Controller {
         }
     }
 
+    /// The pose of the blends alone, before foot locking: what the seam
+    /// figures of a transition measure (a blend's quality), while
+    /// [`Controller::pose`] is what is shown. The same as `pose` without
+    /// foot locking.
+    #[must_use]
+    pub fn blended_pose(&self) -> &Pose {
+        &self.pose
+    }
+
     /// Whether foot `k` of the definition's locked feet is locked now.
     #[must_use]
     pub fn foot_locked(&self, k: usize) -> bool {

@@ -570,14 +570,7 @@ mod tests {
         let mut locked_at = None;
         for tick in 0..20 {
             let animated = pose(&skeleton, 0.01 * f64::from(tick));
-            locker.apply(
-                &settings,
-                &skeleton,
-                &animated,
-                |_| true,
-                dt,
-                &mut out,
-            );
+            locker.apply(&settings, &skeleton, &animated, |_| true, dt, &mut out);
             changes.extend(locker.changes().iter().map(|&(k, c)| (tick, k, c)));
             let held = toe(&skeleton, &out);
             let at = *locked_at.get_or_insert(held);
@@ -592,14 +585,7 @@ mod tests {
         let mut last = toe(&skeleton, &out);
         for tick in 20..40 {
             let animated = pose(&skeleton, 0.01 * f64::from(tick));
-            locker.apply(
-                &settings,
-                &skeleton,
-                &animated,
-                |_| false,
-                dt,
-                &mut out,
-            );
+            locker.apply(&settings, &skeleton, &animated, |_| false, dt, &mut out);
             changes.extend(locker.changes().iter().map(|&(k, c)| (tick, k, c)));
             let now = toe(&skeleton, &out);
             assert!(
@@ -635,7 +621,11 @@ mod tests {
                 1.0 / 60.0,
                 &mut out,
             );
-            if locker.changes().iter().any(|&(_, c)| c == FootChange::Unlocked) {
+            if locker
+                .changes()
+                .iter()
+                .any(|&(_, c)| c == FootChange::Unlocked)
+            {
                 released.get_or_insert(tick);
             }
             let mut model = ModelPose::new(5);

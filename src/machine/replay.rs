@@ -7,7 +7,10 @@
 //!                                   events ─▶ timeline ◀──── seam figures
 //! ```
 //!
-//! Seam figures follow [`crate::quality`]: the output over the transition
+//! Seam figures follow [`crate::quality`]: the blended output (before foot
+//! locking, [`Controller::blended_pose`]: the seam is the blend's quality;
+//! what the locks do to the legs is measured by
+//! [`super::replay_figures`]) over the transition
 //! (from 3 ticks before it starts to 3 after it finishes) is compared with
 //! the 99th percentiles of the source and target clips. Alongside, the
 //! *floor* is the same figure measured on the clips themselves over the same
@@ -160,7 +163,8 @@ pub fn replay(
             poses.push(pose.clone());
         }
         if options.seams {
-            crate::blend::copy_pose(pose, &mut ring[(tick as usize) % RING]);
+            let blended = controller.blended_pose();
+            crate::blend::copy_pose(blended, &mut ring[(tick as usize) % RING]);
         }
         for event in controller.events() {
             let entry = entry(controller, event);
