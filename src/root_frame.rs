@@ -127,8 +127,8 @@ impl Skeleton {
         (0..self.len())
             .filter(|&j| self.depth(j) <= 1)
             .find(|&j| {
-                let n = self.names[j].to_ascii_lowercase();
-                n == "hips" || n == "pelvis"
+                let n = &self.names[j];
+                n.eq_ignore_ascii_case("hips") || n.eq_ignore_ascii_case("pelvis")
             })
             .unwrap_or(0)
     }

@@ -5,7 +5,6 @@
 
 mod common;
 
-use clipgraph::machine::replay::{ReplayOptions, replay};
 use clipgraph::machine::{Buttons, Controller, EventKind, InputFrame};
 use common::{STATES, controller_dir};
 use glam::Vec2;
@@ -126,46 +125,58 @@ fn a_transition_whose_search_finds_no_pair_gives_way_to_the_next() {
     assert_eq!(requested, ["walk"]);
 }
 
-/// The worst velocity change across every finished inertialized seam,
-/// relative to what the clips themselves show over the same frames.
-fn worst_velocity_seam(speed: f32) -> f64 {
+/// The largest change of the root's velocity across the tick each
+/// inertialized walk → run transition starts, relative to the root's speed
+/// before it, with the run played at `speed`. The inertializer matches the
+/// target's velocity, so the root carries on at the source's velocity
+/// unless that velocity was misjudged (as it was when the playback speed
+/// was left out of it).
+fn worst_root_velocity_jump(speed: f32) -> f64 {
     let states = STATES
         .replace(
             "\"run\": (clip: \"run\"),",
             &format!("\"run\": (clip: \"run\", speed: {speed}),"),
         )
+        // A slow spring, so that its own pull in the first tick is small
+        // next to a misjudged velocity.
         .replace(
             "blend: Crossfade(duration: 0.3)",
-            "blend: Inertialize(halflife: 0.1)",
+            "blend: Inertialize(halflife: 1.0)",
         );
     let (_dir, path) = controller_dir(&states);
     let mut c = Controller::load(&path).unwrap();
-    let inputs = (0..600).map(|t| walk((t / 100) % 2 == 1));
-    let out = replay(
-        &mut c,
-        inputs,
-        ReplayOptions {
-            keep_poses: false,
-            seams: true,
-        },
-    );
-    let seams: Vec<f64> = out
-        .timeline
+    let mut roots = Vec::new();
+    let mut starts = Vec::new();
+    for t in 0..600 {
+        c.tick(&walk((t / 150) % 2 == 1));
+        roots.push(c.pose().root);
+        let def = c.definition();
+        starts.extend(
+            c.events()
+                .iter()
+                .filter(|e| e.kind == EventKind::Started && def.states[e.to].name == "run")
+                .map(|e| e.tick as usize),
+        );
+        c.clear_events();
+    }
+    assert!(starts.len() >= 2, "{starts:?}");
+    starts
         .iter()
-        .filter(|e| e.event == "finished" && e.to == "run")
-        .map(|e| e.seam.unwrap().velocity_change / e.floor.unwrap().velocity_change)
-        .collect();
-    assert!(seams.len() >= 2, "{seams:?}");
-    seams.into_iter().fold(0.0, f64::max)
+        .map(|&t| {
+            let before = roots[t] - roots[t - 1];
+            let after = roots[t + 1] - roots[t];
+            (after - before).length() / before.length()
+        })
+        .fold(0.0, f64::max)
 }
 
 #[test]
 fn inertialized_seams_stay_velocity_continuous_at_any_playback_speed() {
     for speed in [0.5, 1.0, 1.5] {
-        let worst = worst_velocity_seam(speed);
+        let jump = worst_root_velocity_jump(speed);
         assert!(
-            worst <= 1.1,
-            "speed {speed}: velocity change {worst:.2} × the clips' own"
+            jump < 0.3,
+            "speed {speed}: the root's velocity jumped by {jump:.2} of its speed"
         );
     }
 }

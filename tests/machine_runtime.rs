@@ -11,7 +11,7 @@ use glam::Vec2;
 /// The pose-stream hash of the toggle trace on the test controller. The
 /// same constant is checked by `cargo test` and `cargo test --release`, so a
 /// difference between build profiles fails one of them.
-const GOLDEN: &str = "514e8d4009d99ed8";
+const GOLDEN: &str = "a95c6334df036589";
 
 fn inputs(c: &Controller, text: &str) -> Vec<InputFrame> {
     let def = c.definition();
@@ -54,7 +54,15 @@ fn replays_agree_bit_for_bit_across_runs_and_thread_counts() {
 
 #[test]
 fn rapid_toggling_interrupts_blends_with_the_documented_kinds() {
-    let (_dir, path) = controller_dir(STATES);
+    // Run → walk leaves at once, so that letting go of run starts it while
+    // the crossfade into run still blends (a request that waits would be
+    // cancelled by the next press instead).
+    let states = STATES.replace(
+        "blend: Inertialize(halflife: 0.1),\n         search: (look_ahead: 0.3)),",
+        "blend: Inertialize(halflife: 0.1),\n         search: (max_wait: 0.0)),",
+    );
+    assert_ne!(states, STATES);
+    let (_dir, path) = controller_dir(&states);
     let mut c = Controller::load(&path).unwrap();
     let frames = inputs(&c, TOGGLE_TRACE);
     let mut saw_nested_fade = false;
@@ -97,9 +105,13 @@ fn rapid_toggling_interrupts_blends_with_the_documented_kinds() {
         "no blend was interrupted"
     );
     assert!(saw_nested_fade);
-    // Every request starts, and every start ends (finished or interrupted).
+    // Every request starts or is cancelled, and every start ends (finished
+    // or interrupted).
     let count = |k: EventKind| events.iter().filter(|e| e.kind == k).count();
-    assert_eq!(count(EventKind::Requested), count(EventKind::Started));
+    assert_eq!(
+        count(EventKind::Requested),
+        count(EventKind::Started) + count(EventKind::Cancelled)
+    );
     assert_eq!(
         count(EventKind::Started),
         count(EventKind::Finished) + count(EventKind::Interrupted)

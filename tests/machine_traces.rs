@@ -197,7 +197,9 @@ fn assert_long_run_holds_shape(states: &str, trace: &str, hash: &PoseHash) -> us
         let data = &def.clips[state.clip];
         let frame = c.clip_time() as usize;
         assert_eq!(c.clip_time(), frame as f64, "speed 1 plays whole frames");
-        local_to_model(&def.skeleton, pose, &mut shown);
+        // The blends' pose: foot locks move the legs on purpose, and what
+        // this checks is that nothing drifts off the clip.
+        local_to_model(&def.skeleton, c.blended_pose(), &mut shown);
         clipgraph::fk::clip_frame_to_model(&data.clip, frame, &mut clip);
         let turn =
             Quat::from_rotation_y(wrap_angle(c.root_frame().yaw - data.root_frames[frame].yaw));
@@ -236,7 +238,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "595b04a4cf938b1c");
+        assert_eq!(out.hash.hex(), "208de52e0a44a928");
     }
 
     #[test]
@@ -245,7 +247,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "ec06f3a729b42dc2");
+        assert_eq!(out.hash.hex(), "36348c5728f2a75e");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -271,7 +273,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "8a7a3aff695428f3");
+        assert_eq!(out.hash.hex(), "5b1ce9a21bd7dfb4");
         // Left a quarter turn, right two: the character ends a quarter
         // turn to the right of where it set off, and kept up with the stick.
         let (turned, error) = steering(STATES, "sharp_turns.ron", &out.hash);
@@ -284,7 +286,7 @@ mod locomotion {
     fn rapid_toggling_interrupts_blends() {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
-        assert_eq!(out.hash.hex(), "3cbf016a197a2622");
+        assert_eq!(out.hash.hex(), "feef1ce4b52530d3");
     }
 
     #[test]
@@ -297,7 +299,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "8808950865944a6c";
+    const HOUR_LOCOMOTION: &str = "e38cf00207986ee4";
 }
 
 mod games105 {

@@ -275,20 +275,19 @@ impl FootState {
                 let offset =
                     DVec3::new(point.x - animated_toe.x, 0.0, point.z - animated_toe.z).as_vec3();
                 let turn = wrap_angle(yaw - animated_yaw);
-                // Past reach, a foot still on the ground stays held: the IK
-                // stops the ankle at the reach, which lifts the foot as a
-                // trailing foot lifts, and it is let go once the animation
-                // lifts it. A foot already off the ground is let go.
-                let stretched = ankle_target(leg, offset, turn).distance(leg.hip)
-                    > allowed_reach(settings, leg) + REACH_SLACK * leg_length(leg);
+                // Past reach the IK stops the ankle on it, and the toe gives
+                // a little (lifting, as a trailing foot lifts); once it would
+                // give more than DRAG_LIMIT, or the foot is off the ground,
+                // the foot is let go (and steps if it is on the ground).
+                let reached = reachable_offset(settings, leg, offset, turn);
                 let holds = (ground.contact || ground.low)
                     && offset.length() <= settings.release_distance
-                    && (ground.low || !stretched);
+                    && reached.distance(offset) <= if ground.low { DRAG_LIMIT } else { 0.001 };
                 if holds {
                     // What the IK can reach: past reach, the ankle stops on
                     // it and the toe with it, and that is the offset a later
                     // release fades from.
-                    let offset = reachable_offset(settings, leg, offset, turn);
+                    let offset = reached;
                     self.offset_rate = (offset - self.offset) / dt;
                     self.yaw_rate = wrap_angle(turn - self.yaw) / dt;
                     self.offset = offset;
@@ -396,11 +395,9 @@ fn ankle_target(leg: &Leg, offset: Vec3, turn: f32) -> Vec3 {
     toe - Quat::from_rotation_y(turn) * (leg.toe - leg.ankle)
 }
 
-/// How far past [`allowed_reach`] (as a fraction of the leg) a lock that is
-/// off the ground may ask for before it is let go: a lock on a leg the
-/// animation holds nearly straight (standing) needs a little more now and
-/// then, and the IK's clamp absorbs it.
-const REACH_SLACK: f32 = 0.01;
+/// How far, in metres, a locked foot on the ground may be pulled off its
+/// point when the leg cannot reach it before it is let go.
+const DRAG_LIMIT: f32 = 0.01;
 
 /// The leg's straight length, hip to ankle.
 fn leg_length(leg: &Leg) -> f32 {
@@ -536,21 +533,26 @@ mod tests {
             reach: 0.97,
             blend_out: 0.2,
             contacts: vec![],
-            // Far below the leg: the toe is never low enough to be held
-            // without contact.
-            floors: vec![-10.0],
+            // The toe's height in `pose` at ground level: on the floor.
+            floors: vec![toe(&leg_skeleton(), &pose(&leg_skeleton(), 0.0)).y as f32],
         }
     }
 
-    /// A pose with the root at `x` along +X, knee bent by 0.4 rad.
-    fn pose(skeleton: &Skeleton, x: f64) -> Pose {
+    /// A pose with the root at `x` along +X, `y` above 0.95 m, knee bent
+    /// by 1 rad (the ankle 88% of the leg's length from the hip).
+    fn pose_at(skeleton: &Skeleton, x: f64, y: f64) -> Pose {
         let mut p = Pose::identity(skeleton.len());
         p.translations.clone_from(&skeleton.offsets);
-        p.root = DVec3::new(x, 0.95, 0.0);
-        p.rotations[1] = Quat::from_rotation_x(-0.2);
-        p.rotations[2] = Quat::from_rotation_x(0.4);
-        p.rotations[3] = Quat::from_rotation_x(-0.2);
+        p.root = DVec3::new(x, 0.95 + y, 0.0);
+        p.rotations[1] = Quat::from_rotation_x(-0.5);
+        p.rotations[2] = Quat::from_rotation_x(1.0);
+        p.rotations[3] = Quat::from_rotation_x(-0.5);
         p
+    }
+
+    /// [`pose_at`] on the ground.
+    fn pose(skeleton: &Skeleton, x: f64) -> Pose {
+        pose_at(skeleton, x, 0.0)
     }
 
     fn toe(skeleton: &Skeleton, pose: &Pose) -> DVec3 {
@@ -569,36 +571,42 @@ mod tests {
         let dt = 1.0 / 60.0;
         let mut locked_at = None;
         for tick in 0..20 {
-            let animated = pose(&skeleton, 0.01 * f64::from(tick));
+            let animated = pose(&skeleton, 0.004 * f64::from(tick));
             locker.apply(&settings, &skeleton, &animated, |_| true, dt, &mut out);
             changes.extend(locker.changes().iter().map(|&(k, c)| (tick, k, c)));
             let held = toe(&skeleton, &out);
             let at = *locked_at.get_or_insert(held);
             assert!(
-                (held.x - at.x).abs() < 1e-4 && (held.z - at.z).abs() < 1e-4,
+                (held.x - at.x).abs() < 1e-3 && (held.z - at.z).abs() < 1e-3,
                 "tick {tick}: toe at {held}, locked at {at}"
             );
         }
         assert_eq!(changes, vec![(0, 0, FootChange::Locked)]);
-        // Contact ends: the foot leaves its point without a jump and is back
-        // on the animated foot once `blend_out` has passed.
+        // Contact ends and the animation lifts the foot, a centimetre a
+        // tick: the foot leaves its point without a jump and is back on the
+        // animated foot once `blend_out` has passed.
         let mut last = toe(&skeleton, &out);
+        let lift = |tick: i32| 0.01 * f64::from(tick - 19);
         for tick in 20..40 {
-            let animated = pose(&skeleton, 0.01 * f64::from(tick));
+            let animated = pose_at(&skeleton, 0.004 * f64::from(tick), lift(tick));
             locker.apply(&settings, &skeleton, &animated, |_| false, dt, &mut out);
             changes.extend(locker.changes().iter().map(|&(k, c)| (tick, k, c)));
             let now = toe(&skeleton, &out);
             assert!(
-                now.distance(last) < 0.02,
+                now.distance(last) < 0.03,
                 "tick {tick}: stepped {}",
                 now.distance(last)
             );
             last = now;
         }
-        assert_eq!(changes[1], (20, 0, FootChange::Unlocked));
+        assert_eq!(changes[1].2, FootChange::Unlocked);
+        assert!(
+            changes[1].0 <= 23,
+            "let go once the toe is {LIFT_HEIGHT} m up: {changes:?}"
+        );
         assert_eq!(
             out,
-            pose(&skeleton, 0.39),
+            pose_at(&skeleton, 0.156, lift(39)),
             "free again: exactly the animation"
         );
     }
