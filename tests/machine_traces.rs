@@ -320,13 +320,14 @@ mod games105 {
         let (c, out) = run(STATES, "walk_run.ron");
         assert_visits(
             &out,
-            &[("walk", 66), ("run", 244), ("walk", 441), ("idle", 625)],
-            15,
+            // Each within 0.1 s of the input that asks for it.
+            &[("walk", 60), ("run", 240), ("walk", 420), ("idle", 600)],
+            6,
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "3dc14362f45c162f");
+        assert_eq!(out.hash.hex(), "aee29f6da2b08c2e");
     }
 
     #[test]
@@ -337,7 +338,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) > 0);
-        assert_eq!(out.hash.hex(), "aafb0fedce6a28b5");
+        assert_eq!(out.hash.hex(), "4e43c97e77bae448");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -349,7 +350,7 @@ mod games105 {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "9ca93abf77a3e81c");
+        assert_eq!(out.hash.hex(), "47431d0d134fab66");
     }
 
     #[test]
@@ -364,7 +365,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "da03070dc2d332d6");
+        assert_eq!(out.hash.hex(), "479a4d169a77960b");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
