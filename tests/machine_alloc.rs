@@ -13,12 +13,14 @@ struct Counting;
 
 static COUNTING: AtomicBool = AtomicBool::new(false);
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+static BYTES: AtomicUsize = AtomicUsize::new(0);
 
 // SAFETY: forwards to the system allocator; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if COUNTING.load(Ordering::Relaxed) {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            BYTES.fetch_add(layout.size(), Ordering::Relaxed);
         }
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
@@ -98,4 +100,17 @@ fn ticks_never_allocate() {
     assert_eq!(count, 0, "a full log allocated {count} times");
     c.clear_events();
     assert_eq!((c.events().len(), c.dropped_events()), (0, 0));
+
+    // What one more character costs on a shared definition: its buffers
+    // and event logs (21 joints, two locked feet, nine transitions).
+    BYTES.store(0, Ordering::SeqCst);
+    COUNTING.store(true, Ordering::SeqCst);
+    let another = Controller::new(std::sync::Arc::clone(&def));
+    COUNTING.store(false, Ordering::SeqCst);
+    let bytes = BYTES.load(Ordering::SeqCst) + std::mem::size_of::<Controller>();
+    println!(
+        "one controller of {} joints: {bytes} bytes",
+        another.skeleton().len()
+    );
+    assert!(bytes < 96 * 1024, "a controller costs {bytes} bytes");
 }

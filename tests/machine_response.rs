@@ -180,3 +180,52 @@ fn inertialized_seams_stay_velocity_continuous_at_any_playback_speed() {
         );
     }
 }
+
+/// The test controller with walk ↔ run as long crossfades that start at
+/// once, so that toggling run nests them.
+fn nesting() -> String {
+    STATES
+        .replace(
+            "blend: Crossfade(duration: 0.3),\n         search: (look_ahead: 0.3, entry: (0.0, 0.5), wait_penalty: 1.0)",
+            "blend: Crossfade(duration: 2.0),\n         search: (max_wait: 0.0, entry: (0.0, 0.5))",
+        )
+        .replace(
+            "blend: Inertialize(halflife: 0.1),\n         search: (look_ahead: 0.3)),",
+            "blend: Crossfade(duration: 2.0),\n         search: (max_wait: 0.0)),",
+        )
+}
+
+#[test]
+fn crossfades_nest_up_to_the_layer_limit_then_inertialize() {
+    use clipgraph::machine::controller::MAX_LAYERS;
+    let states = nesting();
+    assert_ne!(states, STATES);
+    let (_dir, path) = controller_dir(&states);
+    let mut c = Controller::load(&path).unwrap();
+    for _ in 0..90 {
+        c.tick(&walk(false));
+    }
+    let mut deepest = 0;
+    let mut fell_back = false;
+    let mut last = c.pose().root;
+    for t in 0..120 {
+        // Toggle run every 10 ticks: each start pushes one more fading layer.
+        let before = c.layer_count();
+        c.tick(&walk((t / 10) % 2 == 0));
+        let started = c.events().iter().any(|e| e.kind == EventKind::Started);
+        if started && before == MAX_LAYERS {
+            // A full stack: the new transition inertializes from the pose
+            // on screen instead, and the old layers are dropped.
+            assert_eq!(c.layer_count(), 1, "tick {t}");
+            fell_back = true;
+        }
+        deepest = deepest.max(c.layer_count());
+        assert!(c.layer_count() <= MAX_LAYERS);
+        c.clear_events();
+        let step = (c.pose().root - last).length();
+        assert!(step < 0.1, "tick {t}: the root jumped {step} m");
+        last = c.pose().root;
+    }
+    assert_eq!(deepest, MAX_LAYERS, "the fades nest to the limit");
+    assert!(fell_back, "a start on a full stack must inertialize");
+}

@@ -65,9 +65,14 @@ use std::sync::Arc;
 /// The most layers a controller blends at once.
 pub const MAX_LAYERS: usize = 4;
 
-/// The most events the log holds between clears. Later ones are counted, not
-/// stored, so that a tick never allocates.
-pub const EVENT_CAPACITY: usize = 4096;
+/// The most events each log (transitions, feet) holds between clears. Later
+/// ones are counted, not stored, so that a tick never allocates. One tick
+/// makes at most five transition events (cancelled, requested,
+/// interrupted, started, finished) and two per locked foot, so a host that
+/// clears the logs every tick, as replay and the viewer do, never loses
+/// one, and a crowd pays little for them (about 12 KiB of a controller's
+/// 68 KiB at 22 joints; it was 0.8 MiB with room for 4096).
+pub const EVENT_CAPACITY: usize = 64;
 
 /// The blend used to hide a hot reload and a full layer stack.
 const RELOAD_BLEND: f32 = 0.1;
@@ -318,6 +323,13 @@ impl Controller {
             matrix,
             elapsed: (self.tick - event.tick) as f64 * self.def.dt(),
         })
+    }
+
+    /// How many clips blend on screen: 1, or more while crossfades nest (at
+    /// most [`MAX_LAYERS`]).
+    #[must_use]
+    pub fn layer_count(&self) -> usize {
+        self.layer_count
     }
 
     /// The requested transition waiting for its source frame, if any.
