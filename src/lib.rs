@@ -12,6 +12,7 @@ pub mod clip;
 pub mod editing;
 pub mod features;
 pub mod fk;
+pub mod foot_trail_plot;
 pub mod heatmap;
 pub mod ik;
 pub mod interp;

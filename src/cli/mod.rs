@@ -18,6 +18,7 @@ mod retime;
 mod similarity;
 mod synth;
 mod tradeoff;
+mod trails;
 
 #[cfg(feature = "viewer")]
 mod demo;
@@ -70,6 +71,8 @@ enum Command {
     Features(features::Args),
     /// Sweep the wait penalty; plot response delay against seams and skating.
     Tradeoff(tradeoff::Args),
+    /// Draw the toes' paths from above over some ticks, without and with foot locking.
+    Trails(trails::Args),
     /// Generate a procedural idle, walk or run clip as BVH.
     Synth(synth::Args),
     /// Write a demo controller (procedural clips, states file, trace) to try without mocap.
@@ -121,6 +124,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Features(args)) => features::run(args),
         Some(Command::Synth(args)) => synth::run(args),
         Some(Command::Tradeoff(args)) => tradeoff::run(args),
+        Some(Command::Trails(args)) => trails::run(args),
         #[cfg(feature = "viewer")]
         Some(Command::Demo(args)) => demo::run(args),
         #[cfg(feature = "viewer")]
