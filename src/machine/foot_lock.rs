@@ -10,10 +10,14 @@
 //!                   turns it by δ, so the toe lands on the locked point
 //!   release         the animation lifts the foot (contact ends and the toe
 //!                   is off the floor), or |o| > release distance, or the
-//!                   ankle would lie beyond `reach` of the straight leg:
-//!                   o and δ follow Bollo's quintic from their last value
-//!                   and rate to zero over `blend_out`; a foot let go on
-//!                   the floor steps (lifts and sets down) on its way back
+//!                   leg cannot reach the point (the ankle stops at `reach`
+//!                   of the straight leg) without pulling the toe more than
+//!                   DRAG_LIMIT off it: o and δ follow Bollo's quintic from
+//!                   their last value and rate to zero over `blend_out`; a
+//!                   foot let go on the floor steps (lifts and sets down)
+//!                   on its way back
+//!   swinging        a free foot moving fast is kept SWING_CLEARANCE above
+//!                   its floor, so that a blend does not scuff it
 //! ```
 //!
 //! The lock runs after blending, on the pose that leaves the tick; the
@@ -282,7 +286,12 @@ impl FootState {
                 let reached = reachable_offset(settings, leg, offset, turn);
                 let holds = (ground.contact || ground.low)
                     && offset.length() <= settings.release_distance
-                    && reached.distance(offset) <= if ground.low { DRAG_LIMIT } else { 0.001 };
+                    && reached.distance(offset)
+                        <= if ground.low {
+                            DRAG_LIMIT
+                        } else {
+                            AIR_DRAG_LIMIT
+                        };
                 if holds {
                     // What the IK can reach: past reach, the ankle stops on
                     // it and the toe with it, and that is the offset a later
@@ -396,8 +405,11 @@ fn ankle_target(leg: &Leg, offset: Vec3, turn: f32) -> Vec3 {
 }
 
 /// How far, in metres, a locked foot on the ground may be pulled off its
-/// point when the leg cannot reach it before it is let go.
+/// point when the leg cannot reach it before it is let go...
 const DRAG_LIMIT: f32 = 0.01;
+
+/// ...and one already off the ground (1 mm: rounding, not a pull).
+const AIR_DRAG_LIMIT: f32 = 0.001;
 
 /// The leg's straight length, hip to ankle.
 fn leg_length(leg: &Leg) -> f32 {
