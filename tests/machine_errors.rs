@@ -259,3 +259,34 @@ fn an_absent_mocap_folder_is_named_in_the_error() {
     );
     assert!(Path::new(&states).exists());
 }
+
+#[test]
+fn foot_locking_problems_are_reported_at_their_place() {
+    // The test rig's legs are hip → knee, with nothing below the knee: no
+    // joint of it has an ankle, a knee and a hip above it.
+    let text = STATES.replace(
+        "    initial: \"idle\",",
+        "    initial: \"idle\",\n    foot_locking: (feet: [\"lKnee\", \"lHeel\"], reach: 1.5, blend_out: -0.2),",
+    );
+    let found = problems(&text);
+    assert_reported(
+        &found,
+        position(&text, "\"lKnee\"", 0),
+        "foot \"lKnee\" needs an ankle, a knee and a hip above it",
+    );
+    assert_reported(
+        &found,
+        position(&text, "\"lHeel\"", 0),
+        "unknown joint \"lHeel\"",
+    );
+    assert_reported(
+        &found,
+        position(&text, "1.5", 0),
+        "reach (a fraction of the leg) must be above 0.5 and at most 1, found 1.5",
+    );
+    assert_reported(
+        &found,
+        position(&text, "-0.2", 0),
+        "blend_out (seconds) must be above 0 and at most 10, found -0.2",
+    );
+}
