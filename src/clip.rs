@@ -29,6 +29,8 @@ pub type ClipParts = (Arc<Skeleton>, f64, Vec<DVec3>, Vec<Quat>, Option<Vec<Vec3
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clip {
     skeleton: Arc<Skeleton>,
+    /// [`Skeleton::hips`], found once: sampling a loop asks for it.
+    hips: usize,
     frame_time: f64,
     root_positions: Vec<DVec3>,
     rotations: Vec<Quat>,
@@ -66,6 +68,7 @@ impl Clip {
             )));
         }
         Ok(Clip {
+            hips: skeleton.hips(),
             skeleton,
             frame_time,
             root_positions,
@@ -105,6 +108,12 @@ impl Clip {
     #[must_use]
     pub fn skeleton(&self) -> &Arc<Skeleton> {
         &self.skeleton
+    }
+
+    /// The joint that carries the travel ([`Skeleton::hips`]).
+    #[must_use]
+    pub fn hips(&self) -> usize {
+        self.hips
     }
 
     /// Seconds between frames.

@@ -34,7 +34,7 @@ pub fn world_transform(pose: &Pose, hips: usize) -> (DVec3, Quat) {
 /// frame, without a pose.
 #[must_use]
 pub fn clip_world_transform(clip: &Clip, frame: usize) -> (DVec3, Quat) {
-    let hips = clip.skeleton().hips();
+    let hips = clip.hips();
     let (root, r0) = (clip.root_position(frame), clip.rotations(frame)[0]);
     if hips == 0 {
         return (root, r0);
