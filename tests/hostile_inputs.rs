@@ -280,3 +280,36 @@ fn replaying_a_billion_ticks_to_a_file_is_refused_up_front() {
     assert!(err.contains("--allow-large-output"), "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn a_billion_ticks_without_output_run_until_ctrl_c_then_stop_cleanly() {
+    let (dir, path) = controller_dir(STATES);
+    let trace = dir.path().join("long.ron");
+    let text = "Trace(tick_rate: 60, ticks: 1000000000, events: [(tick: 0, stick: (0.0, 1.0))])";
+    std::fs::write(&trace, text).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_clipgraph"))
+        .args(["replay".as_ref(), path.as_os_str(), trace.as_os_str()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Let it load and run for a while, then interrupt it as Ctrl-C does.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let start = Instant::now();
+    let out = child.wait_with_output().unwrap();
+    let seconds = start.elapsed().as_secs_f64();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{:?}: {stderr}", out.status);
+    assert!(seconds < LIMIT, "took {seconds:.2} s to stop");
+    assert!(stdout.contains("hash: "), "{stdout}");
+    assert!(
+        stderr.contains("interrupted after") && stderr.contains("of 1000000000 ticks"),
+        "{stderr}"
+    );
+}

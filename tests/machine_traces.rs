@@ -43,6 +43,7 @@ fn run(states: &str, trace: &str) -> (Controller, ReplayOutput) {
     let options = ReplayOptions {
         keep_poses: false,
         seams: true,
+        timeline: true,
     };
     let out = replay(&mut c, frames, options);
     (c, out)

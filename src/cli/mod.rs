@@ -95,6 +95,10 @@ pub enum CliError {
     /// The arguments make no sense together; exit code 2.
     #[error("{0}")]
     Usage(String),
+    /// Stopped by Ctrl-C after writing what it had; exit code 130, as a
+    /// shell reports an interrupt.
+    #[error("{0}")]
+    Interrupted(String),
 }
 
 impl CliError {
@@ -103,6 +107,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 1,
             CliError::Usage(_) => 2,
+            CliError::Interrupted(_) => 130,
         }
     }
 }

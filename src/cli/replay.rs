@@ -5,7 +5,10 @@ use super::CliError;
 use clipgraph::Clip;
 use clipgraph::machine::replay::{ReplayOptions, replay};
 use clipgraph::machine::{Controller, Trace};
+use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Arguments of `replay`.
 #[derive(Debug, clap::Args)]
@@ -35,6 +38,33 @@ pub struct Args {
     /// Write the figures as JSON (implies `--figures`).
     #[arg(long)]
     pub figures_json: Option<PathBuf>,
+}
+
+/// Traces longer than this many ticks replay without keeping a timeline
+/// (unless `--timeline` asks for one), so their memory stays flat.
+const SUMMARY_TICKS: u64 = 10_000_000;
+
+/// A progress bar over the ticks on a terminal (hidden when stderr is not
+/// one).
+fn progress_bar(ticks: u64) -> ProgressBar {
+    let bar = ProgressBar::new(ticks);
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} ticks, {eta} left") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// A flag that Ctrl-C sets, so that a replay stops between ticks and still
+/// writes what it has. Installing the handler can fail (one is already set,
+/// as in a second replay of one process); the flag then stays unset.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
+    Arc::clone(FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let set = Arc::clone(&flag);
+        let _ = ctrlc::set_handler(move || set.store(true, Ordering::Relaxed));
+        flag
+    }))
 }
 
 /// The estimated BVH size above which `-o` is refused without
@@ -71,8 +101,18 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let options = ReplayOptions {
         keep_poses: args.output.is_some(),
         seams: args.timeline.is_some(),
+        // The summary of the states visited needs it; a very long replay
+        // without `--timeline` runs in flat memory instead.
+        timeline: trace.ticks <= SUMMARY_TICKS,
     };
+    let progress = progress_bar(trace.ticks);
+    let stop = interrupt_flag();
+    let inputs = inputs
+        .take_while(|_| !stop.load(Ordering::Relaxed))
+        .inspect(|_| progress.inc(1));
     let out = replay(&mut controller, inputs, options);
+    progress.finish_and_clear();
+    let interrupted = stop.load(Ordering::Relaxed);
     if let Some(path) = &args.output {
         let clip = Clip::from_poses(def.skeleton.clone(), def.dt(), &out.poses)
             .map_err(|e| CliError::Input(e.to_string()))?;
@@ -85,7 +125,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
         std::fs::write(path, json + "\n")
             .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
     }
-    if !args.hash {
+    if interrupted {
+        // What was replayed so far is written above; say where it stopped.
+        println!("hash: {}", out.hash.hex());
+        return Err(CliError::Interrupted(format!(
+            "interrupted after {} of {} ticks",
+            out.hash.poses(),
+            trace.ticks
+        )));
+    }
+    if !args.hash && options.timeline {
         let visited: Vec<String> = out
             .timeline
             .iter()

@@ -102,6 +102,7 @@ fn sweep_point(def: &Arc<Definition>, traces: &[Vec<InputFrame>], penalty: f32) 
         let options = ReplayOptions {
             keep_poses: false,
             seams: true,
+            timeline: true,
         };
         let out = replay(
             &mut Controller::new(Arc::clone(def)),

@@ -41,8 +41,12 @@ const MARGIN: u64 = 3;
 pub struct ReplayOptions {
     /// Keep every pose (for BVH output).
     pub keep_poses: bool,
-    /// Measure seam figures of finished transitions.
+    /// Measure seam figures of finished transitions (which keeps the
+    /// timeline too).
     pub seams: bool,
+    /// Keep the timeline of transition and foot events. Off (and without
+    /// seams), a replay of any length runs in flat memory.
+    pub timeline: bool,
 }
 
 /// One line of the JSON timeline.
@@ -142,6 +146,7 @@ pub fn replay(
 ) -> ReplayOutput {
     let joints = controller.skeleton().len();
     let mut hash = PoseHash::new();
+    let keep_timeline = options.timeline || options.seams;
     let mut timeline = Vec::new();
     let mut foot_timeline = Vec::new();
     let mut poses = Vec::new();
@@ -166,7 +171,7 @@ pub fn replay(
             let blended = controller.blended_pose();
             crate::blend::copy_pose(blended, &mut ring[(tick as usize) % RING]);
         }
-        for event in controller.events() {
+        for event in controller.events().iter().filter(|_| keep_timeline) {
             let entry = entry(controller, event);
             match event.kind {
                 EventKind::Started => last_started = event.tick,
@@ -190,12 +195,14 @@ pub fn replay(
             }
             timeline.push(entry);
         }
-        foot_timeline.extend(
-            controller
-                .foot_events()
-                .iter()
-                .map(|e| foot_entry(controller, e)),
-        );
+        if keep_timeline {
+            foot_timeline.extend(
+                controller
+                    .foot_events()
+                    .iter()
+                    .map(|e| foot_entry(controller, e)),
+            );
+        }
         controller.clear_events();
         let done = tick;
         jobs.retain(|job| {
