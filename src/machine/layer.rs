@@ -88,6 +88,11 @@ impl Layer {
     /// Plays on `frames` frames one frame step at a time.
     fn step(&mut self, data: &ClipData, frames: f64, root_motion: bool) {
         let last = (data.frames() - 1) as f64;
+        // A loop's last frame is its first frame again: a layer entered
+        // there (a transition may pick it) plays on from frame 0.
+        if data.looping && last > 0.0 && self.time >= last {
+            self.time %= last;
+        }
         let mut remaining = frames;
         while remaining > 1e-12 {
             if last <= 0.0 || (!data.looping && self.time >= last) {
