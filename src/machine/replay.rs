@@ -37,7 +37,7 @@ const RING: usize = 512;
 const MARGIN: u64 = 3;
 
 /// What a replay records besides the hash.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ReplayOptions {
     /// Keep every pose (for BVH output).
     pub keep_poses: bool,
@@ -47,6 +47,17 @@ pub struct ReplayOptions {
     /// Keep the timeline of transition and foot events. Off (and without
     /// seams), a replay of any length runs in flat memory.
     pub timeline: bool,
+}
+
+impl Default for ReplayOptions {
+    /// The timeline only: no poses kept, no seams measured.
+    fn default() -> ReplayOptions {
+        ReplayOptions {
+            keep_poses: false,
+            seams: false,
+            timeline: true,
+        }
+    }
 }
 
 /// One line of the JSON timeline.
