@@ -95,7 +95,7 @@ fn run(def: &Arc<Definition>, seed: u64) -> Run {
             input = random_input(&mut rng);
             next_change = tick + 30 + rng.next() % 150;
         }
-        if rng.next() % 7_200 == 0 {
+        if rng.next().is_multiple_of(7_200) {
             c.swap_definition(Arc::clone(def));
             reloads += 1;
         }
@@ -104,7 +104,7 @@ fn run(def: &Arc<Definition>, seed: u64) -> Run {
         IN_TICK.with(|f| f.set(false));
         c.clear_events();
         hash.add(c.pose());
-        if tick % 600 == 0 {
+        if tick.is_multiple_of(600) {
             worst_bone_drift = worst_bone_drift.max(check_pose(def, &c, &mut model, tick));
         }
     }
