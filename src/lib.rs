@@ -1,43 +1,19 @@
-//! clipgraph: a runtime for data-driven character animation.
+//! clipgraph: the tools on top of the runtime — the CLI, pictures (heatmaps,
+//! plots, previews), synthetic clip generation and the viewer.
 //!
-//! Data flows one way: file → [`Skeleton`] and [`Clip`] → features and
-//! similarity matrices (at load) → controller tick (per step) → [`Pose`] →
-//! renderer or writer. See `ARCHITECTURE.md` for the module map.
+//! Everything in [`clipgraph_runtime`] is re-exported here, so
+//! `clipgraph::machine::Controller` and `clipgraph_runtime::machine::Controller`
+//! name the same type. An engine that embeds the runtime depends on
+//! `clipgraph-runtime` alone. See `ARCHITECTURE.md` for the crate map.
 
-pub mod alignment;
-pub mod blend;
-pub mod body_parts;
-pub mod bvh;
-pub mod clip;
-pub mod editing;
-pub mod features;
-pub mod fk;
+pub use clipgraph_runtime::*;
+
 pub mod foot_trail_plot;
 pub mod heatmap;
-pub mod ik;
-pub mod interp;
-pub mod machine;
-pub mod matching;
-pub mod pose;
 pub mod preview;
-pub mod quality;
-pub mod remap;
-pub mod root_frame;
-pub mod rotation;
-pub mod sampling;
-pub mod similarity;
-pub mod skeleton;
 pub mod synth;
-#[cfg(test)]
-pub(crate) mod synthetic;
 pub mod testdata;
 pub mod tradeoff_plot;
-pub mod transition;
-pub mod units;
-
-pub use clip::Clip;
-pub use pose::Pose;
-pub use skeleton::Skeleton;
 
 #[cfg(feature = "viewer")]
 pub mod viewer;

@@ -24,6 +24,7 @@
 
 use crate::clip::Clip;
 use crate::matching::{MatchConfig, MatchError, MatchFeatures, RowLayout};
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -94,10 +95,19 @@ impl SimilarityMatrix {
         let a_rows = a.rows(rows.start, rows.end);
         let b_rows = b.rows(cols.start, cols.end);
         let kernel = Kernel::new(a.layout(), a.stride(), a_rows, b_rows, has_avx2_fma());
+        let fill = |(block, out): (usize, &mut [f32])| {
+            kernel.fill_block_dispatch(BLOCK_ROWS * block, out);
+        };
+        #[cfg(feature = "parallel")]
         costs
             .par_chunks_mut(BLOCK_ROWS * width)
             .enumerate()
-            .for_each(|(block, out)| kernel.fill_block_dispatch(BLOCK_ROWS * block, out));
+            .for_each(fill);
+        #[cfg(not(feature = "parallel"))]
+        costs
+            .chunks_mut(BLOCK_ROWS * width)
+            .enumerate()
+            .for_each(fill);
         Ok(SimilarityMatrix { rows, cols, costs })
     }
 
@@ -515,6 +525,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "parallel")]
     #[test]
     fn identical_for_any_thread_count() {
         let a = walk(61, 1.2, 0.0, 0.0, 0.6);

@@ -59,16 +59,11 @@ fn missing_file_message(written: &str, file: &Path) -> String {
     let mut message = format!("clip file not found: {}", file.display());
     if written.contains(&format!("${{{}}}", super::paths::MOCAP_DIR_VAR)) {
         let dir = super::paths::variable(super::paths::MOCAP_DIR_VAR).unwrap_or_default();
-        let origin = if std::env::var_os(super::paths::MOCAP_DIR_VAR).is_some() {
-            "as set in the environment"
-        } else {
-            "the default, ../shared/mocap from the repository root"
-        };
         if Path::new(&dir).is_dir() {
-            message.push_str(&format!(" (CLIPGRAPH_MOCAP_DIR is {dir}, {origin})"));
+            message.push_str(&format!(" (CLIPGRAPH_MOCAP_DIR is {dir})"));
         } else {
             message.push_str(&format!(
-                "; the shared mocap clips are absent: CLIPGRAPH_MOCAP_DIR is {dir} ({origin}), which does not exist; set CLIPGRAPH_MOCAP_DIR to the folder that holds games105/"
+                "; the shared mocap clips are absent: CLIPGRAPH_MOCAP_DIR is {dir}, which does not exist; set CLIPGRAPH_MOCAP_DIR to the folder that holds games105/"
             ));
         }
     }

@@ -1,30 +1,20 @@
 //! Clip paths in a states file: `${VAR}` expansion and resolution against
 //! the states file's folder.
 //!
-//! `CLIPGRAPH_MOCAP_DIR` has a default when unset: `../shared/mocap` from
-//! the repository root (the crate root, `CARGO_MANIFEST_DIR`), which is where
-//! the shared motion-capture set lives next to the checkouts.
+//! Variables come from the environment only: the runtime bakes no path of
+//! the machine that built it. The `clipgraph` CLI (and `cargo` itself, through
+//! `.cargo/config.toml`) gives `CLIPGRAPH_MOCAP_DIR` a default in the
+//! repository.
 
 use std::path::{Path, PathBuf};
 
 /// The variable that names the shared mocap folder.
 pub const MOCAP_DIR_VAR: &str = "CLIPGRAPH_MOCAP_DIR";
 
-/// The value of a variable: the environment's, or for
-/// [`MOCAP_DIR_VAR`] its default.
+/// The value of an environment variable, if it is set and valid Unicode.
 #[must_use]
 pub fn variable(name: &str) -> Option<String> {
-    match std::env::var(name) {
-        Ok(v) => Some(v),
-        Err(_) if name == MOCAP_DIR_VAR => Some(default_mocap_dir().display().to_string()),
-        Err(_) => None,
-    }
-}
-
-/// `../shared/mocap` from the repository root.
-#[must_use]
-pub fn default_mocap_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/mocap")
+    std::env::var(name).ok()
 }
 
 /// Expands every `${NAME}` in `text`; the error names the first variable

@@ -322,8 +322,8 @@ fn yaw_rotation(root: Quat) -> Quat {
 /// Decays the offset between a source and a destination pose to zero.
 ///
 /// ```
-/// # use clipgraph::blend::{Inertializer, InertializeConfig, MotionState};
-/// # use clipgraph::Pose;
+/// # use clipgraph_runtime::blend::{Inertializer, InertializeConfig, MotionState};
+/// # use clipgraph_runtime::Pose;
 /// let joints = 3;
 /// let mut inert = Inertializer::new(joints, InertializeConfig::default()).unwrap();
 /// let (src, dst) = (MotionState::new(joints), MotionState::new(joints));

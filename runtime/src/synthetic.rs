@@ -7,7 +7,7 @@ use glam::{DVec3, Quat, Vec3};
 use std::sync::Arc;
 
 /// A five-joint rig: hips, two legs (ankle, toe) named like games105.
-pub(crate) fn skeleton() -> Arc<Skeleton> {
+pub fn skeleton() -> Arc<Skeleton> {
     Arc::new(Skeleton {
         names: ["RootJoint", "lAnkle", "lToeJoint", "rAnkle", "rToeJoint"]
             .map(String::from)
@@ -27,7 +27,7 @@ pub(crate) fn skeleton() -> Arc<Skeleton> {
 
 /// A walk of `frames` frames at 60 fps: speed `speed` m/s along heading
 /// `heading`, legs swinging with phase `phase` and amplitude `swing`.
-pub(crate) fn walk(frames: usize, speed: f64, heading: f32, phase: f32, swing: f32) -> Clip {
+pub fn walk(frames: usize, speed: f64, heading: f32, phase: f32, swing: f32) -> Clip {
     let dt = 1.0 / 60.0;
     let facing = Quat::from_rotation_y(heading);
     let mut roots = Vec::with_capacity(frames);
