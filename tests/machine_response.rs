@@ -197,7 +197,7 @@ fn nesting() -> String {
 
 #[test]
 fn crossfades_nest_up_to_the_layer_limit_then_inertialize() {
-    use clipgraph::machine::controller::MAX_LAYERS;
+    use clipgraph::machine::MAX_LAYERS;
     let states = nesting();
     assert_ne!(states, STATES);
     let (_dir, path) = controller_dir(&states);

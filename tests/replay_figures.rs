@@ -5,12 +5,12 @@
 //! `cargo test --release --test replay_figures -- --ignored --nocapture`.
 
 use clipgraph::Clip;
-use clipgraph::machine::definition::BlendSpec;
+use clipgraph::machine::BlendSpec;
+use clipgraph::machine::SearchWindow;
 use clipgraph::machine::replay_figures::{
     DelayStats, Leg, ReplayFigures, clip_knee_extremes, clip_skating, clip_sliding, joint_floors,
     knee_angle, legs, measure_replay, response_delays, skating_step,
 };
-use clipgraph::machine::search::SearchWindow;
 use clipgraph::machine::{Controller, Event, EventKind, InputFrame, Trace};
 use clipgraph::rotation::{Axis, RotationOrder};
 use clipgraph::skeleton::{ChannelLayout, Skeleton};

@@ -1,5 +1,5 @@
 //! The pose-similarity matrix between a window of clip A and a window of
-//! clip B: the cost of every transition A[i] → B[j].
+//! clip B: the cost of every transition `A[i]` → `B[j]`.
 //!
 //! ```text
 //!            B frames j →
@@ -11,8 +11,8 @@
 //! ```
 //!
 //! The kernel is a small matrix-multiply micro-kernel. B's rows are packed
-//! into panels of [`PANEL`] frames, one frame per SIMD lane, so that a tile
-//! of [`TILE_ROWS`] A rows against one panel keeps its sums in registers:
+//! into panels of `PANEL` frames, one frame per SIMD lane, so that a tile
+//! of `TILE_ROWS` A rows against one panel keeps its sums in registers:
 //! every feature dimension is one broadcast of an A value and one fused
 //! multiply-add per register, with no horizontal sums. Each cell sums its
 //! products in feature order. A fused multiply-add rounds once, exactly as
@@ -28,7 +28,7 @@ use crate::matching::{MatchConfig, MatchError, MatchFeatures, RowLayout};
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Rows of A per rayon task (a multiple of [`TILE_ROWS`]).
+/// Rows of A per rayon task (a multiple of `TILE_ROWS`).
 const BLOCK_ROWS: usize = 32;
 
 /// B frames per packed panel: two eight-lane registers.
@@ -44,7 +44,7 @@ pub struct Match {
     pub i: usize,
     /// The frame of clip B.
     pub j: usize,
-    /// The cost of going from A[i] to B[j].
+    /// The cost of going from `A[i]` to `B[j]`.
     pub cost: f32,
 }
 
@@ -159,7 +159,7 @@ impl SimilarityMatrix {
             .then(|| &self.costs[(i - self.rows.start) * w..(i - self.rows.start + 1) * w])
     }
 
-    /// The cost of A[i] → B[j] (clip frame numbers), if the matrix covers it.
+    /// The cost of `A[i]` → `B[j]` (clip frame numbers), if the matrix covers it.
     #[must_use]
     pub fn cost(&self, i: usize, j: usize) -> Option<f32> {
         if !self.cols.contains(&j) {
@@ -317,7 +317,7 @@ impl<'a> Kernel<'a> {
         }
     }
 
-    /// Writes the costs of A rows `r ..` (up to [`TILE_ROWS`], stopping at
+    /// Writes the costs of A rows `r ..` (up to `TILE_ROWS`, stopping at
     /// `end`) against one panel of B frames starting at `c0` into `out`,
     /// the output rows of those A rows. Tile rows past `end` repeat the last
     /// row and are not written.
@@ -436,7 +436,7 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).fold(0.0, |acc, (x, y)| x.mul_add(*y, acc))
 }
 
-/// Dot products of [`TILE_ROWS`] A rows, over their dimensions `ra`,
+/// Dot products of `TILE_ROWS` A rows, over their dimensions `ra`,
 /// against every frame of a panel, over its dimensions `rb.. rb + ra.len()`.
 /// Each sum runs in dimension order, as [`dot`] does.
 #[inline(always)]

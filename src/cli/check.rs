@@ -2,7 +2,7 @@
 
 use super::CliError;
 use clipgraph::machine::load::load;
-use clipgraph::machine::search::min_self_jump;
+use clipgraph::machine::min_self_jump;
 use clipgraph::machine::{BlendSpec, Definition};
 use std::fmt::Write as _;
 use std::path::PathBuf;

@@ -4,8 +4,8 @@
 
 use clipgraph::Clip;
 use clipgraph::machine::Controller;
+use clipgraph::machine::min_self_jump;
 use clipgraph::machine::replay::ReplayOutput;
-use clipgraph::machine::search::min_self_jump;
 use clipgraph::rotation::{Axis, RotationOrder};
 use clipgraph::skeleton::{ChannelLayout, Skeleton};
 use glam::{DVec3, Quat, Vec3};

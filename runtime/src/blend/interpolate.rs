@@ -1,4 +1,4 @@
-//! The course's method: insert N frames between pose A[i] and pose B[j].
+//! The course's method: insert N frames between pose `A[i]` and pose `B[j]`.
 //!
 //! ```text
 //!  A[i]  x₁   x₂ ... x_N  B[j]      joints: slerp(A[i], B[j], s), s = k/(N+1),
@@ -196,7 +196,7 @@ impl Interpolation {
 
     /// The floor shift to add to the destination (after its alignment) so
     /// that it continues from where the in-betweens left the root: the root
-    /// travels one more step after the last in-between to land on B[j].
+    /// travels one more step after the last in-between to land on `B[j]`.
     #[must_use]
     pub fn destination_shift(&self) -> DVec3 {
         let mut root = self.src.root;

@@ -32,57 +32,58 @@
 //!   `StateTime`, `ClipEnded`, combined with `And`, `Or`, `Not`.
 //! * **Search** — picking the source frame (within the look-ahead) and the
 //!   target frame (within the entry range) that minimise matrix cost plus
-//!   wait penalty ([`search`]).
+//!   wait penalty (`search`).
 //! * **Layer** — a clip playing under a placement on the floor; crossfades
-//!   stack layers ([`layer`]).
+//!   stack layers (`layer`).
 //! * **Placement** — where a clip's root frame is put on the floor; root
-//!   motion and steering move it ([`placement`]).
+//!   motion and steering move it (`placement`).
 //! * **Event** — requested, started, finished or interrupted, with frames
-//!   and costs ([`events`]).
+//!   and costs (`events`).
 //! * **Foot lock** — a planted foot held where it landed by leg IK while
-//!   the animation under it moves on ([`foot_lock`], contacts from
-//!   [`foot_contacts`]).
+//!   the animation under it moves on (`foot_lock`, contacts from
+//!   `foot_contacts`).
 //! * **Trace** — recorded input, replayed headless ([`trace`]).
 //!
-//! Modules, one concept each: [`schema`] (the file), [`source`] (positions),
-//! [`diagnostics`] (errors), [`paths`] (`${VAR}` and relative paths),
-//! [`load`] (validation), [`clips`] (clip preparation), [`matrices`],
-//! [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
-//! [`search`], [`placement`], [`layer`], [`settle`], [`controller`], [`events`],
-//! [`foot_contacts`] (load), [`foot_lock`] (tick),
-//! [`hash`], [`replay`], [`replay_figures`] (foot skating in and out of
+//! Modules, one concept each: `schema` (the file), `source` (positions),
+//! `diagnostics` (errors), [`paths`] (`${VAR}` and relative paths),
+//! [`load`] (validation), `clips` (clip preparation), `matrices`,
+//! `definition`, `condition`, [`input`], [`bindings`], [`trace`],
+//! `search`, `placement`, `layer`, `settle`, `controller`, `events`,
+//! `foot_contacts` (load), `foot_lock` (tick),
+//! `hash`, [`replay`], [`replay_figures`] (foot skating in and out of
 //! blends, response delay and knee rates of a replay).
 
 pub mod bindings;
-pub mod clips;
-pub mod condition;
-pub mod controller;
-pub mod definition;
-pub mod diagnostics;
-pub mod events;
-pub mod foot_contacts;
-pub mod foot_lock;
-pub mod hash;
+mod clips;
+mod condition;
+mod controller;
+mod definition;
+mod diagnostics;
+mod events;
+mod foot_contacts;
+mod foot_lock;
+mod hash;
 pub mod input;
-pub mod layer;
+mod layer;
 pub mod load;
-pub mod matrices;
+mod matrices;
 pub mod paths;
-pub mod placement;
+mod placement;
 pub mod replay;
 pub mod replay_figures;
-pub mod schema;
-pub mod search;
-pub mod settle;
-pub mod source;
+mod schema;
+mod search;
+mod settle;
+mod source;
 pub mod trace;
 
 pub use bindings::Bindings;
-pub use controller::{Controller, EVENT_CAPACITY, FootEvent, TransitionInFlight};
+pub use controller::{Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, TransitionInFlight};
 pub use definition::{BlendSpec, Definition};
 pub use diagnostics::{Diagnostic, LoadErrors};
 pub use events::{Event, EventKind};
 pub use foot_lock::FootChange;
 pub use hash::PoseHash;
 pub use input::{Buttons, InputFrame};
+pub use search::{SearchWindow, min_self_jump};
 pub use trace::{Trace, TraceError, TracePlayer, TraceRecorder};
