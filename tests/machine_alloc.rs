@@ -41,12 +41,15 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// Ticks through `frames`, counting allocations inside `tick` only.
+/// Ticks through `frames`, counting allocations inside `tick` only, and in
+/// the root-motion read and `teleport` a game calls between ticks.
 fn allocations_in_ticks(c: &mut Controller, frames: &[InputFrame]) -> (usize, usize) {
     let mut transitions = 0;
     for input in frames {
         COUNTING.store(true, Ordering::SeqCst);
         c.tick(input);
+        let body = c.root_frame().compose(&c.root_motion().scaled(0.01));
+        c.teleport(body);
         COUNTING.store(false, Ordering::SeqCst);
         transitions += c.events().len();
         c.clear_events();

@@ -1,6 +1,7 @@
 //! A single frame of local joint transforms: what sampling and blending
 //! produce and forward kinematics consumes.
 
+use crate::root_frame::RootFrame;
 use glam::{DVec3, Quat, Vec3};
 
 /// One frame's local transforms for every joint of a skeleton.
@@ -21,6 +22,15 @@ pub struct Pose {
 }
 
 impl Pose {
+    /// Moves the pose rigidly over the floor by `by` (see
+    /// [`RootFrame::move_point`]): only the root is in world space.
+    pub fn move_rigidly(&mut self, by: &RootFrame) {
+        self.root = by.move_point(self.root);
+        if let Some(r) = self.rotations.first_mut() {
+            *r = by.move_rotation(*r);
+        }
+    }
+
     /// A pose of `joints` joints at the origin with identity rotations and
     /// zero translations, to be filled by a sampler.
     #[must_use]

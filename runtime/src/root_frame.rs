@@ -15,6 +15,20 @@
 //! facing +Z at yaw 0. A root frame's yaw is measured about +Y from +Z
 //! towards +X, so `yaw = atan2(facing.x, facing.z)`.
 //!
+//! Root frames are also rigid floor transforms (a shift on the floor and a
+//! turn about +Y), composed in f64 so that an hour of walking keeps
+//! millimetre precision:
+//!
+//! ```text
+//!   world ──C──▶ character frame        C: the character's placement
+//!   world ──F(p)─▶ clip root frame at p  F: from the clip's own root
+//!   displayed joint = C ∘ F(p)⁻¹ (clip joint)
+//! ```
+//!
+//! The displayed root frame is therefore always exactly `C`: the clip plays
+//! "under" the character, and root motion moves `C` by the clip's own
+//! frame-to-frame deltas `D = F(f)⁻¹ ∘ F(f+1)`.
+//!
 //! Features, similarity, alignment and the controller all express motion in
 //! this frame, so "the left foot is 20 cm to my left, moving forward at
 //! 1 m/s" means the same thing wherever the character is on the floor.
@@ -97,12 +111,88 @@ impl RootFrame {
         self.rotation() * local
     }
 
+    /// A world point moved rigidly by this frame taken as a transform of
+    /// the floor: turned by `yaw` about +Y through the world origin, then
+    /// shifted by `origin`.
+    #[must_use]
+    pub fn move_point(&self, p: DVec3) -> DVec3 {
+        self.origin + rotate_yaw(self.yaw, p)
+    }
+
+    /// `self ∘ b`: frame `b`, given relative to this one, in world terms.
+    #[must_use]
+    pub fn compose(&self, b: &RootFrame) -> RootFrame {
+        RootFrame {
+            origin: self.origin + rotate_yaw(self.yaw, b.origin),
+            yaw: wrap_angle(self.yaw + b.yaw),
+        }
+    }
+
+    /// `self⁻¹ ∘ b`: frame `b` expressed relative to this one.
+    #[must_use]
+    pub fn relative(&self, b: &RootFrame) -> RootFrame {
+        RootFrame {
+            origin: rotate_yaw(-self.yaw, b.origin - self.origin),
+            yaw: wrap_angle(b.yaw - self.yaw),
+        }
+    }
+
+    /// `self⁻¹`: the frame that undoes this one.
+    #[must_use]
+    pub fn inverse(&self) -> RootFrame {
+        self.relative(&RootFrame::IDENTITY)
+    }
+
+    /// A fraction `t` of this frame taken as a delta, for playback between
+    /// frames: `origin · t`, `yaw · t`.
+    #[must_use]
+    pub fn scaled(&self, t: f64) -> RootFrame {
+        RootFrame {
+            origin: self.origin * t,
+            yaw: self.yaw * t as f32,
+        }
+    }
+
+    /// The frame a fraction `t` of the way to `b`: origins lerped, yaw
+    /// along the shorter arc.
+    #[must_use]
+    pub fn lerp(&self, b: &RootFrame, t: f64) -> RootFrame {
+        RootFrame {
+            origin: self.origin.lerp(b.origin, t),
+            yaw: wrap_angle(self.yaw + wrap_angle(b.yaw - self.yaw) * t as f32),
+        }
+    }
+
+    /// A world direction (velocity, offset) turned as [`RootFrame::move_point`]
+    /// turns points.
+    #[must_use]
+    pub fn move_vector(&self, v: Vec3) -> Vec3 {
+        self.rotation() * v
+    }
+
+    /// A world orientation turned as [`RootFrame::move_point`] turns points.
+    #[must_use]
+    pub fn move_rotation(&self, q: Quat) -> Quat {
+        (self.rotation() * q).normalize()
+    }
+
     /// The yaw that turns frame `from`'s facing into this frame's, wrapped
     /// into (−π, π].
     #[must_use]
     pub fn relative_yaw(&self, from: &RootFrame) -> f32 {
         wrap_angle(self.yaw - from.yaw)
     }
+}
+
+/// Rotates `v` by `yaw` about +Y (turning +Z towards +X):
+/// `R(ψ)(x, y, z) = (x cos ψ + z sin ψ, y, −x sin ψ + z cos ψ)`.
+/// The angle is an f32 (as yaws are), so its sine and cosine are taken in
+/// f32; the rotation itself is applied in f64.
+#[must_use]
+pub fn rotate_yaw(yaw: f32, v: DVec3) -> DVec3 {
+    let (s, c) = yaw.sin_cos();
+    let (s, c) = (f64::from(s), f64::from(c));
+    DVec3::new(v.x * c + v.z * s, v.y, -v.x * s + v.z * c)
 }
 
 /// Wraps an angle in radians into (−π, π].
@@ -164,5 +254,44 @@ mod tests {
                 ((w - a) / std::f32::consts::TAU).round() * std::f32::consts::TAU - (w - a) < 1e-4
             );
         }
+    }
+
+    fn frame(x: f64, z: f64, yaw: f32) -> RootFrame {
+        RootFrame {
+            origin: DVec3::new(x, 0.0, z),
+            yaw,
+        }
+    }
+
+    #[test]
+    fn rotate_yaw_agrees_with_root_frame_rotation() {
+        let v = DVec3::new(0.3, 0.5, -1.2);
+        let q = Quat::from_rotation_y(0.8);
+        assert!(rotate_yaw(0.8, v).abs_diff_eq((q * v.as_vec3()).as_dvec3(), 1e-6));
+    }
+
+    #[test]
+    fn relative_undoes_compose() {
+        let a = frame(3.0, -2.0, 1.1);
+        let b = frame(0.5, 0.25, -0.4);
+        let c = a.relative(&a.compose(&b));
+        assert!(c.origin.abs_diff_eq(b.origin, 1e-7));
+        assert!((c.yaw - b.yaw).abs() < 1e-6);
+        let id = a.compose(&a.inverse());
+        assert!(id.origin.length() < 1e-6 && id.yaw.abs() < 1e-6);
+    }
+
+    #[test]
+    fn fractions_of_a_step_add_up_to_the_step() {
+        let d = frame(0.02, 0.01, 0.01);
+        let halves = d.scaled(0.5).compose(&d.scaled(0.5));
+        // Equal to first order: the second half is turned by the first's yaw.
+        let curve = d.origin.length() * f64::from(d.yaw);
+        assert!(halves.origin.abs_diff_eq(d.origin, curve));
+        assert!((halves.yaw - d.yaw).abs() < 1e-7);
+        let mid = frame(0.0, 0.0, 3.0).lerp(&frame(1.0, 0.0, -3.0), 0.5);
+        // The short way round from 3 to −3 rad passes through π.
+        assert!((mid.yaw.abs() - std::f32::consts::PI).abs() < 1e-5);
+        assert!((mid.origin.x - 0.5).abs() < 1e-12);
     }
 }

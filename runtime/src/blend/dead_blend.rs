@@ -24,6 +24,7 @@ use super::rotation_math::smootherstep;
 use super::{BlendError, MotionState, copy_pose};
 use crate::interp::from_scaled_angle_axis;
 use crate::pose::Pose;
+use crate::root_frame::RootFrame;
 use crate::skeleton::Skeleton;
 use glam::Vec3;
 
@@ -101,6 +102,20 @@ impl DeadBlend {
         self.translation_velocity
             .copy_from_slice(&src.velocity.translations);
         self.elapsed = 0.0;
+    }
+
+    /// Moves the extrapolated source rigidly over the floor by `by`, so that
+    /// a blend in flight goes on around a character moved by the game.
+    pub fn move_rigidly(&mut self, by: &RootFrame) {
+        self.src.move_rigidly(by);
+        self.extrapolated.move_rigidly(by);
+        self.root_velocity = by.move_vector(self.root_velocity);
+        if let Some(w) = self.angular.first_mut() {
+            *w = by.move_vector(*w);
+        }
+        if let Some(m) = &mut self.hips_motion {
+            m.move_rigidly(by);
+        }
     }
 
     /// Advances `dt` seconds and writes the blend of the extrapolated source

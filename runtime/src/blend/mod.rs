@@ -37,6 +37,7 @@ pub use interpolate::Interpolation;
 use crate::clip::Clip;
 use crate::interp::scaled_angle_axis as rotation_vector;
 use crate::pose::Pose;
+use crate::root_frame::RootFrame;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -151,6 +152,19 @@ pub struct MotionState {
 }
 
 impl MotionState {
+    /// Moves the state rigidly over the floor by `by`: the root's pose and
+    /// its world-space rates turn and shift with it; local joints are as
+    /// they were.
+    pub fn move_rigidly(&mut self, by: &RootFrame) {
+        self.pose.move_rigidly(by);
+        for d in [&mut self.velocity, &mut self.acceleration] {
+            d.root = by.move_vector(d.root);
+            if let Some(w) = d.angular.first_mut() {
+                *w = by.move_vector(*w);
+            }
+        }
+    }
+
     /// A resting state (identity pose, zero rates) for `joints` joints, to be
     /// filled by [`MotionState::set_from_samples`] or
     /// [`MotionState::set_from_clip`].

@@ -14,6 +14,7 @@
 use super::MotionState;
 use crate::clip::Clip;
 use crate::pose::Pose;
+use crate::root_frame::RootFrame;
 use glam::{DVec3, Quat, Vec3};
 
 /// The motion root's world transform in a pose: joint `hips` (the root or a
@@ -77,6 +78,21 @@ pub struct RootMotion {
 }
 
 impl RootMotion {
+    /// Moves the motion rigidly over the floor by `by`: position,
+    /// orientation and every rate are world-space.
+    pub fn move_rigidly(&mut self, by: &RootFrame) {
+        self.position = by.move_point(self.position);
+        self.rotation = by.move_rotation(self.rotation);
+        for v in [
+            &mut self.velocity,
+            &mut self.acceleration,
+            &mut self.angular,
+            &mut self.angular_acceleration,
+        ] {
+            *v = by.move_vector(*v);
+        }
+    }
+
     /// The motion root of a state. For the root joint these are its own
     /// channels; for a child of the root (arm `d = R₀ t`, turning at `ω₀`):
     ///

@@ -4,7 +4,6 @@
 //! locomotion uses.
 
 use super::definition::ClipData;
-use super::placement::relative;
 use super::schema::ClipDef;
 use crate::blend::motion_root::clip_world_transform;
 use crate::clip::Clip;
@@ -226,7 +225,7 @@ pub fn clip_data(name: &str, file: &Path, clip: Clip, looping: bool) -> ClipData
         .collect();
     let deltas = root_frames
         .windows(2)
-        .map(|w| relative(&w[0], &w[1]))
+        .map(|w| w[0].relative(&w[1]))
         .collect();
     ClipData {
         name: name.to_string(),

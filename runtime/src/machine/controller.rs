@@ -132,6 +132,8 @@ pub struct Controller {
     output: Pose,
     /// Foot locks and releases since the last clear.
     foot_events: Vec<FootEvent>,
+    /// The root frame's motion over the last tick, in the frame it left.
+    root_motion: RootFrame,
 }
 
 /// A foot touching down and being locked, or being let go.
@@ -189,6 +191,7 @@ impl Controller {
             foot_locker: FootLocker::new(def.foot_locking.as_ref().map_or(0, |f| f.feet.len())),
             output: Pose::identity(n),
             foot_events: Vec::with_capacity(EVENT_CAPACITY),
+            root_motion: RootFrame::IDENTITY,
             def,
         };
         layer.write_pose(&controller.def.clips[clip], &mut controller.pose);
@@ -200,6 +203,7 @@ impl Controller {
     /// Advances exactly one fixed step of [`Definition::dt`] seconds.
     pub fn tick(&mut self, input: &InputFrame) {
         let def = Arc::clone(&self.def);
+        let before = self.root_frame();
         std::mem::swap(&mut self.previous, &mut self.pose);
         self.update_parameters(&def, input);
         self.evaluate_transitions(&def);
@@ -221,8 +225,45 @@ impl Controller {
         }
         self.check_finished();
         self.lock_feet(&def);
+        self.root_motion = before.relative(&self.root_frame());
         self.state_time += def.dt();
         self.tick += 1;
+    }
+
+    /// How the character's root frame moved in the last tick, expressed in
+    /// the frame it started from: `origin` is the step in metres (x right,
+    /// z forward of the facing before the tick) and `yaw` the turn in
+    /// radians. A game that moves the character itself (physics, a network
+    /// peer) applies this delta to its body each tick, then hands the body's
+    /// frame back with [`Controller::teleport`]. Identity before the first
+    /// tick.
+    #[must_use]
+    pub fn root_motion(&self) -> RootFrame {
+        self.root_motion
+    }
+
+    /// Puts the character's root frame at `to`, moving everything in world
+    /// space with it: the clips' placements, the pose, blends in flight and
+    /// planted feet, so a blend goes on as if the floor itself had moved and
+    /// nothing pops. Call it between ticks, once per tick if the game's
+    /// physics owns the position, or once to respawn. Allocation-free.
+    pub fn teleport(&mut self, to: RootFrame) {
+        let by = to.compose(&self.root_frame().inverse());
+        for layer in &mut self.layers[..self.layer_count] {
+            layer.placement = by.compose(&layer.placement);
+        }
+        // Exactly where asked, whatever the rounding of `by`.
+        self.layers[self.layer_count - 1].placement = to;
+        for pose in [&mut self.pose, &mut self.previous, &mut self.output] {
+            pose.move_rigidly(&by);
+        }
+        self.source_motion.move_rigidly(&by);
+        self.target_motion.move_rigidly(&by);
+        for settle in self.inertializers.iter_mut().flatten() {
+            settle.move_rigidly(&by);
+        }
+        self.reload_inertializer.move_rigidly(&by);
+        self.foot_locker.move_rigidly(&by);
     }
 
     /// The pose on screen: local joint transforms, with the root's world

@@ -33,7 +33,7 @@ use super::definition::{FootLocking, LockedFoot};
 use crate::blend::inertialize::{polynomial, quintic_vec};
 use crate::ik::Limb;
 use crate::pose::Pose;
-use crate::root_frame::wrap_angle;
+use crate::root_frame::{RootFrame, wrap_angle};
 use crate::skeleton::Skeleton;
 use glam::{DVec3, Quat, Vec3};
 
@@ -97,6 +97,26 @@ struct FootState {
 }
 
 impl FootState {
+    /// See [`FootLocker::move_rigidly`]: world points and offsets turn and
+    /// shift; yaw offsets are relative, so only a locked yaw turns.
+    fn move_rigidly(&mut self, by: &RootFrame) {
+        match &mut self.phase {
+            Phase::Free => {}
+            Phase::Locked { point, yaw } => {
+                *point = by.move_point(*point);
+                *yaw = wrap_angle(*yaw + by.yaw);
+            }
+            Phase::Releasing { curve, .. } => {
+                for c in curve {
+                    *c = by.move_vector(*c);
+                }
+            }
+        }
+        self.offset = by.move_vector(self.offset);
+        self.offset_rate = by.move_vector(self.offset_rate);
+        self.last_toe = self.last_toe.map(|p| by.move_point(p));
+    }
+
     const FREE: FootState = FootState {
         phase: Phase::Free,
         offset: Vec3::ZERO,
@@ -170,6 +190,14 @@ impl FootLocker {
     #[must_use]
     pub fn is_locked(&self, k: usize) -> bool {
         matches!(self.feet[k].phase, Phase::Locked { .. })
+    }
+
+    /// Moves every lock rigidly over the floor by `by`, with the character
+    /// the game moved: a planted foot stays planted where it now stands.
+    pub fn move_rigidly(&mut self, by: &RootFrame) {
+        for foot in &mut self.feet {
+            foot.move_rigidly(by);
+        }
     }
 
     /// Writes `animated` with the locks applied into `out`, one tick of `dt`

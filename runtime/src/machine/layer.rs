@@ -12,7 +12,6 @@
 //! ```
 
 use super::definition::ClipData;
-use super::placement::{compose, inverse, lerp_frames, scale_delta};
 use crate::alignment::RootAlignment;
 use crate::blend::Crossfade;
 use crate::pose::Pose;
@@ -66,7 +65,7 @@ impl Layer {
             let skipped = (remaining - rest) / last - 1.0;
             if root_motion {
                 let period = self.period_motion(data);
-                self.placement = compose(&self.placement, &repeat(&period, skipped));
+                self.placement = self.placement.compose(&repeat(&period, skipped));
             }
             self.ended = true;
             remaining = rest + last;
@@ -103,8 +102,8 @@ impl Layer {
             let f = self.time.floor();
             let step = remaining.min(f + 1.0 - self.time);
             if root_motion {
-                let delta = scale_delta(&data.deltas[f as usize], step);
-                self.placement = compose(&self.placement, &delta);
+                let delta = data.deltas[f as usize].scaled(step);
+                self.placement = self.placement.compose(&delta);
             }
             self.time += step;
             remaining -= step;
@@ -131,9 +130,9 @@ fn repeat(delta: &RootFrame, times: f64) -> RootFrame {
     let mut out = RootFrame::IDENTITY;
     while n > 0 {
         if n & 1 == 1 {
-            out = compose(&out, &power);
+            out = out.compose(&power);
         }
-        power = compose(&power, &power);
+        power = power.compose(&power);
         n >>= 1;
     }
     out
@@ -148,7 +147,7 @@ pub fn root_frame_at(data: &ClipData, time: f64) -> RootFrame {
     if alpha <= 0.0 || i + 1 >= data.frames() {
         return data.root_frames[i];
     }
-    lerp_frames(&data.root_frames[i], &data.root_frames[i + 1], alpha)
+    data.root_frames[i].lerp(&data.root_frames[i + 1], alpha)
 }
 
 /// Writes the clip's pose at `time` with its root frame moved onto
@@ -187,15 +186,15 @@ pub fn write_neighbour_pose(
         (true, false) if reference < last => (reference + 1, Some(data.deltas[reference])),
         (false, true) => {
             let k = (reference + last - 1) % last;
-            (k, Some(inverse(&data.deltas[k])))
+            (k, Some(data.deltas[k].inverse()))
         }
         (false, false) if reference > 0 => {
-            (reference - 1, Some(inverse(&data.deltas[reference - 1])))
+            (reference - 1, Some(data.deltas[reference - 1].inverse()))
         }
         _ => (reference, None),
     };
     let here = match delta {
-        Some(d) if root_motion => compose(placement, &d),
+        Some(d) if root_motion => placement.compose(&d),
         _ => *placement,
     };
     data.clip.write_pose(index, out);

@@ -36,7 +36,7 @@
 //! * **Layer** — a clip playing under a placement on the floor; crossfades
 //!   stack layers (`layer`).
 //! * **Placement** — where a clip's root frame is put on the floor; root
-//!   motion and steering move it (`placement`).
+//!   motion and steering move it ([`RootFrame`](crate::root_frame::RootFrame)).
 //! * **Event** — requested, started, finished or interrupted, with frames
 //!   and costs (`events`).
 //! * **Foot lock** — a planted foot held where it landed by leg IK while
@@ -48,7 +48,7 @@
 //! `diagnostics` (errors), [`paths`] (`${VAR}` and relative paths),
 //! [`load`] (validation), `clips` (clip preparation), `matrices`,
 //! `definition`, `condition`, [`input`], [`bindings`], [`trace`],
-//! `search`, `placement`, `layer`, `settle`, `controller`, `events`,
+//! `search`, `layer`, `settle`, `controller`, `events`,
 //! `foot_contacts` (load), `foot_lock` (tick),
 //! `hash`, [`replay`], [`replay_figures`] (foot skating in and out of
 //! blends, response delay and knee rates of a replay).
@@ -68,7 +68,6 @@ mod layer;
 pub mod load;
 mod matrices;
 pub mod paths;
-mod placement;
 pub mod replay;
 pub mod replay_figures;
 mod schema;

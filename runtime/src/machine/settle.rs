@@ -6,6 +6,7 @@
 
 use crate::blend::{DeadBlend, Inertializer, MotionState, copy_pose};
 use crate::pose::Pose;
+use crate::root_frame::RootFrame;
 
 /// A settling blend, advanced one tick at a time without allocating.
 #[derive(Debug, Clone)]
@@ -30,6 +31,15 @@ impl Settle {
                 dead.start(src);
                 copy_pose(&src.pose, out);
             }
+        }
+    }
+
+    /// Moves the blend rigidly over the floor by `by`. An inertializer's
+    /// offsets live in the destination's own yaw frame, so it needs nothing;
+    /// a dead blend's extrapolated source is in world space and moves.
+    pub fn move_rigidly(&mut self, by: &RootFrame) {
+        if let Settle::Dead(dead) = self {
+            dead.move_rigidly(by);
         }
     }
 
