@@ -17,7 +17,7 @@ fn inputs(trace: &str, c: &Controller) -> Vec<InputFrame> {
     let trace = Trace::load(&root.join("tests/traces").join(trace)).unwrap();
     let def = c.definition();
     trace
-        .player(&def.button_names(), f64::from(def.tick_rate))
+        .player(&def.button_names(), def.tick_rate)
         .unwrap()
         .collect()
 }
