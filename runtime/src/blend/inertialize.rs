@@ -38,6 +38,7 @@
 //! one offset, and the joints above the hips ride along rigidly, in the
 //! destination's relation to the hips.
 
+use super::decay::{Decay, SPRING_SPAN};
 use super::motion_root::{RootMotion, place_root, world_transform};
 use super::rotation_math::rotation_vector_rate;
 use super::{BlendError, MotionState};
@@ -55,7 +56,10 @@ use serde::{Deserialize, Serialize};
 pub enum InertialForm {
     /// A critically damped spring with this halflife in seconds.
     Spring {
-        /// Seconds for the offset (at rest) to halve.
+        /// The spring's halflife `h` in seconds, in Holden's convention
+        /// (damping `y = 2 ln2 / h`): an offset released at rest is about
+        /// 0.6 of itself after one halflife (`e^{−2 ln2} (1 + 2 ln2)`), a
+        /// quarter after two, and exactly zero after four.
         halflife: f32,
     },
     /// Bollo's quintic over this duration in seconds.
@@ -92,14 +96,6 @@ impl InertialForm {
         }
     }
 }
-
-/// A spring hands its offset over to a quintic tail after this many
-/// halflives (about a quarter of the offset is left)...
-const SPRING_HANDOFF: f32 = 2.0;
-
-/// ...which brings it to exactly zero, value, velocity and acceleration
-/// continuous, at this many halflives.
-const SPRING_SPAN: f32 = 4.0;
 
 /// The decay forms for the root (position and orientation) and for the other
 /// joints (rotations and animated translations).
@@ -163,155 +159,6 @@ impl InertializeConfig {
     pub fn duration(&self) -> f32 {
         self.root.duration().max(self.joints.duration())
     }
-}
-
-/// The decay of one 3-vector offset, set up at the switch.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Decay {
-    /// A spring until `handoff`, then a quintic `tail` (in time since the
-    /// handoff) that ends at `handoff + tail_duration`.
-    Spring {
-        x0: Vec3,
-        v0: Vec3,
-        damping: f32,
-        handoff: f32,
-        tail: [Vec3; 6],
-        tail_duration: f32,
-    },
-    /// `o(t) = Σ c[k] tᵏ` per component, zero from `duration` on.
-    Quintic { c: [Vec3; 6], duration: Vec3 },
-    /// No offset at all (a joint whose translation is not animated).
-    None,
-}
-
-impl Decay {
-    fn new(form: InertialForm, x0: Vec3, v0: Vec3, a0: Vec3) -> Decay {
-        if x0 == Vec3::ZERO && v0 == Vec3::ZERO && a0 == Vec3::ZERO {
-            return Decay::None;
-        }
-        match form {
-            InertialForm::Spring { halflife } => {
-                let damping = 2.0 * std::f32::consts::LN_2 / halflife;
-                let handoff = SPRING_HANDOFF * halflife;
-                let tail_duration = (SPRING_SPAN - SPRING_HANDOFF) * halflife;
-                let (x, v, a) = spring_state(x0, v0, damping, handoff);
-                Decay::Spring {
-                    x0,
-                    v0,
-                    damping,
-                    handoff,
-                    tail: quintic_vec(x, v, a, Vec3::splat(tail_duration), false).0,
-                    tail_duration,
-                }
-            }
-            InertialForm::Quintic {
-                duration,
-                clamp_overshoot,
-            } => {
-                let (c, duration) = quintic_vec(x0, v0, a0, Vec3::splat(duration), clamp_overshoot);
-                Decay::Quintic { c, duration }
-            }
-        }
-    }
-
-    /// The offset `t` seconds after the switch.
-    #[inline]
-    fn at(&self, t: f32) -> Vec3 {
-        match *self {
-            Decay::None => Vec3::ZERO,
-            Decay::Spring {
-                x0,
-                v0,
-                damping,
-                handoff,
-                tail,
-                tail_duration,
-            } => {
-                if t < handoff {
-                    spring_state(x0, v0, damping, t).0
-                } else {
-                    polynomial(&tail, t - handoff, Vec3::splat(tail_duration))
-                }
-            }
-            Decay::Quintic { c, duration } => polynomial(&c, t, duration),
-        }
-    }
-}
-
-/// `Σ c[k] tᵏ` per component, and zero where `t` has reached the
-/// component's duration.
-pub(crate) fn polynomial(c: &[Vec3; 6], t: f32, duration: Vec3) -> Vec3 {
-    let poly = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-    Vec3::select(Vec3::splat(t).cmplt(duration), poly, Vec3::ZERO)
-}
-
-/// A critically damped spring's offset, velocity and acceleration `t`
-/// seconds after starting at `x₀`, `v₀` with damping `y`, and `j = v₀ + y x₀`:
-///
-/// `x = e^{−yt} (x₀ + j t)`, `v = e^{−yt} (v₀ − y j t)`,
-/// `a = −y e^{−yt} (v₀ + j − y j t)`.
-fn spring_state(x0: Vec3, v0: Vec3, y: f32, t: f32) -> (Vec3, Vec3, Vec3) {
-    let j = v0 + y * x0;
-    let e = (-y * t).exp();
-    (
-        e * (x0 + j * t),
-        e * (v0 - y * t * j),
-        -y * e * (v0 + j - y * t * j),
-    )
-}
-
-/// Per-component quintics (see [`quintic`]) and the durations they end at.
-pub(crate) fn quintic_vec(
-    x0: Vec3,
-    v0: Vec3,
-    a0: Vec3,
-    duration: Vec3,
-    clamp: bool,
-) -> ([Vec3; 6], Vec3) {
-    let mut c = [Vec3::ZERO; 6];
-    let mut durations = Vec3::ZERO;
-    for k in 0..3 {
-        let (coeffs, t1) = quintic(x0[k], v0[k], a0[k], duration[k], clamp);
-        for (ck, value) in c.iter_mut().zip(coeffs) {
-            ck[k] = value;
-        }
-        durations[k] = t1;
-    }
-    (c, durations)
-}
-
-/// The coefficients `c₀..c₅` of Bollo's quintic for one component and the
-/// duration it ends at:
-///
-/// `c₅ = −(a₀T² + 6v₀T + 12x₀) / 2T⁵`, `c₄ = (3a₀T² + 16v₀T + 30x₀) / 2T⁴`,
-/// `c₃ = −(3a₀T² + 12v₀T + 20x₀) / 2T³`, `c₂ = a₀/2`, `c₁ = v₀`, `c₀ = x₀`.
-///
-/// With `clamp`, in the frame where `x₀ ≥ 0`: `v₀ ← min(v₀, 0)`, the
-/// duration shortens to `−5x₀/v₀` when that is sooner, and
-/// `a₀ ← max(a₀, (−8v₀T − 20x₀)/T²)`, so the curve never crosses zero.
-pub(crate) fn quintic(x0: f32, v0: f32, a0: f32, duration: f32, clamp: bool) -> ([f32; 6], f32) {
-    let (mut x0, mut v0, mut a0, mut t1) = (x0, v0, a0, duration);
-    let sign = if x0 < 0.0 { -1.0 } else { 1.0 };
-    if clamp {
-        x0 *= sign;
-        v0 *= sign;
-        a0 *= sign;
-        v0 = v0.min(0.0);
-        if v0 < 0.0 {
-            t1 = t1.min(-5.0 * x0 / v0);
-        }
-        if t1 <= 1e-6 {
-            return ([0.0; 6], 0.0);
-        }
-        a0 = a0.max((-8.0 * v0 * t1 - 20.0 * x0) / (t1 * t1));
-    }
-    let s = if clamp { sign } else { 1.0 };
-    let t2 = t1 * t1;
-    let t3 = t2 * t1;
-    let c5 = -(a0 * t2 + 6.0 * v0 * t1 + 12.0 * x0) / (2.0 * t3 * t2);
-    let c4 = (3.0 * a0 * t2 + 16.0 * v0 * t1 + 30.0 * x0) / (2.0 * t2 * t2);
-    let c3 = -(3.0 * a0 * t2 + 12.0 * v0 * t1 + 20.0 * x0) / (2.0 * t3);
-    ([x0, v0, 0.5 * a0, c3, c4, c5].map(|c| c * s), t1)
 }
 
 /// The yaw of a root orientation, as the character's frame sees it.
@@ -607,45 +454,6 @@ mod tests {
                 src.velocity.angular[1]
             );
         }
-    }
-
-    #[test]
-    fn quintic_clamp_never_crosses_zero() {
-        for (x0, v0, a0) in [
-            (0.1f32, -3.0f32, 0.0f32),
-            (-0.2, 1.5, 4.0),
-            (0.3, 2.0, -10.0),
-        ] {
-            let (c, t1) = quintic(x0, v0, a0, 0.5, true);
-            for k in 0..=100 {
-                let t = t1 * k as f32 / 100.0;
-                let x = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-                assert!(x * x0.signum() >= -1e-6, "{x0} {v0} {a0}: {x} at {t}");
-            }
-        }
-    }
-
-    #[test]
-    fn spring_hands_over_to_its_tail_smoothly_and_ends_at_zero() {
-        let (x0, v0) = (Vec3::new(0.1, -0.05, 0.2), Vec3::new(-1.0, 0.3, 0.5));
-        let h = 0.1;
-        let decay = Decay::new(InertialForm::Spring { halflife: h }, x0, v0, Vec3::ZERO);
-        let handoff = SPRING_HANDOFF * h;
-        let e = 1e-3;
-        let at = |t: f32| decay.at(t);
-        // Value and velocity agree on both sides of the handoff.
-        let (before, after) = (at(handoff - 1e-5), at(handoff));
-        assert!((before - after).length() < 1e-5, "{before} {after}");
-        let v_before = (at(handoff - e) - at(handoff - 2.0 * e)) / e;
-        let v_after = (at(handoff + 2.0 * e) - at(handoff + e)) / e;
-        assert!((v_before - v_after).length() < 2e-2, "{v_before} {v_after}");
-        assert_eq!(at(SPRING_SPAN * h), Vec3::ZERO);
-        assert_eq!(at(10.0), Vec3::ZERO);
-        // The spring part is the closed form.
-        let t = 0.05;
-        let y = 2.0 * std::f32::consts::LN_2 / h;
-        let closed = (x0 + (v0 + y * x0) * t) * (-y * t).exp();
-        assert!((at(t) - closed).length() < 1e-6);
     }
 
     #[test]

@@ -22,6 +22,7 @@ pub mod concat;
 pub mod crossfade;
 pub mod cut;
 pub mod dead_blend;
+pub mod decay;
 pub mod inertialize;
 pub mod interpolate;
 pub mod motion_root;

@@ -98,6 +98,29 @@ pub struct TransitionInFlight<'a> {
 }
 
 /// One character driven by a [`Definition`].
+///
+/// Many controllers can share one definition; each tick is a fixed step,
+/// allocation-free and deterministic, so the same inputs give the same
+/// poses bit for bit.
+///
+/// ```
+/// use clipgraph_runtime::machine::{Controller, InputFrame};
+/// use glam::Vec2;
+///
+/// let states = concat!(env!("CARGO_MANIFEST_DIR"), "/../states/locomotion.ron");
+/// let mut character = Controller::load(states)?;
+/// assert_eq!(character.state_name(), "idle");
+/// // Push the stick forward for a second.
+/// let forward = InputFrame { stick: Vec2::new(0.0, 1.0), ..InputFrame::default() };
+/// for _ in 0..60 {
+///     character.tick(&forward);
+/// }
+/// assert_eq!(character.state_name(), "walk");
+/// // The game moves its body by the root motion, here the root frame's.
+/// let moved = character.root_frame().origin.z;
+/// assert!(moved > 0.3, "walked {moved} m forward");
+/// # Ok::<(), clipgraph_runtime::machine::LoadErrors>(())
+/// ```
 #[derive(Debug)]
 pub struct Controller {
     def: Arc<Definition>,

@@ -30,7 +30,7 @@
 //! products. Allocation-free.
 
 use super::definition::{FootLocking, LockedFoot};
-use crate::blend::inertialize::{polynomial, quintic_vec};
+use crate::blend::decay::{polynomial, quintic_vec};
 use crate::ik::Limb;
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
