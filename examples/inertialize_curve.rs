@@ -16,7 +16,7 @@ fn main() {
     let damping = spring_damping(halflife);
     // The quintic's coefficients, `x(t) = Σ c[k] tᵏ`, ending at `duration`.
     let (coefficients, ends) = quintic(x0, v0, 0.0, duration, false);
-    let c = coefficients.map(|c| Vec3::splat(c));
+    let c = coefficients.map(Vec3::splat);
     println!("t,spring,quintic");
     for step in 0..=50 {
         let t = step as f32 * 0.01;
