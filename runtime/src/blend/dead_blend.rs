@@ -50,13 +50,7 @@ impl DeadBlend {
     /// `duration` seconds while the source's velocity halves every
     /// `halflife` seconds. Allocates its buffers once.
     pub fn new(joints: usize, duration: f32, halflife: f32) -> Result<DeadBlend, BlendError> {
-        for (what, v) in [("duration", duration), ("halflife", halflife)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(BlendError::Parameter(format!(
-                    "dead-blend {what} must be positive, found {v}"
-                )));
-            }
-        }
+        check_times(duration, halflife)?;
         Ok(DeadBlend {
             duration,
             decay: std::f32::consts::LN_2 / halflife,
@@ -69,6 +63,15 @@ impl DeadBlend {
             translation_velocity: vec![Vec3::ZERO; joints],
             extrapolated: Pose::identity(joints),
         })
+    }
+
+    /// Sets the crossfade's duration and the velocity's halflife for the
+    /// next [`DeadBlend::start`], keeping the buffers (allocation-free).
+    pub fn set_times(&mut self, duration: f32, halflife: f32) -> Result<(), BlendError> {
+        check_times(duration, halflife)?;
+        self.duration = duration;
+        self.decay = std::f32::consts::LN_2 / halflife;
+        Ok(())
     }
 
     /// Extrapolates and blends the skeleton's hips ([`Skeleton::hips`]) as
@@ -156,6 +159,18 @@ impl DeadBlend {
             place_root(p, self.hips, position, rotation);
         }
     }
+}
+
+/// Both times positive and finite.
+fn check_times(duration: f32, halflife: f32) -> Result<(), BlendError> {
+    for (what, v) in [("duration", duration), ("halflife", halflife)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(BlendError::Parameter(format!(
+                "dead-blend {what} must be positive, found {v}"
+            )));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

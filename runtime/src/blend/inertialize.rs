@@ -216,6 +216,15 @@ impl Inertializer {
         self
     }
 
+    /// Sets the decay forms for the next [`Inertializer::start`], keeping
+    /// the buffers (allocation-free).
+    pub fn set_config(&mut self, config: InertializeConfig) -> Result<(), BlendError> {
+        config.root.validate()?;
+        config.joints.validate()?;
+        self.config = config;
+        Ok(())
+    }
+
     /// The decay forms.
     #[must_use]
     pub fn config(&self) -> &InertializeConfig {

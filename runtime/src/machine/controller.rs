@@ -52,8 +52,8 @@ use super::foot_lock::{FootChange, FootLocker};
 use super::input::{InputFrame, apply_dead_zone};
 use super::layer::{Layer, write_neighbour_pose};
 use super::search::{SearchWindow, min_self_jump};
-use super::settle::Settle;
-use crate::blend::{Crossfade, DeadBlend, InertializeConfig, Inertializer, MotionState, copy_pose};
+use super::settle::{SettleBlend, Settler};
+use crate::blend::{Crossfade, InertialForm, InertializeConfig, MotionState, copy_pose};
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::similarity::SimilarityMatrix;
@@ -71,11 +71,15 @@ pub const MAX_LAYERS: usize = 4;
 /// interrupted, started, finished) and two per locked foot, so a host that
 /// clears the logs every tick, as replay and the viewer do, never loses
 /// one, and a crowd pays little for them (about 12 KiB of a controller's
-/// 68 KiB at 22 joints; it was 0.8 MiB with room for 4096).
+/// 29 KiB at 22 joints; it was 0.8 MiB with room for 4096).
 pub const EVENT_CAPACITY: usize = 64;
 
-/// The blend used to hide a hot reload and a full layer stack.
-const RELOAD_BLEND: f32 = 0.1;
+/// The blend used to hide a hot reload and a full layer stack: a spring of
+/// 0.1 s halflife.
+const RELOAD: SettleBlend = SettleBlend::Inertialize(InertializeConfig {
+    root: InertialForm::Spring { halflife: 0.1 },
+    joints: InertialForm::Spring { halflife: 0.1 },
+});
 
 /// A transition that has been requested and waits for its source frame.
 #[derive(Debug, Clone, Copy)]
@@ -129,11 +133,8 @@ pub struct Controller {
     state_time: f64,
     layers: [Layer; MAX_LAYERS],
     layer_count: usize,
-    inertializers: Vec<Option<Settle>>,
-    reload_inertializer: Settle,
-    /// Which inertializer runs: `Some(k)` for transition `k`, `Some(usize::MAX)`
-    /// for the reload one.
-    active_inertializer: Option<usize>,
+    /// The inertializer or dead blend settling the output, if one runs.
+    settle: Settler,
     pending: Option<Pending>,
     in_flight: Option<Event>,
     parameters: Vec<f32>,
@@ -187,13 +188,7 @@ impl Controller {
         let clip = def.states[state].clip;
         let layer = Layer::new(state, clip, 0.0, RootFrame::IDENTITY);
         let mut controller = Controller {
-            inertializers: make_inertializers(&def),
-            reload_inertializer: Settle::Inertial(
-                Inertializer::new(n, InertializeConfig::spring(RELOAD_BLEND))
-                    .expect("the reload halflife is positive")
-                    .with_motion_root(&def.skeleton),
-            ),
-            active_inertializer: None,
+            settle: Settler::new(&def.skeleton),
             tick: 0,
             state,
             state_time: 0.0,
@@ -282,10 +277,7 @@ impl Controller {
         }
         self.source_motion.move_rigidly(&by);
         self.target_motion.move_rigidly(&by);
-        for settle in self.inertializers.iter_mut().flatten() {
-            settle.move_rigidly(&by);
-        }
-        self.reload_inertializer.move_rigidly(&by);
+        self.settle.move_rigidly(&by);
         self.foot_locker.move_rigidly(&by);
     }
 
@@ -499,12 +491,12 @@ impl Controller {
             self.source_motion = source_motion;
             self.previous = previous;
             self.pose = pose;
-            self.reload_inertializer.start(
+            self.settle.start(
+                RELOAD,
                 &self.source_motion,
                 &self.target_motion,
                 &mut self.pose,
             );
-            self.active_inertializer = Some(usize::MAX);
         } else {
             layer.write_pose(&def.clips[clip], &mut self.pose);
             copy_pose(&self.pose, &mut self.previous);
@@ -676,15 +668,7 @@ impl Controller {
         let mut stack = std::mem::replace(&mut self.scratch[0], Pose::identity(0));
         let [_, a, b] = &mut self.scratch;
         evaluate_stack(def, &mut self.layers[..self.layer_count], &mut stack, a, b);
-        match self.active_inertializer {
-            Some(k) => {
-                let inert = pick(&mut self.inertializers, &mut self.reload_inertializer, k);
-                if !inert.update(def.dt() as f32, &stack, &mut self.pose) {
-                    self.active_inertializer = None;
-                }
-            }
-            None => copy_pose(&stack, &mut self.pose),
-        }
+        self.settle.update(def.dt() as f32, &stack, &mut self.pose);
         self.scratch[0] = stack;
     }
 
@@ -698,21 +682,15 @@ impl Controller {
         advance_layers(def, &mut layers[..count], self.stick, &mut turning);
         let [stack, a, b] = &mut self.scratch;
         evaluate_stack(def, &mut layers[..count], stack, a, b);
-        match self.active_inertializer {
-            Some(k) => {
-                let mut out = std::mem::replace(&mut self.scratch[1], Pose::identity(0));
-                let stack = std::mem::replace(&mut self.scratch[0], Pose::identity(0));
-                pick(&mut self.inertializers, &mut self.reload_inertializer, k).update(
-                    def.dt() as f32,
-                    &stack,
-                    &mut out,
-                );
-                self.scratch[0] = stack;
-                self.scratch[1] = out;
-                1
-            }
-            None => 0,
+        if !self.settle.is_active() {
+            return 0;
         }
+        let mut out = std::mem::replace(&mut self.scratch[1], Pose::identity(0));
+        let stack = std::mem::replace(&mut self.scratch[0], Pose::identity(0));
+        self.settle.update(def.dt() as f32, &stack, &mut out);
+        self.scratch[0] = stack;
+        self.scratch[1] = out;
+        1
     }
 
     /// Fills `target_motion` with a layer's pose and its rates from the
@@ -767,7 +745,7 @@ impl Controller {
             Some(BlendSpec::Cut) => {
                 self.layers[0] = target;
                 self.layer_count = 1;
-                self.active_inertializer = None;
+                self.settle.stop();
                 target.write_pose(&def.clips[target.clip], &mut self.pose);
             }
             Some(BlendSpec::Crossfade { duration }) => {
@@ -791,15 +769,16 @@ impl Controller {
                 self.layers[0] = target;
                 self.layer_count = 1;
                 self.fill_target_motion(&target);
-                let k = if blend.is_some() {
-                    requested.transition
-                } else {
-                    usize::MAX
+                let settle = match blend {
+                    Some(BlendSpec::Inertialize(config)) => SettleBlend::Inertialize(config),
+                    Some(BlendSpec::Dead { duration, halflife }) => {
+                        SettleBlend::Dead { duration, halflife }
+                    }
+                    // A crossfade with the layer stack full.
+                    _ => RELOAD,
                 };
                 let (src, dst) = (&self.source_motion, &self.target_motion);
-                let settle = pick(&mut self.inertializers, &mut self.reload_inertializer, k);
-                settle.start(src, dst, &mut self.pose);
-                self.active_inertializer = Some(k);
+                self.settle.start(settle, src, dst, &mut self.pose);
             }
         }
         if let Some(old) = self.in_flight.take() {
@@ -834,12 +813,8 @@ impl Controller {
         let Some(event) = self.in_flight else { return };
         let over = match event.blend {
             BlendSpec::Cut => true,
-            BlendSpec::Crossfade { .. } => {
-                self.layer_count == 1 && self.active_inertializer.is_none()
-            }
-            BlendSpec::Inertialize(_) | BlendSpec::Dead { .. } => {
-                self.active_inertializer.is_none()
-            }
+            BlendSpec::Crossfade { .. } => self.layer_count == 1 && !self.settle.is_active(),
+            BlendSpec::Inertialize(_) | BlendSpec::Dead { .. } => !self.settle.is_active(),
         };
         if over {
             self.in_flight = None;
@@ -858,39 +833,6 @@ impl Controller {
             self.dropped_events += 1;
         }
     }
-}
-
-/// The settling blend of transition `k`, or the reload one for `usize::MAX`.
-fn pick<'a>(list: &'a mut [Option<Settle>], reload: &'a mut Settle, k: usize) -> &'a mut Settle {
-    if k == usize::MAX {
-        reload
-    } else {
-        list[k]
-            .as_mut()
-            .expect("inertialized transitions have an inertializer")
-    }
-}
-
-/// One settling blend per inertialized or dead-blended transition, made
-/// once.
-fn make_inertializers(def: &Definition) -> Vec<Option<Settle>> {
-    let n = def.skeleton.len();
-    def.transitions
-        .iter()
-        .map(|t| match t.blend {
-            BlendSpec::Inertialize(config) => Some(Settle::Inertial(
-                Inertializer::new(n, config)
-                    .expect("validated at load")
-                    .with_motion_root(&def.skeleton),
-            )),
-            BlendSpec::Dead { duration, halflife } => Some(Settle::Dead(
-                DeadBlend::new(n, duration, halflife)
-                    .expect("validated at load")
-                    .with_motion_root(&def.skeleton),
-            )),
-            _ => None,
-        })
-        .collect()
 }
 
 /// Plays every layer one tick. The top layer's heading error sets the
