@@ -16,7 +16,7 @@
 //! that panel's root, so planted feet read as still points.
 
 use crate::clip::Clip;
-use crate::fk::{ModelPose, clip_frame_to_model, clip_positions};
+use crate::fk::{ModelPose, clip_frame_to_model, clip_world_positions};
 use glam::{Quat, Vec3};
 use std::path::Path;
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
@@ -59,7 +59,10 @@ pub fn stick_strip(clip: &Clip, options: &StripOptions) -> Result<Vec<u8>, Previ
         )));
     }
     let joints = clip.joint_count();
-    let world = world_positions(clip);
+    let world: Vec<Vec3> = clip_world_positions(clip)
+        .iter()
+        .map(|p| p.as_vec3())
+        .collect();
     let panel_w = (1.3 * options.scale).ceil() as u32;
     let panel_h = (2.05 * options.scale).ceil() as u32;
     let width = panel_w * options.panels as u32;
@@ -142,19 +145,6 @@ fn travel_yaw(clip: &Clip, frame: usize, half: usize) -> f32 {
     } else {
         d.x.atan2(d.z) as f32
     }
-}
-
-/// World positions of every joint in every frame, frame-major.
-fn world_positions(clip: &Clip) -> Vec<Vec3> {
-    let joints = clip.joint_count();
-    let mut positions = clip_positions(clip);
-    for (f, frame) in positions.chunks_exact_mut(joints).enumerate() {
-        let root = clip.root_position(f).as_vec3();
-        for p in frame {
-            *p += root;
-        }
-    }
-    positions
 }
 
 /// The colour of the bone ending at `joint`, by its name's side.

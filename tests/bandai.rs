@@ -8,9 +8,10 @@
 use clipgraph::Clip;
 use clipgraph::blend::BlendKind;
 use clipgraph::blend::motion_root::world_transform;
+use clipgraph::fk::clip_world_positions as world_positions;
 use clipgraph::machine::{Controller, InputFrame, Trace};
 use clipgraph::matching::MatchConfig;
-use clipgraph::quality::{percentile, world_positions};
+use clipgraph::quality::percentile;
 use clipgraph::root_frame::wrap_angle;
 use clipgraph::testdata::mocap_file;
 use clipgraph::transition::{TransitionReport, concatenate, conform};

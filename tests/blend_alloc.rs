@@ -4,7 +4,7 @@
 use clipgraph::Pose;
 use clipgraph::alignment::RootAlignment;
 use clipgraph::blend::{
-    Crossfade, Cut, DeadBlend, InertializeConfig, Inertializer, Interpolation, MotionState,
+    Crossfade, DeadBlend, InertializeConfig, Inertializer, Interpolation, MotionState,
 };
 use glam::{DVec3, Quat, Vec3};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -73,7 +73,7 @@ fn per_step_blend_calls_do_not_allocate() {
     while fade.update(1.0 / 60.0, &a1, &b1, &mut out) {}
     dead.start(&src);
     while dead.update(1.0 / 60.0, &b1, &mut out) {}
-    Cut.update(&b2, &mut out);
+    out.copy_from(&b2);
     align.apply_pose(&mut moved);
     let after = ALLOCATIONS.load(Ordering::Relaxed);
     assert_eq!(after, before, "per-step calls allocated");

@@ -120,6 +120,20 @@ pub fn clip_frame_to_model(clip: &Clip, frame: usize, out: &mut ModelPose) {
     );
 }
 
+/// Every world joint position of a clip in f64, frame-major.
+#[must_use]
+pub fn clip_world_positions(clip: &Clip) -> Vec<DVec3> {
+    let n = clip.joint_count();
+    clip_positions(clip)
+        .chunks_exact(n)
+        .enumerate()
+        .flat_map(|(f, frame)| {
+            let root = clip.root_position(f);
+            frame.iter().map(move |p| root + p.as_dvec3())
+        })
+        .collect()
+}
+
 /// Root-relative joint positions for every frame of a clip, frame-major
 /// (`frames × joints`). The world position of joint `j` at frame `f` is
 /// `clip.root_position(f) + positions[f * joints + j]`.

@@ -31,7 +31,7 @@
 use crate::alignment::clip_root_frame;
 use crate::body_parts::BodyPart;
 use crate::clip::Clip;
-use crate::quality::world_positions;
+use crate::fk::clip_world_positions as world_positions;
 use crate::root_frame::{RootFrame, wrap_angle};
 use glam::{DVec3, Quat, Vec2, Vec3};
 use serde::{Deserialize, Serialize};

@@ -22,6 +22,17 @@ pub struct Pose {
 }
 
 impl Pose {
+    /// Copies `from` into this pose without allocating (a derived
+    /// `clone_from` would reallocate).
+    ///
+    /// # Panics
+    /// If the joint counts differ.
+    pub fn copy_from(&mut self, from: &Pose) {
+        self.root = from.root;
+        self.rotations.copy_from_slice(&from.rotations);
+        self.translations.copy_from_slice(&from.translations);
+    }
+
     /// Moves the pose rigidly over the floor by `by` (see
     /// [`RootFrame::move_point`]): only the root is in world space.
     pub fn move_rigidly(&mut self, by: &RootFrame) {

@@ -26,7 +26,7 @@
 
 use crate::body_parts::contact_joints;
 use crate::clip::Clip;
-use crate::fk::clip_positions;
+use crate::fk::clip_world_positions as world_positions;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -63,20 +63,6 @@ impl SeamFigures {
             acceleration_change: self.acceleration_change.max(other.acceleration_change),
         }
     }
-}
-
-/// Every world joint position of a clip in f64, frame-major.
-#[must_use]
-pub fn world_positions(clip: &Clip) -> Vec<DVec3> {
-    let n = clip.joint_count();
-    clip_positions(clip)
-        .chunks_exact(n)
-        .enumerate()
-        .flat_map(|(f, frame)| {
-            let root = clip.root_position(f);
-            frame.iter().map(move |p| root + p.as_dvec3())
-        })
-        .collect()
 }
 
 /// The three difference magnitudes of one joint whose stencils start at

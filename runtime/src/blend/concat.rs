@@ -180,7 +180,7 @@ pub fn extended_pose(clip: &Clip, frame: usize, out: &mut Pose) {
 mod tests {
     use super::*;
     use crate::blend::InertializeConfig;
-    use crate::quality::world_positions;
+    use crate::fk::clip_world_positions as world_positions;
     use crate::rotation::{Axis, RotationOrder};
     use crate::skeleton::{ChannelLayout, Skeleton};
     use crate::synthetic::walk;

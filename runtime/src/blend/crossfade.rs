@@ -102,7 +102,7 @@ pub fn blend_poses(a: &Pose, b: &Pose, w: f32, hips: usize, out: &mut Pose) {
         "crossfaded poses must have the same joints"
     );
     if w >= 1.0 {
-        super::copy_pose(b, out);
+        out.copy_from(b);
         return;
     }
     out.root = a.root.lerp(b.root, f64::from(w));

@@ -21,7 +21,7 @@
 use super::crossfade::blend_poses;
 use super::motion_root::{RootMotion, place_root};
 use super::rotation_math::smootherstep;
-use super::{BlendError, MotionState, copy_pose};
+use super::{BlendError, MotionState};
 use crate::interp::from_scaled_angle_axis;
 use crate::pose::Pose;
 use crate::root_frame::RootFrame;
@@ -98,7 +98,7 @@ impl DeadBlend {
     /// Begins the blend from the source's state at the switch.
     /// Allocation-free.
     pub fn start(&mut self, src: &MotionState) {
-        copy_pose(&src.pose, &mut self.src);
+        self.src.copy_from(&src.pose);
         self.root_velocity = src.velocity.root;
         self.hips_motion = (self.hips != 0).then(|| RootMotion::of(src, self.hips));
         self.angular.copy_from_slice(&src.velocity.angular);
@@ -127,7 +127,7 @@ impl DeadBlend {
     pub fn update(&mut self, dt: f32, dst: &Pose, out: &mut Pose) -> bool {
         self.elapsed += dt;
         if !self.is_active() {
-            copy_pose(dst, out);
+            out.copy_from(dst);
             return false;
         }
         self.extrapolate();

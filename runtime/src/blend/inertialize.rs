@@ -336,7 +336,7 @@ impl Inertializer {
             dst.len() == n && out.len() == n,
             "inertializer and poses differ in joints"
         );
-        super::copy_pose(dst, out);
+        out.copy_from(dst);
         if !self.is_active() {
             return false;
         }

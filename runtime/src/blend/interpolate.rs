@@ -29,7 +29,7 @@
 
 use super::motion_root::{RootMotion, place_root};
 use super::rotation_math::smootherstep;
-use super::{BlendError, MotionState, copy_pose};
+use super::{BlendError, MotionState};
 use crate::interp::{from_scaled_angle_axis, scaled_angle_axis, slerp};
 use crate::pose::Pose;
 use crate::skeleton::Skeleton;
@@ -103,8 +103,8 @@ impl Interpolation {
             RootMotion::of(src, self.hips),
             RootMotion::of(dst, self.hips),
         );
-        copy_pose(&src.pose, &mut self.src);
-        copy_pose(&dst.pose, &mut self.dst);
+        self.src.copy_from(&src.pose);
+        self.dst.copy_from(&dst.pose);
         (self.src.root, self.src.rotations[0]) = (src_root.position, src_root.rotation);
         (self.dst.root, self.dst.rotations[0]) = (dst_root.position, dst_root.rotation);
         self.src_velocity = src_root.velocity;

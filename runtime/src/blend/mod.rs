@@ -20,7 +20,6 @@
 
 pub mod concat;
 pub mod crossfade;
-pub mod cut;
 pub mod dead_blend;
 pub mod decay;
 pub mod inertialize;
@@ -30,7 +29,6 @@ pub mod rotation_math;
 
 pub use concat::{Concatenation, blend_clips};
 pub use crossfade::Crossfade;
-pub use cut::Cut;
 pub use dead_blend::DeadBlend;
 pub use inertialize::{InertialForm, InertializeConfig, Inertializer};
 pub use interpolate::Interpolation;
@@ -197,7 +195,7 @@ impl MotionState {
             before.len() == n && current.len() == n && after.len() == n,
             "motion state and poses differ in joints"
         );
-        copy_pose(current, &mut self.pose);
+        self.pose.copy_from(current);
         fill_rates(
             before,
             current,
@@ -233,8 +231,8 @@ impl MotionState {
                 mirror_pose(&self.pose, before, after);
             }
             (false, false) => {
-                copy_pose(&self.pose, before);
-                copy_pose(&self.pose, after);
+                before.copy_from(&self.pose);
+                after.copy_from(&self.pose);
             }
         }
         fill_rates(
@@ -306,17 +304,6 @@ fn fill_rates(
 /// previous and next samples.
 fn linear_rates(back: Vec3, ahead: Vec3, dt: f32) -> (Vec3, Vec3) {
     ((ahead - back) / (2.0 * dt), (ahead + back) / (dt * dt))
-}
-
-/// Copies one pose into another of the same joint count without allocating
-/// (a derived `clone_from` would reallocate).
-///
-/// # Panics
-/// If the joint counts differ.
-pub fn copy_pose(from: &Pose, to: &mut Pose) {
-    to.root = from.root;
-    to.rotations.copy_from_slice(&from.rotations);
-    to.translations.copy_from_slice(&from.translations);
 }
 
 #[cfg(test)]

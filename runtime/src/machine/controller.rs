@@ -53,7 +53,7 @@ use super::input::{InputFrame, apply_dead_zone};
 use super::layer::{Layer, write_neighbour_pose};
 use super::search::{SearchWindow, min_self_jump};
 use super::settle::{SettleBlend, Settler};
-use crate::blend::{Crossfade, InertialForm, InertializeConfig, MotionState, copy_pose};
+use crate::blend::{Crossfade, InertialForm, InertializeConfig, MotionState};
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::similarity::SimilarityMatrix;
@@ -499,8 +499,8 @@ impl Controller {
             );
         } else {
             layer.write_pose(&def.clips[clip], &mut self.pose);
-            copy_pose(&self.pose, &mut self.previous);
-            copy_pose(&self.pose, &mut self.output);
+            self.previous.copy_from(&self.pose);
+            self.output.copy_from(&self.pose);
         }
     }
 
@@ -714,7 +714,7 @@ impl Controller {
             write_neighbour_pose(data, 1, 1, root_motion, &next.placement, after);
             self.target_motion
                 .set_from_samples(before, current, after, dt);
-            copy_pose(before, &mut self.target_motion.pose);
+            self.target_motion.pose.copy_from(before);
         } else {
             layer.write_pose(data, current);
             write_neighbour_pose(data, frame, -1, root_motion, &layer.placement, before);

@@ -213,7 +213,7 @@ impl FootLocker {
         dt: f32,
         out: &mut Pose,
     ) {
-        crate::blend::copy_pose(animated, out);
+        out.copy_from(animated);
         self.changes.clear();
         for (k, foot) in settings.feet.iter().enumerate() {
             let leg = place_leg(skeleton, animated, foot);

@@ -180,7 +180,7 @@ pub fn replay(
         }
         if options.seams {
             let blended = controller.blended_pose();
-            crate::blend::copy_pose(blended, &mut ring[(tick as usize) % RING]);
+            ring[(tick as usize) % RING].copy_from(blended);
         }
         for event in controller.events().iter().filter(|_| keep_timeline) {
             let entry = entry(controller, event);

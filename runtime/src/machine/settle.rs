@@ -9,7 +9,7 @@
 //! it starts, so that a crowd's memory does not grow with the number of
 //! transitions in its graph.
 
-use crate::blend::{DeadBlend, InertializeConfig, Inertializer, MotionState, copy_pose};
+use crate::blend::{DeadBlend, InertializeConfig, Inertializer, MotionState};
 use crate::pose::Pose;
 use crate::root_frame::RootFrame;
 use crate::skeleton::Skeleton;
@@ -100,7 +100,7 @@ impl Settler {
                     .set_times(duration, halflife)
                     .expect("validated at load");
                 self.dead.start(src);
-                copy_pose(&src.pose, out);
+                out.copy_from(&src.pose);
                 self.running = Running::Dead;
             }
         }
@@ -112,7 +112,7 @@ impl Settler {
     pub fn update(&mut self, dt: f32, dst: &Pose, out: &mut Pose) -> bool {
         let running = match self.running {
             Running::Nothing => {
-                copy_pose(dst, out);
+                out.copy_from(dst);
                 false
             }
             Running::Inertial => self.inertializer.update(dt, dst, out),
