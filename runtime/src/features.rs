@@ -27,6 +27,7 @@
 //! angular velocities are in radians per second about world axes, and
 //! turning rates are the same thing about +Y.
 
+use crate::body_parts::BodyPart;
 use crate::clip::Clip;
 use crate::fk::{ModelPose, local_to_model};
 use crate::interp::scaled_angle_axis;
@@ -64,27 +65,14 @@ impl Side {
     }
 }
 
-/// The foot joint names recognised without configuration: games105
-/// (`lAnkle`, `lToeJoint`), CMU/Edinburgh (`LeftFoot`, `LeftToeBase`,
-/// `LeftAnkle`, `LeftToe`) and Bandai (`Foot_L`, `Toes_L`), with their right
-/// counterparts.
-pub const KNOWN_FEET: [&str; 16] = [
-    "lAnkle",
-    "lToeJoint",
-    "rAnkle",
-    "rToeJoint",
-    "LeftFoot",
-    "LeftToeBase",
-    "RightFoot",
-    "RightToeBase",
-    "LeftAnkle",
-    "LeftToe",
-    "RightAnkle",
-    "RightToe",
-    "Foot_L",
-    "Toes_L",
-    "Foot_R",
-    "Toes_R",
+/// The body parts whose joints count as feet without configuration: the
+/// ankles and toes of [`BodyPart::names`] (games105, CMU, Edinburgh,
+/// Bandai), so that one table names feet everywhere.
+pub const KNOWN_FEET: [BodyPart; 4] = [
+    BodyPart::LeftFoot,
+    BodyPart::LeftToe,
+    BodyPart::RightFoot,
+    BodyPart::RightToe,
 ];
 
 /// A joint whose ground contact is tracked.
@@ -111,7 +99,7 @@ pub enum FeatureError {
 }
 
 /// Finds the feet: the configured names, or else every joint named in
-/// [`KNOWN_FEET`] (matched case-insensitively), in joint order.
+/// the parts of [`KNOWN_FEET`] (matched case-insensitively), in joint order.
 ///
 /// # Errors
 /// If a configured name is not a joint or its side is not clear.
@@ -135,7 +123,8 @@ pub fn find_feet(
             .filter(|&j| {
                 KNOWN_FEET
                     .iter()
-                    .any(|k| k.eq_ignore_ascii_case(&skeleton.names[j]))
+                    .flat_map(|part| part.names())
+                    .any(|k| k.eq_ignore_ascii_case(skeleton.names[j].trim()))
             })
             .filter_map(|j| Side::from_name(&skeleton.names[j]).map(|side| Foot { joint: j, side }))
             .collect()),
