@@ -172,3 +172,38 @@ fn replay_hash_is_the_same_on_glibcs_fma_and_sse2_paths() {
     assert!(native.starts_with("hash: "), "{native}");
     assert_eq!(hash("glibc.cpu.hwcaps=-AVX2,-FMA,-AVX512F"), native);
 }
+
+/// `check` prints for every self-transition a pair the controller could
+/// pick: never closer than the shortest jump, counted around the loop.
+#[test]
+#[ignore = "needs ../shared/mocap"]
+fn check_prints_only_pairs_the_controller_could_pick() {
+    let states = Path::new(env!("CARGO_MANIFEST_DIR")).join("states/games105.ron");
+    let (code, out, err) = clipgraph(&[os(Path::new("check")), os(&states)]);
+    assert_eq!(code, 0, "{err}");
+    let def = clipgraph::machine::load::load(&states).unwrap();
+    let mut self_pairs = 0;
+    for line in out.lines().filter(|l| l.contains("best cost")) {
+        // "from S best cost C at A frame I -> B frame J"
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let (a, i, b, j) = (words[6], words[8], words[10], words[12]);
+        if a != b {
+            continue;
+        }
+        self_pairs += 1;
+        let clip = def.clips.iter().find(|c| c.name == a).unwrap();
+        let period = clip.frames() - 1;
+        let (i, j): (usize, usize) = (i.parse().unwrap(), j.parse().unwrap());
+        let apart = if clip.looping {
+            i.abs_diff(j).min(period - i.abs_diff(j) % period)
+        } else {
+            i.abs_diff(j)
+        };
+        let shortest = clipgraph::machine::min_self_jump(def.tick_rate, clip.frames());
+        assert!(
+            apart >= shortest,
+            "{line}: {apart} < {shortest} frames apart"
+        );
+    }
+    assert!(self_pairs >= 2, "games105 has self-loops:\n{out}");
+}

@@ -2,8 +2,8 @@
 
 use super::CliError;
 use clipgraph::machine::load::load;
-use clipgraph::machine::min_self_jump;
 use clipgraph::machine::{BlendSpec, Definition};
+use clipgraph::machine::{SearchWindow, min_self_jump};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -81,17 +81,28 @@ fn describe(def: &Definition) -> String {
             let Some(m) = def.matrix(state.clip, to.clip) else {
                 continue;
             };
-            let min_jump = if state.clip == to.clip {
-                min_self_jump(def.tick_rate, def.clips[to.clip].frames())
-            } else {
-                0
+            let source = &def.clips[state.clip];
+            let last = source.frames() - 1;
+            // The controller's own search, over every frame it may leave
+            // from, waiting free: the best pair it can ever pick.
+            let window = SearchWindow {
+                first_source: 0,
+                look_ahead: last.max(1) - 1,
+                source_frames: last.max(1),
+                source_looping: source.looping,
+                entry: t.entry,
+                seconds_per_frame: def.dt(),
+                wait_penalty: 0.0,
+                min_jump: if state.clip == to.clip {
+                    min_self_jump(def.tick_rate, source.frames())
+                } else {
+                    0
+                },
             };
-            let best = m
-                .rows()
-                .flat_map(|i| (t.entry.0..t.entry.1).map(move |j| (i, j)))
-                .filter(|&(i, j)| i.abs_diff(j) >= min_jump)
-                .filter_map(|(i, j)| m.cost(i, j).map(|c| (c, i, j)))
-                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let best = window
+                .best(|i, j| m.cost(i, j).unwrap_or(f32::INFINITY))
+                .filter(|c| c.matrix_cost.is_finite())
+                .map(|c| (c.matrix_cost, c.source_frame, c.target_frame));
             if let Some((c, i, j)) = best {
                 let _ = writeln!(
                     out,

@@ -84,5 +84,5 @@ pub use events::{Event, EventKind};
 pub use foot_lock::FootChange;
 pub use hash::PoseHash;
 pub use input::{Buttons, InputFrame};
-pub use search::{SearchWindow, min_self_jump};
+pub use search::{Choice, SearchWindow, min_self_jump};
 pub use trace::{Trace, TraceError, TracePlayer, TraceRecorder};
