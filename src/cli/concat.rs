@@ -1,9 +1,9 @@
 //! `clipgraph concat`: the course's concatenation. Search the best pair of
 //! frames, align B under A, blend, and write `A[..i] + transition + B[j..]`.
 
+use super::clip_output::{self, Units};
 use super::{CliError, SearchArgs, read_clip_metres};
 use clipgraph::blend::{BlendKind, InertializeConfig};
-use clipgraph::bvh::{WriteOptions, write_file};
 use clipgraph::matching::MatchConfig;
 use clipgraph::transition::{concatenate, conform};
 use clipgraph::units::{Conversion, convert};
@@ -17,7 +17,7 @@ pub struct Args {
     /// Clip B (played after); remapped to A's joints by name and resampled
     /// to A's frame rate.
     b: PathBuf,
-    /// The output BVH file.
+    /// The output file: .bvh, or .glb/.gltf (glTF in metres, Y-up).
     #[arg(short, long)]
     output: PathBuf,
     /// How to hide the seam.
@@ -100,6 +100,7 @@ fn blend_kind(args: &Args) -> Result<BlendKind, CliError> {
 
 /// Runs `concat`.
 pub fn run(args: Args) -> Result<(), CliError> {
+    clip_output::check(&args.output)?;
     let kind = blend_kind(&args)?;
     let metric =
         MatchConfig::named(&args.search.metric).map_err(|e| CliError::Usage(e.to_string()))?;
@@ -118,8 +119,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             ..Conversion::default()
         },
     );
-    write_file(&out, &args.output, &WriteOptions::default())
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    clip_output::write(&out, &args.output, &Default::default(), Units::Known(scale))?;
     println!(
         "i {} j {} cost {} transition {}..={} seam acceleration ×{:.2} of the clips' 99th percentile",
         report.i,

@@ -1,8 +1,9 @@
 //! `clipgraph convert`: rewrite a clip with another scale, up axis, rotation
 //! order or frame rate.
 
+use super::clip_output::{self, Units};
 use super::{CliError, ClipIo};
-use clipgraph::bvh::{WriteOptions, write_file};
+use clipgraph::bvh::WriteOptions;
 use clipgraph::editing::resample;
 use clipgraph::rotation::{Axis, RotationOrder};
 use clipgraph::sampling::Interp;
@@ -50,6 +51,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.scale
         )));
     }
+    clip_output::check(&args.io.output)?;
     let clip = super::read_clip(&args.io.input)?;
     let up = match args.up {
         UpAxis::Y => Axis::Y,
@@ -72,5 +74,5 @@ pub fn run(args: Args) -> Result<(), CliError> {
         order: args.order,
         ..WriteOptions::default()
     };
-    write_file(&clip, &args.io.output, &options).map_err(|e| CliError::Input(e.to_string()))
+    clip_output::write(&clip, &args.io.output, &options, Units::Guess)
 }

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// Print world joint positions as CSV (`frame,joint,x,y,z`) in file units.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The BVH file.
+    /// The clip file (BVH, or glTF: `FILE.glb#Animation`).
     file: PathBuf,
     /// A half-open frame range `A..B` (either end may be left out).
     #[arg(long)]

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 /// Print a BVH file's joint tree, timing, size and unit/axis guesses.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The BVH file.
+    /// The clip file (BVH, or glTF: `FILE.glb#Animation`).
     file: PathBuf,
     /// Print JSON instead of text.
     #[arg(long)]

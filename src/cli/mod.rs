@@ -4,6 +4,7 @@
 //! clip that cannot be processed), 2 for a usage error (clap reports most).
 
 mod check;
+mod clip_output;
 mod concat;
 mod convert;
 mod features;
@@ -145,9 +146,10 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     }
 }
 
-/// Reads a BVH clip, reporting a parse error as bad input.
+/// Reads a clip (BVH, or glTF for `.gltf`/`.glb`, `FILE.glb#Name` picking
+/// an animation), reporting a parse error as bad input.
 pub fn read_clip(path: &Path) -> Result<Clip, CliError> {
-    clipgraph::bvh::read_file(path).map_err(|e| CliError::Input(e.to_string()))
+    clipgraph::clip_file::read_clip(path).map_err(|e| CliError::Input(e.to_string()))
 }
 
 /// Reads a BVH clip and converts it to metres, Y-up (by the unit and up
@@ -174,9 +176,9 @@ pub fn read_clip_metres(path: &Path) -> Result<(Clip, f64), CliError> {
 /// The input and output files of the commands that rewrite a clip.
 #[derive(Debug, clap::Args)]
 pub struct ClipIo {
-    /// The input BVH file.
+    /// The input clip (BVH, or glTF: `FILE.glb#Animation`).
     pub input: std::path::PathBuf,
-    /// The output BVH file.
+    /// The output file: .bvh, or .glb/.gltf (glTF in metres, Y-up).
     #[arg(short, long)]
     pub output: std::path::PathBuf,
 }

@@ -1,7 +1,7 @@
 //! `clipgraph remap`: reorder a clip's joints to match another file's.
 
 use super::CliError;
-use clipgraph::bvh::{WriteOptions, write_file};
+use super::clip_output::{self, Units};
 use clipgraph::remap::{Renames, remap};
 use std::path::PathBuf;
 
@@ -13,7 +13,7 @@ pub struct Args {
     /// A BVH file whose skeleton gives the target joint order.
     #[arg(long)]
     to: PathBuf,
-    /// The output BVH file.
+    /// The output file: .bvh, or .glb/.gltf (glTF in metres, Y-up).
     #[arg(short, long)]
     output: PathBuf,
     /// A rename, `FROM=TO`, from the input's joint names to the target's; repeatable.
@@ -30,11 +30,11 @@ fn parse_rename(text: &str) -> Result<(String, String), String> {
 
 /// Runs `remap`.
 pub fn run(args: Args) -> Result<(), CliError> {
+    clip_output::check(&args.output)?;
     let clip = super::read_clip(&args.input)?;
     let target = super::read_clip(&args.to)?;
     let renames: Renames = args.renames.into_iter().collect();
     let out = remap(&clip, target.skeleton(), &renames)
         .map_err(|e| CliError::Input(format!("{}: {e}", args.input.display())))?;
-    write_file(&out, &args.output, &WriteOptions::default())
-        .map_err(|e| CliError::Input(e.to_string()))
+    clip_output::write(&out, &args.output, &Default::default(), Units::Guess)
 }

@@ -2,6 +2,7 @@
 //! [--figures] [--figures-json FILE.json]`: run a controller headless over an input trace.
 
 use super::CliError;
+use super::clip_output::{self, Units};
 use clipgraph::Clip;
 use clipgraph::machine::replay::{ReplayOptions, replay};
 use clipgraph::machine::{Controller, Trace};
@@ -17,7 +18,8 @@ pub struct Args {
     pub states: PathBuf,
     /// The input trace.
     pub trace: PathBuf,
-    /// Write the motion as BVH, world root included.
+    /// Write the motion, world root included: .bvh, or .glb/.gltf (glTF,
+    /// in metres, Y-up).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
     /// Write the event timeline as JSON, with seam figures on finished
@@ -80,6 +82,9 @@ fn estimated_output(ticks: u64, joints: usize) -> f64 {
 
 /// Replays the trace and writes what was asked for.
 pub fn run(args: Args) -> Result<(), CliError> {
+    if let Some(path) = &args.output {
+        clip_output::check(path)?;
+    }
     let mut controller =
         Controller::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
     let trace = Trace::load(&args.trace).map_err(|e| CliError::Input(e.to_string()))?;
@@ -116,8 +121,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(path) = &args.output {
         let clip = Clip::from_poses(def.skeleton.clone(), def.dt(), &out.poses)
             .map_err(|e| CliError::Input(e.to_string()))?;
-        clipgraph::bvh::write_file(&clip, path, &Default::default())
-            .map_err(|e| CliError::Input(e.to_string()))?;
+        // The controller's clips are in metres.
+        clip_output::write(&clip, path, &Default::default(), Units::Known(1.0))?;
     }
     if let Some(path) = &args.timeline {
         let json = serde_json::to_string_pretty(&out.timeline_json())

@@ -1,7 +1,6 @@
 //! `clipgraph resample`: change a clip's frame rate, keeping its duration.
 
 use super::{CliError, ClipIo};
-use clipgraph::bvh::{WriteOptions, write_file};
 use clipgraph::editing::resample;
 use clipgraph::sampling::Interp;
 
@@ -40,9 +39,15 @@ impl From<InterpArg> for Interp {
     }
 }
 
-/// Writes a clip as BVH, reporting failure as bad input.
+/// Writes a clip in the format its path names (glTF in metres, the unit
+/// guessed), reporting failure as bad input.
 pub fn write_clip(clip: &clipgraph::Clip, path: &std::path::Path) -> Result<(), CliError> {
-    write_file(clip, path, &WriteOptions::default()).map_err(|e| CliError::Input(e.to_string()))
+    super::clip_output::write(
+        clip,
+        path,
+        &Default::default(),
+        super::clip_output::Units::Guess,
+    )
 }
 
 /// Runs `resample`.

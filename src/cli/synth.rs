@@ -1,7 +1,7 @@
 //! `clipgraph synth`: generate a procedural idle, walk or run clip as BVH.
 
 use super::CliError;
-use clipgraph::bvh::{WriteOptions, write_file};
+use super::clip_output::{self, Units};
 use clipgraph::preview::{StripOptions, write_stick_strip};
 use clipgraph::synth::gait::DEFAULT_FPS;
 use clipgraph::synth::{ClipOptions, Gait, GaitParams, SynthError, Timing, synthesize};
@@ -39,6 +39,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if args.gait == Gait::Idle && args.speed.is_some_and(|s| s != 0.0) {
         return Err(CliError::Usage("idle has no speed".to_owned()));
     }
+    clip_output::check(&args.output)?;
     let params =
         GaitParams::new(args.gait, args.speed).map_err(|e| CliError::Usage(e.to_string()))?;
     let cycles = args.cycles.unwrap_or(args.gait.default_cycles());
@@ -48,8 +49,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         turn: args.turn.to_radians(),
     };
     let clip = synthesize(&params, &options).map_err(synth_error)?;
-    write_file(&clip, &args.output, &WriteOptions::default())
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    // Synthesized clips are in metres.
+    clip_output::write(&clip, &args.output, &Default::default(), Units::Known(1.0))?;
     if let Some(path) = &args.preview {
         let options = StripOptions {
             panels: 8,

@@ -1,4 +1,4 @@
-//! Preparing a states file's clips: read, convert to metres and Y-up, rename
+//! Preparing a states file's clips: read (BVH or glTF), convert to metres and Y-up, rename
 //! and reorder joints onto the controller's skeleton, trim, and resample to
 //! one frame per tick. Also the per-frame root frames and root motion that
 //! locomotion uses.
@@ -34,11 +34,12 @@ pub fn read_clip(def: &ClipDef, file: &Path) -> Result<Clip, ClipProblem> {
         offset: def.file.offset,
         message,
     };
-    if !file.exists() {
+    if !crate::clip_file::exists(file) {
         return Err(at_file(missing_file_message(&def.file.value, file)));
     }
+    // BVH, or glTF for `.gltf`/`.glb` (`FILE.glb#Name` picks an animation).
     let clip =
-        crate::bvh::read_file(file).map_err(|e| at_file(format!("cannot read clip: {e}")))?;
+        crate::clip_file::read_clip(file).map_err(|e| at_file(format!("cannot read clip: {e}")))?;
     if clip.frame_count() < 2 {
         return Err(at_file(format!(
             "clip {} has fewer than 2 frames",
