@@ -108,12 +108,13 @@ impl Track {
     }
 }
 
-/// A fraction within a millionth of a key is the key, so that frames
-/// written at key times read back as the keys themselves.
+/// A fraction within a thousandth of a key is the key, so that frames
+/// written at key times read back as the keys themselves (f32 key times of
+/// a long clip are off by up to a few thousandths of a frame).
 fn snap(u: f64) -> f64 {
-    if u < 1e-6 {
+    if u < 1e-3 {
         0.0
-    } else if u > 1.0 - 1e-6 {
+    } else if u > 1.0 - 1e-3 {
         1.0
     } else {
         u
@@ -140,7 +141,9 @@ pub fn as_quat(v: Vec4) -> Quat {
 
 /// The frame time of a set of tracks: the mean key interval of the track
 /// with the most keys, snapped to a whole number of frames per second when
-/// within 0.01 fps of one; 1/30 s when no track has two keys.
+/// that moves its last key by less than a thousandth of a frame (so a BVH
+/// frame time of 0.0083333 s stays as it is, and keys at k/120 s read as
+/// 120 fps); 1/30 s when no track has two keys.
 #[must_use]
 pub fn frame_time(tracks: &[&Track]) -> f64 {
     let Some(densest) = tracks.iter().max_by_key(|t| t.times.len()) else {
@@ -151,9 +154,10 @@ pub fn frame_time(tracks: &[&Track]) -> f64 {
         return 1.0 / 30.0;
     }
     let dt = (densest.times[n - 1] - densest.times[0]) / (n - 1) as f64;
-    let fps = 1.0 / dt;
-    if (fps - fps.round()).abs() < 0.01 && fps.round() >= 1.0 {
-        1.0 / fps.round()
+    let whole = (1.0 / dt).round().max(1.0);
+    let drift = (n - 1) as f64 * (1.0 / whole - dt);
+    if drift.abs() < 1e-3 * dt {
+        1.0 / whole
     } else {
         dt
     }
@@ -201,12 +205,16 @@ mod tests {
 
     #[test]
     fn frame_time_snaps_to_whole_fps() {
-        let t = Track {
-            times: (0..121).map(|k| k as f64 * 0.0083333).collect(),
-            values: vec![Vec4::ZERO; 121],
+        let track = |dt: f64| Track {
+            times: (0..3000)
+                .map(|k| f64::from((k as f64 * dt) as f32))
+                .collect(),
+            values: vec![Vec4::ZERO; 3000],
             interpolation: Interpolation::Linear,
             rotation: false,
         };
-        assert_eq!(frame_time(&[&t]), 1.0 / 120.0);
+        assert_eq!(frame_time(&[&track(1.0 / 120.0)]), 1.0 / 120.0);
+        let kept = frame_time(&[&track(0.0083333)]);
+        assert!((kept - 0.0083333).abs() < 1e-9, "{kept}");
     }
 }
