@@ -3,6 +3,7 @@
 # mean the same rotations there as the source files do:
 #   - three.js' BVHLoader (npm package `three`), run under Node.js;
 #   - the Python `bvh` package (PyPI), with rotations rebuilt by numpy.
+# Then it runs scripts/check_gltf_readers.sh for the glTF output.
 # For every file in the shared mocap folder, it rewrites the file (as is, and
 # with --order ZXY), reads source and output with each tool, and compares
 # every joint's rotation in every frame. Needs network access to npm and PyPI
@@ -86,3 +87,6 @@ for ((k = 0; k < ${#pairs[@]}; k += 2)); do
   python3 python_check.py "${pairs[k]}" "${pairs[k+1]}"
 done
 echo "all ${#pairs[@]} files checked"
+
+# glTF output: three.js, Blender, and our reader on Blender's export.
+"$root/scripts/check_gltf_readers.sh" "$work/gltf"

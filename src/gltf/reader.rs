@@ -332,10 +332,11 @@ impl Sampled {
     }
 }
 
-/// Whether a translation track leaves its rest value (by more than a
-/// millionth of its length, or of a millimetre).
+/// Whether a translation track leaves its rest value by more than 1e-5 of
+/// its length (or of a millimetre): exporters such as Blender's write a
+/// translation for every bone, equal to the rest within float rounding.
 fn moves(track: &Track, rest: Vec3) -> bool {
-    let tolerance = 1e-6 * rest.length().max(1e-3);
+    let tolerance = 1e-5 * rest.length().max(1e-3);
     track
         .values
         .iter()
