@@ -77,7 +77,7 @@ fn bench_tick(c: &mut Criterion) {
     ))
     .unwrap();
     let mut edinburgh_locked = Controller::load(&locked).unwrap();
-    assert!(edinburgh_locked.definition().foot_locking.is_some());
+    assert!(edinburgh_locked.definition().foot_locking().is_some());
     group.bench_function("31_joints_edinburgh_foot_locking", |b| {
         b.iter_custom(|iters| tick_during_blends(&mut edinburgh_locked, iters));
     });
@@ -100,7 +100,7 @@ fn bench_replay(c: &mut Criterion) {
         let def = Arc::clone(controller.definition());
         let trace = Trace::load(Path::new(&root().join("tests/traces/one_hour.ron"))).unwrap();
         let frames: Vec<InputFrame> = trace
-            .player(&def.button_names(), def.tick_rate)
+            .player(&def.button_names(), def.tick_rate())
             .unwrap()
             .collect();
         assert_eq!(frames.len(), 216_000);

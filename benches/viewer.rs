@@ -62,7 +62,7 @@ fn frame(c: &mut Criterion) {
             let simulation = Simulation::load(&states, count).unwrap();
             let names = simulation.bindings().button_names();
             let player = walking()
-                .player(&names, simulation.definition().tick_rate)
+                .player(&names, simulation.definition().tick_rate())
                 .unwrap();
             let mut run = HeadlessRun::new(gpu, simulation, player, (1280, 720));
             run.camera_mut().zoom(if count > 1 { 4.0 } else { 1.0 });

@@ -106,7 +106,7 @@ fn inputs(c: &Controller, trace: &str) -> Vec<InputFrame> {
     let def = c.definition();
     Trace::load(&root().join("tests/traces").join(trace))
         .unwrap()
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect()
 }
@@ -115,7 +115,7 @@ fn inputs(c: &Controller, trace: &str) -> Vec<InputFrame> {
 #[ignore = "needs ../shared/mocap"]
 fn the_walk_controller_travels_the_clip_and_steers() {
     let mut c = Controller::load(root().join("tests/states/bandai.ron")).unwrap();
-    let data = &c.definition().clips[0];
+    let data = &c.definition().clips()[0];
     let (first, last) = (data.root_frames[0], *data.root_frames.last().unwrap());
     let expected = (last.origin - first.origin).length();
     let straight = data.frames() - 1;

@@ -62,7 +62,7 @@ fn ticks_never_allocate() {
     let def = c.definition().clone();
     let frames: Vec<InputFrame> = Trace::parse(common::TOGGLE_TRACE, "t")
         .unwrap()
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect();
     let (count, events) = allocations_in_ticks(&mut c, &frames);
@@ -77,7 +77,7 @@ fn ticks_never_allocate() {
     )
     .unwrap();
     let frames: Vec<InputFrame> = trace
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect();
     let (count, events) = allocations_in_ticks(&mut c, &frames);

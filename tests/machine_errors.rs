@@ -226,8 +226,8 @@ fn misspelt_matching_weights_are_errors() {
     let good = STATES.replace("initial: \"idle\",", "initial: \"idle\",\n    matching: (metric: PointCloud(window: 5), weights: (position: 2.0)),");
     let (_dir, path) = controller_dir(&good);
     let c = Controller::load(&path).unwrap();
-    assert_eq!(c.definition().matching.weights.position, 2.0);
-    assert_eq!(c.definition().matching.weights.velocity, 1.0);
+    assert_eq!(c.definition().matching().weights.position, 2.0);
+    assert_eq!(c.definition().matching().weights.velocity, 1.0);
 }
 
 #[test]

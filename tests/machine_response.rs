@@ -46,7 +46,7 @@ fn letting_go_while_a_transition_waits_cancels_it_and_stops_at_once() {
     }
     assert!(waited, "some request must have to wait for its frame");
     let request = *c.pending_transition().unwrap();
-    assert_eq!(c.definition().states[request.to].name, "run");
+    assert_eq!(c.definition().states()[request.to].name, "run");
     c.clear_events();
     // Now let go of everything: the run is moot, and the stop is requested
     // in the same tick.
@@ -54,7 +54,7 @@ fn letting_go_while_a_transition_waits_cancels_it_and_stops_at_once() {
     let kinds: Vec<(EventKind, &str)> = c
         .events()
         .iter()
-        .map(|e| (e.kind, c.definition().states[e.to].name.as_str()))
+        .map(|e| (e.kind, c.definition().states()[e.to].name.as_str()))
         .collect();
     assert_eq!(kinds[0], (EventKind::Cancelled, "run"), "{kinds:?}");
     assert!(
@@ -120,7 +120,7 @@ fn a_transition_whose_search_finds_no_pair_gives_way_to_the_next() {
         .events()
         .iter()
         .filter(|e| e.kind == EventKind::Requested)
-        .map(|e| c.definition().states[e.to].name.as_str())
+        .map(|e| c.definition().states()[e.to].name.as_str())
         .collect();
     assert_eq!(requested, ["walk"]);
 }
@@ -154,7 +154,7 @@ fn worst_root_velocity_jump(speed: f32) -> f64 {
         starts.extend(
             c.events()
                 .iter()
-                .filter(|e| e.kind == EventKind::Started && def.states[e.to].name == "run")
+                .filter(|e| e.kind == EventKind::Started && def.states()[e.to].name == "run")
                 .map(|e| e.tick as usize),
         );
         c.clear_events();

@@ -17,7 +17,7 @@ fn inputs(c: &Controller, text: &str) -> Vec<InputFrame> {
     let def = c.definition();
     Trace::parse(text, "trace")
         .unwrap()
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect()
 }
@@ -39,7 +39,7 @@ fn replays_agree_bit_for_bit_across_runs_and_thread_counts() {
         let mut c = load_with_threads(&path, threads);
         matrices.push(
             c.definition()
-                .matrices
+                .matrices()
                 .iter()
                 .map(|m| m.costs().to_vec())
                 .collect::<Vec<_>>(),
@@ -72,8 +72,14 @@ fn rapid_toggling_interrupts_blends_with_the_documented_kinds() {
         if let Some(t) = c.transition_in_flight() {
             // The matrix it offers is the one its frames came from.
             let def = c.definition();
-            assert_eq!(t.matrix.rows(), 0..def.clips[t.event.source_clip].frames());
-            assert_eq!(t.matrix.cols(), 0..def.clips[t.event.target_clip].frames());
+            assert_eq!(
+                t.matrix.rows(),
+                0..def.clips()[t.event.source_clip].frames()
+            );
+            assert_eq!(
+                t.matrix.cols(),
+                0..def.clips()[t.event.target_clip].frames()
+            );
             saw_nested_fade |= t.event.blend.name() == "crossfade" && t.elapsed > 0.0;
         }
         events.extend_from_slice(c.events());
@@ -84,7 +90,7 @@ fn rapid_toggling_interrupts_blends_with_the_documented_kinds() {
     let started: Vec<(&str, u64, &str)> = events
         .iter()
         .filter(|e| e.kind == EventKind::Started)
-        .map(|e| (def.states[e.to].name.as_str(), e.tick, e.blend.name()))
+        .map(|e| (def.states()[e.to].name.as_str(), e.tick, e.blend.name()))
         .collect();
     // idle → walk after the stick moves (tick 20, within its look-ahead).
     assert_eq!(started[0].0, "walk");
@@ -233,7 +239,7 @@ fn hot_reload_keeps_the_character_where_it_is() {
         assert!(step < 0.05, "jumped {step} m");
         last = c.pose().root;
     }
-    assert!((c.definition().turn_rate - 360f32.to_radians()).abs() < 1e-6);
+    assert!((c.definition().turn_rate() - 360f32.to_radians()).abs() < 1e-6);
 
     // Another skeleton: the character stays where it is, in a new body.
     let other = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("states/locomotion.ron");
@@ -284,7 +290,7 @@ fn dead_blending_starts_from_the_pose_on_screen() {
     assert!(kinds.contains(&"dead"), "{kinds:?}");
     let def = c.definition();
     assert!(
-        def.transitions
+        def.transitions()
             .iter()
             .any(|t| t.blend.name() == "dead" && (t.blend.duration() - 0.3).abs() < 1e-6)
     );

@@ -31,7 +31,7 @@ fn inputs(c: &Controller, trace: &str) -> Vec<InputFrame> {
     let def = c.definition();
     Trace::load(&root().join("tests/traces").join(trace))
         .unwrap()
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect()
 }
@@ -172,7 +172,7 @@ fn assert_long_run_holds_shape(states: &str, trace: &str, hash: &PoseHash) -> us
     let mut c = Controller::load(root().join("states").join(states)).unwrap();
     let def = c.definition().clone();
     let frames = inputs(&c, trace);
-    let n = def.skeleton.len();
+    let n = def.skeleton().len();
     let (mut shown, mut clip) = (ModelPose::new(n), ModelPose::new(n));
     let mut again = PoseHash::new();
     let mut last = c.pose().root;
@@ -194,13 +194,13 @@ fn assert_long_run_holds_shape(states: &str, trace: &str, hash: &PoseHash) -> us
         if t % 97 != 0 || c.transition_in_flight().is_some() || c.pending_transition().is_some() {
             continue;
         }
-        let state = &def.states[c.state()];
-        let data = &def.clips[state.clip];
+        let state = &def.states()[c.state()];
+        let data = &def.clips()[state.clip];
         let frame = c.clip_time() as usize;
         assert_eq!(c.clip_time(), frame as f64, "speed 1 plays whole frames");
         // The blends' pose: foot locks move the legs on purpose, and what
         // this checks is that nothing drifts off the clip.
-        local_to_model(&def.skeleton, c.blended_pose(), &mut shown);
+        local_to_model(def.skeleton(), c.blended_pose(), &mut shown);
         clipgraph::fk::clip_frame_to_model(&data.clip, frame, &mut clip);
         let turn =
             Quat::from_rotation_y(wrap_angle(c.root_frame().yaw - data.root_frames[frame].yaw));
@@ -211,7 +211,7 @@ fn assert_long_run_holds_shape(states: &str, trace: &str, hash: &PoseHash) -> us
                 d < 2e-4,
                 "tick {t}, {} joint {}: {d} m off the clip",
                 state.name,
-                def.skeleton.names[j]
+                def.skeleton().names[j]
             );
         }
         compared += 1;

@@ -30,7 +30,7 @@ fn definition(states: &str) -> Definition {
 fn inputs(def: &Definition, trace: &str) -> Vec<InputFrame> {
     Trace::load(&root().join("tests/traces").join(trace))
         .unwrap()
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect()
 }
@@ -48,11 +48,11 @@ fn figures(def: &Arc<Definition>) -> ReplayFigures {
 fn with_and_without_locks(states: &str) -> (ReplayFigures, ReplayFigures) {
     let locked = definition(states);
     assert!(
-        locked.foot_locking.is_some(),
+        locked.foot_locking().is_some(),
         "{states} ships with foot locking on"
     );
     let mut free = definition(states);
-    free.foot_locking = None;
+    free.disable_foot_locking();
     (figures(&Arc::new(locked)), figures(&Arc::new(free)))
 }
 
@@ -93,16 +93,16 @@ fn a_locked_foot_does_not_move_on_the_floor() {
     // to stretch past its reach the IK stops the ankle there, so the toe
     // may give a little: nearly always under 5 mm, never 3 cm.
     let def = Arc::new(definition("locomotion.ron"));
-    let feet = def.foot_locking.as_ref().unwrap().feet.clone();
+    let feet = def.foot_locking().as_ref().unwrap().feet.clone();
     let mut c = Controller::new(Arc::clone(&def));
-    let mut model = ModelPose::new(def.skeleton.len());
+    let mut model = ModelPose::new(def.skeleton().len());
     let mut held: Vec<Option<glam::DVec3>> = vec![None; feet.len()];
     let mut locked_ticks = 0;
     let mut gave = 0;
     for input in inputs(&def, "circles.ron") {
         c.tick(&input);
         c.clear_events();
-        local_to_model(&def.skeleton, c.pose(), &mut model);
+        local_to_model(&def.skeleton(), c.pose(), &mut model);
         for (k, foot) in feet.iter().enumerate() {
             let toe = model.world_position(foot.toe);
             if !c.foot_locked(k) {

@@ -207,7 +207,7 @@ fn figures(states: &str, trace: &str) -> ReplayFigures {
     let def = Arc::clone(c.definition());
     let inputs: Vec<InputFrame> = Trace::load(&root().join("tests/traces").join(trace))
         .unwrap()
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect();
     measure_replay(&mut c, inputs)

@@ -86,7 +86,7 @@ fn run(def: &Arc<Definition>, seed: u64) -> Run {
     let mut rng = Seeded(seed);
     let mut c = Controller::new(Arc::clone(def));
     let mut hash = PoseHash::new();
-    let mut model = ModelPose::new(def.skeleton.len());
+    let mut model = ModelPose::new(def.skeleton().len());
     let mut input = InputFrame::default();
     let mut next_change = 0;
     let (mut worst_bone_drift, mut reloads) = (0.0f32, 0);
@@ -137,9 +137,9 @@ fn check_pose(def: &Definition, c: &Controller, model: &mut ModelPose, tick: u64
             "tick {tick}: {q:?}"
         );
     }
-    local_to_model(&def.skeleton, pose, model);
+    local_to_model(&def.skeleton(), pose, model);
     let mut worst = 0.0f32;
-    for (j, parent) in def.skeleton.parents.iter().enumerate() {
+    for (j, parent) in def.skeleton().parents.iter().enumerate() {
         let Some(p) = *parent else { continue };
         let bone = model.positions[j].distance(model.positions[p]);
         worst = worst.max((bone - pose.translations[j].length()).abs());

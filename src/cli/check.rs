@@ -28,14 +28,14 @@ fn describe(def: &Definition) -> String {
     let _ = writeln!(
         out,
         "{}: ok, {} joints, {} Hz, initial state \"{}\"",
-        def.path.display(),
-        def.skeleton.len(),
-        def.tick_rate,
-        def.states[def.initial].name
+        def.path().display(),
+        def.skeleton().len(),
+        def.tick_rate(),
+        def.states()[def.initial()].name
     );
     let _ = writeln!(out, "states:");
-    for s in &def.states {
-        let clip = &def.clips[s.clip];
+    for s in def.states() {
+        let clip = &def.clips()[s.clip];
         let _ = writeln!(
             out,
             "  {:<12} clip {:<20} {:>4} frames{}, speed {}, root motion {}, steer {}",
@@ -48,7 +48,7 @@ fn describe(def: &Definition) -> String {
             on_off(s.steer)
         );
     }
-    if let Some(f) = &def.foot_locking {
+    if let Some(f) = def.foot_locking() {
         let names: Vec<&str> = f.feet.iter().map(|k| k.name.as_str()).collect();
         let _ = writeln!(
             out,
@@ -60,9 +60,9 @@ fn describe(def: &Definition) -> String {
         );
     }
     let _ = writeln!(out, "transitions (in evaluation order):");
-    for t in &def.transitions {
-        let from = t.from.map_or("*", |f| def.states[f].name.as_str());
-        let to = &def.states[t.to];
+    for t in def.transitions() {
+        let from = t.from.map_or("*", |f| def.states()[f].name.as_str());
+        let to = &def.states()[t.to];
         let _ = writeln!(
             out,
             "  {from} -> {} priority {} blend {} max wait {} frames, entry {}..{}, wait penalty {} × matrix spread",
@@ -74,7 +74,7 @@ fn describe(def: &Definition) -> String {
             t.entry.1,
             t.wait_penalty
         );
-        for (s, state) in def.states.iter().enumerate() {
+        for (s, state) in def.states().iter().enumerate() {
             if !t.from.map_or(s != t.to, |f| f == s) {
                 continue;
             }
@@ -82,7 +82,7 @@ fn describe(def: &Definition) -> String {
                 continue;
             };
             let min_jump = if state.clip == to.clip {
-                min_self_jump(def.tick_rate, def.clips[to.clip].frames())
+                min_self_jump(def.tick_rate(), def.clips()[to.clip].frames())
             } else {
                 0
             };
@@ -96,7 +96,9 @@ fn describe(def: &Definition) -> String {
                 let _ = writeln!(
                     out,
                     "      from {:<12} best cost {c:.4} at {} frame {i} -> {} frame {j}",
-                    state.name, def.clips[state.clip].name, def.clips[to.clip].name
+                    state.name,
+                    def.clips()[state.clip].name,
+                    def.clips()[to.clip].name
                 );
             }
         }

@@ -91,7 +91,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let trace = Trace::load(&args.trace).map_err(input)?;
     let names = simulation.bindings().button_names();
     let player = trace
-        .player(&names, simulation.definition().tick_rate)
+        .player(&names, simulation.definition().tick_rate())
         .map_err(input)?;
     let gpu = Gpu::headless().map_err(|e| {
         CliError::Input(format!(

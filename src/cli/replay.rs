@@ -85,10 +85,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let trace = Trace::load(&args.trace).map_err(|e| CliError::Input(e.to_string()))?;
     let def = controller.definition().clone();
     let inputs = trace
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .map_err(|e| CliError::Input(format!("{}: {e}", args.trace.display())))?;
     if let Some(path) = args.output.as_ref().filter(|_| !args.allow_large_output) {
-        let bytes = estimated_output(trace.ticks, def.skeleton.len());
+        let bytes = estimated_output(trace.ticks, def.skeleton().len());
         if bytes > LARGE_OUTPUT_BYTES {
             return Err(CliError::Input(format!(
                 "{}: {} ticks would write about {:.1} GiB of BVH (and hold every pose in memory); pass --allow-large-output to write it anyway",
@@ -114,7 +114,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     progress.finish_and_clear();
     let interrupted = stop.load(Ordering::Relaxed);
     if let Some(path) = &args.output {
-        let clip = Clip::from_poses(def.skeleton.clone(), def.dt(), &out.poses)
+        let clip = Clip::from_poses(def.skeleton().clone(), def.dt(), &out.poses)
             .map_err(|e| CliError::Input(e.to_string()))?;
         clipgraph::bvh::write_file(&clip, path, &Default::default())
             .map_err(|e| CliError::Input(e.to_string()))?;
@@ -158,7 +158,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     println!("hash: {}", out.hash.hex());
     if args.figures || args.figures_json.is_some() {
-        let inputs = trace.player(&def.button_names(), def.tick_rate);
+        let inputs = trace.player(&def.button_names(), def.tick_rate());
         let inputs = inputs.map_err(|e| CliError::Input(e.to_string()))?;
         super::figures::report(&def, inputs, args.figures_json.as_deref())?;
     }

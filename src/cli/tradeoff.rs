@@ -46,7 +46,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .map(|path| {
             let trace = Trace::load(path).map_err(|e| CliError::Input(e.to_string()))?;
             let inputs = trace
-                .player(&def.button_names(), def.tick_rate)
+                .player(&def.button_names(), def.tick_rate())
                 .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
             Ok(inputs.collect())
         })
@@ -67,9 +67,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut points = Vec::with_capacity(args.penalties.len());
     for &penalty in &args.penalties {
         let every = Arc::get_mut(&mut def).expect("no controller outlives its penalty");
-        for t in &mut every.transitions {
-            t.wait_penalty = penalty;
-        }
+        every
+            .set_wait_penalty(penalty)
+            .map_err(|e| CliError::Usage(format!("--penalties: {e}")))?;
         let point = sweep_point(&def, &traces, penalty);
         points.push(point);
     }

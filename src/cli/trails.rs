@@ -49,13 +49,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
         clipgraph::machine::load::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
     let trace = Trace::load(&args.trace).map_err(|e| CliError::Input(e.to_string()))?;
     let inputs: Vec<InputFrame> = trace
-        .player(&locked.button_names(), locked.tick_rate)
+        .player(&locked.button_names(), locked.tick_rate())
         .map_err(|e| CliError::Input(format!("{}: {e}", args.trace.display())))?
         .take(args.to)
         .collect();
     let mut free =
         clipgraph::machine::load::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
-    let had_locks = free.foot_locking.take().is_some();
+    let had_locks = free.foot_locking().is_some();
+    free.disable_foot_locking();
     let panels = [
         panel(Arc::new(free), &inputs, args.from, "without foot locking"),
         panel(
@@ -85,25 +86,25 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// One replay's toe trails from tick `from` on.
 fn panel(def: Arc<Definition>, inputs: &[InputFrame], from: usize, title: &str) -> TrailPanel {
-    let toes = contact_joints(&def.skeleton);
-    let clips: Vec<&clipgraph::Clip> = def.clips.iter().map(|c| &c.clip).collect();
+    let toes = contact_joints(def.skeleton());
+    let clips: Vec<&clipgraph::Clip> = def.clips().iter().map(|c| &c.clip).collect();
     let floors = joint_floors(&clips, &toes);
     let mut trails: Vec<ToeTrail> = toes
         .iter()
         .map(|&j| ToeTrail {
-            name: def.skeleton.names[j].clone(),
+            name: def.skeleton().names[j].clone(),
             points: Vec::new(),
         })
         .collect();
     let mut controller = Controller::new(Arc::clone(&def));
-    let mut model = ModelPose::new(def.skeleton.len());
+    let mut model = ModelPose::new(def.skeleton().len());
     for (tick, input) in inputs.iter().enumerate() {
         controller.tick(input);
         controller.clear_events();
         if tick < from {
             continue;
         }
-        local_to_model(&def.skeleton, controller.pose(), &mut model);
+        local_to_model(def.skeleton(), controller.pose(), &mut model);
         for ((trail, &j), floor) in trails.iter_mut().zip(&toes).zip(&floors) {
             let p = model.world_position(j);
             trail.points.push((p.x, p.z, p.y - floor < SKATING_HEIGHT));

@@ -30,20 +30,30 @@ pub struct ClipProblem {
 /// Reads a clip's file and converts its units and axes; `file` is the
 /// resolved path.
 pub fn read_clip(def: &ClipDef, file: &Path) -> Result<Clip, ClipProblem> {
-    let at_file = |message: String| ClipProblem {
+    let clip = read_clip_file(&def.file.value, file).map_err(|message| ClipProblem {
         offset: def.file.offset,
         message,
-    };
+    })?;
+    prepare_read(clip, def, &file.display().to_string())
+}
+
+/// Reads the clip file at `file` (the resolved form of `written`, the path
+/// as the states file wrote it) as it is on disk.
+pub fn read_clip_file(written: &str, file: &Path) -> Result<Clip, String> {
     if !file.exists() {
-        return Err(at_file(missing_file_message(&def.file.value, file)));
+        return Err(missing_file_message(written, file));
     }
-    let clip =
-        crate::bvh::read_file(file).map_err(|e| at_file(format!("cannot read clip: {e}")))?;
+    crate::bvh::read_file(file).map_err(|e| format!("cannot read clip: {e}"))
+}
+
+/// Checks that a clip as read (from a file or from memory, `named` in
+/// messages) has at least 2 frames and converts its units and axes.
+pub fn prepare_read(clip: Clip, def: &ClipDef, named: &str) -> Result<Clip, ClipProblem> {
     if clip.frame_count() < 2 {
-        return Err(at_file(format!(
-            "clip {} has fewer than 2 frames",
-            file.display()
-        )));
+        return Err(ClipProblem {
+            offset: def.file.offset,
+            message: format!("clip {named} has fewer than 2 frames"),
+        });
     }
     Ok(convert(
         clip,

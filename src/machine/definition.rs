@@ -4,14 +4,20 @@
 //! shared, so many characters can run one definition.
 
 use super::bindings::Bindings;
+use super::clip_source::ClipSource;
 use super::condition::Condition;
+use super::diagnostics::LoadErrors;
+use super::load::LoadOptions;
 use crate::blend::InertializeConfig;
 use crate::clip::Clip;
 use crate::root_frame::RootFrame;
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::Skeleton;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// The name [`Definition::from_str`] gives text loaded from memory.
+pub const MEMORY: &str = "<memory>";
 
 /// A clip as the controller plays it.
 #[derive(Debug, Clone)]
@@ -150,39 +156,43 @@ pub struct Parameter {
 }
 
 /// A validated, prepared controller definition.
+///
+/// Built only by loading, which validates everything the tick relies on:
+/// [`Definition::load`] (a states file), [`Definition::from_str`] (text
+/// and clips from memory). Its parts are read through accessors.
 #[derive(Debug)]
 pub struct Definition {
     /// The states file.
-    pub path: PathBuf,
+    pub(super) path: PathBuf,
     /// Ticks per second.
-    pub tick_rate: f64,
+    pub(super) tick_rate: f64,
     /// The skeleton every clip is mapped onto.
-    pub skeleton: Arc<Skeleton>,
+    pub(super) skeleton: Arc<Skeleton>,
     /// The clips.
-    pub clips: Vec<ClipData>,
+    pub(super) clips: Vec<ClipData>,
     /// The states.
-    pub states: Vec<State>,
+    pub(super) states: Vec<State>,
     /// The transitions in evaluation order: priority, then file order.
-    pub transitions: Vec<Transition>,
+    pub(super) transitions: Vec<Transition>,
     /// The parameters.
-    pub parameters: Vec<Parameter>,
+    pub(super) parameters: Vec<Parameter>,
     /// The input bindings.
-    pub bindings: Bindings,
+    pub(super) bindings: Bindings,
     /// The initial state.
-    pub initial: usize,
+    pub(super) initial: usize,
     /// Stick turning rate, radians per second.
-    pub turn_rate: f32,
+    pub(super) turn_rate: f32,
     /// The matching configuration the matrices were built with.
-    pub matching: crate::matching::MatchConfig,
+    pub(super) matching: crate::matching::MatchConfig,
     /// One matrix per clip pair that some transition can use.
-    pub matrices: Vec<SimilarityMatrix>,
+    pub(super) matrices: Vec<SimilarityMatrix>,
     /// For clip pair `(a, b)`, entry `a * clips + b` indexes `matrices`.
-    pub matrix_index: Vec<Option<usize>>,
+    pub(super) matrix_index: Vec<Option<usize>>,
     /// Each matrix's [`SimilarityMatrix::spread`], the unit of wait
     /// penalties.
-    pub matrix_spreads: Vec<f32>,
+    pub(super) matrix_spreads: Vec<f32>,
     /// Foot locking, if the file turns it on.
-    pub foot_locking: Option<FootLocking>,
+    pub(super) foot_locking: Option<FootLocking>,
 }
 
 /// One locked foot: its leg's joints, toe up to hip.
@@ -235,6 +245,140 @@ impl FootLocking {
 }
 
 impl Definition {
+    /// Loads and validates a states file, reading its clips from disk
+    /// (paths relative to the file's folder, `${VAR}` expanded).
+    pub fn load(path: impl AsRef<Path>) -> Result<Definition, LoadErrors> {
+        super::load::load(path.as_ref())
+    }
+
+    /// Loads and validates states-file text whose clips come from `clips`
+    /// (a [`ClipSource`], or a closure from the path as written to the
+    /// clip). Errors name the file `<memory>`; see
+    /// [`Definition::from_str_named`] to name it.
+    pub fn from_str(ron: &str, clips: impl ClipSource) -> Result<Definition, LoadErrors> {
+        Definition::from_str_named(Path::new(MEMORY), ron, clips)
+    }
+
+    /// [`Definition::from_str`] with `path` naming the text in errors and in
+    /// [`Definition::path`].
+    pub fn from_str_named(
+        path: &Path,
+        ron: &str,
+        mut clips: impl ClipSource,
+    ) -> Result<Definition, LoadErrors> {
+        super::load::load_source_from(path, ron, &LoadOptions::default(), &mut clips)
+    }
+
+    /// The file it was loaded from: the states file, or the baked file.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Ticks per second.
+    #[must_use]
+    pub fn tick_rate(&self) -> f64 {
+        self.tick_rate
+    }
+
+    /// The skeleton every clip is mapped onto.
+    #[must_use]
+    pub fn skeleton(&self) -> &Arc<Skeleton> {
+        &self.skeleton
+    }
+
+    /// The clips, in the file's order.
+    #[must_use]
+    pub fn clips(&self) -> &[ClipData] {
+        &self.clips
+    }
+
+    /// The states, in the file's order.
+    #[must_use]
+    pub fn states(&self) -> &[State] {
+        &self.states
+    }
+
+    /// The transitions in evaluation order: priority, then file order.
+    #[must_use]
+    pub fn transitions(&self) -> &[Transition] {
+        &self.transitions
+    }
+
+    /// The parameters, in the file's order.
+    #[must_use]
+    pub fn parameters(&self) -> &[Parameter] {
+        &self.parameters
+    }
+
+    /// The input bindings.
+    #[must_use]
+    pub fn bindings(&self) -> &Bindings {
+        &self.bindings
+    }
+
+    /// The initial state (an index into [`Definition::states`]).
+    #[must_use]
+    pub fn initial(&self) -> usize {
+        self.initial
+    }
+
+    /// Stick turning rate, radians per second.
+    #[must_use]
+    pub fn turn_rate(&self) -> f32 {
+        self.turn_rate
+    }
+
+    /// The matching configuration the matrices were built with.
+    #[must_use]
+    pub fn matching(&self) -> &crate::matching::MatchConfig {
+        &self.matching
+    }
+
+    /// One matrix per clip pair that some transition can use.
+    #[must_use]
+    pub fn matrices(&self) -> &[SimilarityMatrix] {
+        &self.matrices
+    }
+
+    /// For clip pair `(a, b)`, entry `a * clips + b` indexes
+    /// [`Definition::matrices`].
+    #[must_use]
+    pub fn matrix_index(&self) -> &[Option<usize>] {
+        &self.matrix_index
+    }
+
+    /// Each matrix's [`SimilarityMatrix::spread`], the unit of wait
+    /// penalties.
+    #[must_use]
+    pub fn matrix_spreads(&self) -> &[f32] {
+        &self.matrix_spreads
+    }
+
+    /// Foot locking, if the file turns it on.
+    #[must_use]
+    pub fn foot_locking(&self) -> Option<&FootLocking> {
+        self.foot_locking.as_ref()
+    }
+
+    /// Sets every transition's wait penalty (cost per second waited, in
+    /// units of each matrix's spread); a value that is not finite and 0 or
+    /// more is refused and changes nothing.
+    pub fn set_wait_penalty(&mut self, penalty: f32) -> Result<(), String> {
+        if !(penalty.is_finite() && penalty >= 0.0) {
+            return Err(format!("wait_penalty must be 0 or more, found {penalty}"));
+        }
+        for t in &mut self.transitions {
+            t.wait_penalty = penalty;
+        }
+        Ok(())
+    }
+
+    /// Turns foot locking off.
+    pub fn disable_foot_locking(&mut self) {
+        self.foot_locking = None;
+    }
+
     /// Seconds per tick.
     #[must_use]
     pub fn dt(&self) -> f64 {

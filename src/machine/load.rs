@@ -16,8 +16,9 @@
 //! * states that no chain of transitions reaches from the initial state.
 
 use super::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource, known_keys};
+use super::clip_source::{ClipSource, FileClips};
 use super::clips::{
-    ClipProblem, at_tick_rate, clip_data, onto, read_clip, renamed_skeleton, renames, trim,
+    ClipProblem, at_tick_rate, clip_data, onto, prepare_read, renamed_skeleton, renames, trim,
 };
 use super::condition::{Compare, Condition};
 use super::definition::{
@@ -25,8 +26,8 @@ use super::definition::{
 };
 use super::diagnostics::{Diagnostic, LoadErrors, Reporter, unknown_name};
 use super::schema::{
-    BlendDef, ButtonSource, ConditionDef, ControllerFile, Named, ParameterDef, StickBinding,
-    TransitionDef,
+    BlendDef, ButtonSource, ClipDef, ConditionDef, ControllerFile, Named, ParameterDef,
+    StickBinding, TransitionDef,
 };
 use super::source::{Spanned, with_scanner};
 use crate::blend::InertializeConfig;
@@ -146,6 +147,18 @@ pub fn load_source_with(
     source: &str,
     options: &LoadOptions,
 ) -> Result<Definition, LoadErrors> {
+    load_source_from(path, source, options, &mut FileClips::new(path))
+}
+
+/// Loads and validates states-file text whose clips come from `clips`;
+/// `path` names it in errors. A clip the source cannot hand over is
+/// reported at its `file:`, like a missing file.
+pub fn load_source_from(
+    path: &Path,
+    source: &str,
+    options: &LoadOptions,
+    clips: &mut dyn ClipSource,
+) -> Result<Definition, LoadErrors> {
     if source.len() > MAX_SOURCE_BYTES {
         return Err(too_large(path, source.len() as u64));
     }
@@ -177,7 +190,7 @@ pub fn load_source_with(
     duplicates(&mut r, "state", &file.states);
     duplicates(&mut r, "parameter", &file.parameters);
     duplicates(&mut r, "button", &file.bindings.buttons);
-    let (skeleton, clips) = load_clips(&mut r, path, &file, tick_rate, &mut budget);
+    let (skeleton, clips) = load_clips(&mut r, clips, &file, tick_rate, &mut budget);
     let bindings = check_bindings(&mut r, &file);
     let parameters = check_parameters(&mut r, &file, &bindings);
     let state_index = NameIndex::of(&file.states);
@@ -452,7 +465,7 @@ fn suggestion<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> 
 /// loads sets the controller's skeleton.
 fn load_clips(
     r: &mut Reporter<'_>,
-    path: &Path,
+    source: &mut dyn ClipSource,
     file: &ControllerFile,
     tick_rate: f64,
     budget: &mut Budget,
@@ -468,26 +481,18 @@ fn load_clips(
                 message: format!("scale must be positive, found {scale}"),
             });
         }
-        let prepared = super::paths::resolve(path, &def.file.value)
-            .map_err(|message| ClipProblem {
-                offset: def.file.offset,
-                message,
-            })
-            .and_then(|resolved| {
-                if !problems.is_empty() {
-                    return Err(problems.remove(0));
-                }
-                let clip = read_clip(def, &resolved)?;
-                let table = renames(def, clip.skeleton(), &mut problems);
-                let target = skeleton
-                    .get_or_insert_with(|| Arc::new(renamed_skeleton(clip.skeleton(), &table)))
-                    .clone();
-                let clip = onto(&clip, &target, &table, def)?;
-                let clip = trim(&clip, def)?;
-                check_clip_size(&clip, tick_rate, budget, def)?;
-                let clip = at_tick_rate(clip, tick_rate, def)?;
-                Ok(clip_data(&name.value, &resolved, clip, def.looping))
-            });
+        let prepared = if problems.is_empty() {
+            let at = (&name.value[..], def);
+            prepare_clip(
+                source,
+                at,
+                (&mut skeleton, &mut problems),
+                tick_rate,
+                budget,
+            )
+        } else {
+            Err(problems.remove(0))
+        };
         for p in problems {
             r.error(p.offset, p.message);
         }
@@ -503,6 +508,35 @@ fn load_clips(
         r.error(Some(0), "the controller has no clips");
     }
     (skeleton, out)
+}
+
+/// Takes one clip from the source and prepares it: converted, mapped onto
+/// the controller's skeleton (set by the first clip), trimmed and resampled.
+/// Problems with the joint map are pushed to `problems`.
+fn prepare_clip(
+    source: &mut dyn ClipSource,
+    (name, def): (&str, &ClipDef),
+    (skeleton, problems): (&mut Option<Arc<Skeleton>>, &mut Vec<ClipProblem>),
+    tick_rate: f64,
+    budget: &mut Budget,
+) -> Result<ClipData, ClipProblem> {
+    let written = &def.file.value;
+    let at_file = |message| ClipProblem {
+        offset: def.file.offset,
+        message,
+    };
+    let clip = source.clip(written).map_err(at_file)?;
+    let file = source.file(written);
+    let clip = prepare_read(clip, def, &file.display().to_string())?;
+    let table = renames(def, clip.skeleton(), problems);
+    let target = skeleton
+        .get_or_insert_with(|| Arc::new(renamed_skeleton(clip.skeleton(), &table)))
+        .clone();
+    let clip = onto(&clip, &target, &table, def)?;
+    let clip = trim(&clip, def)?;
+    check_clip_size(&clip, tick_rate, budget, def)?;
+    let clip = at_tick_rate(clip, tick_rate, def)?;
+    Ok(clip_data(name, &file, clip, def.looping))
 }
 
 /// Checks, before resampling, that a clip at the tick rate has at most

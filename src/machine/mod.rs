@@ -47,13 +47,14 @@
 //! Modules, one concept each: [`schema`] (the file), [`source`] (positions),
 //! [`diagnostics`] (errors), [`paths`] (`${VAR}` and relative paths),
 //! [`load`] (validation), [`clips`] (clip preparation), [`matrices`],
-//! [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
+//! [`clip_source`] (clips from files or memory), [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
 //! [`search`], [`placement`], [`layer`], [`settle`], [`controller`], [`events`],
 //! [`foot_contacts`] (load), [`foot_lock`] (tick),
 //! [`hash`], [`replay`], [`replay_figures`] (foot skating in and out of
 //! blends, response delay and knee rates of a replay).
 
 pub mod bindings;
+pub mod clip_source;
 pub mod clips;
 pub mod condition;
 pub mod controller;
@@ -78,6 +79,7 @@ pub mod source;
 pub mod trace;
 
 pub use bindings::Bindings;
+pub use clip_source::{ClipSource, FileClips};
 pub use controller::{Controller, EVENT_CAPACITY, FootEvent, TransitionInFlight};
 pub use definition::{BlendSpec, Definition};
 pub use diagnostics::{Diagnostic, LoadErrors};

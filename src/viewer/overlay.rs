@@ -50,7 +50,7 @@ fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
     ));
     match &status.transition {
         Some(t) => {
-            let states = &status.definition.states;
+            let states = status.definition.states();
             ui.label(format!(
                 "transition: {} -> {}  cost {:.3}  {} ({:.2} s in)",
                 states[t.event.from].name,
@@ -140,8 +140,8 @@ impl SimilarityPanel {
         };
         ui.label(format!(
             "clip {} (down) -> {} (across), bright = similar\nchosen frames {} -> {}",
-            definition.clips[event.source_clip].name,
-            definition.clips[event.target_clip].name,
+            definition.clips()[event.source_clip].name,
+            definition.clips()[event.target_clip].name,
             event.source_frame,
             event.target_frame
         ));

@@ -75,7 +75,7 @@ impl Simulation {
         let count = count.max(1);
         let side = (count as f64).sqrt().ceil() as usize;
         let centre = (side as f64 - 1.0) * 0.5;
-        let joints = definition.skeleton.len();
+        let joints = definition.skeleton().len();
         let characters = (0..count)
             .map(|i| {
                 let (col, row) = ((i % side) as f64, (i / side) as f64);
@@ -118,7 +118,7 @@ impl Simulation {
     /// The input bindings of the states file.
     #[must_use]
     pub fn bindings(&self) -> &Bindings {
-        &self.definition().bindings
+        self.definition().bindings()
     }
 
     /// The number of characters.
@@ -207,7 +207,7 @@ impl Simulation {
     /// A model pose buffer sized for this simulation's skeleton.
     #[must_use]
     pub fn model_buffer(&self) -> ModelPose {
-        ModelPose::new(self.definition().skeleton.len())
+        ModelPose::new(self.definition().skeleton().len())
     }
 }
 
@@ -223,7 +223,7 @@ fn pose_of(controller: &Controller, offset: DVec3, out: &mut ModelPose) {
 
 /// The skeleton's rest height (highest minus lowest joint), at least 0.5 m.
 fn standing_height(definition: &Definition) -> f32 {
-    let rest = crate::fk::rest_pose(&definition.skeleton);
+    let rest = crate::fk::rest_pose(definition.skeleton());
     let ys = rest.positions.iter().map(|p| p.y);
     let (lo, hi) = ys.fold((f32::MAX, f32::MIN), |(lo, hi), y| (lo.min(y), hi.max(y)));
     (hi - lo).max(0.5)

@@ -86,7 +86,7 @@ pub enum PlayError {
 pub fn run(options: PlayOptions) -> Result<(), PlayError> {
     let simulation = Simulation::load(&options.states, options.characters)?;
     let names = simulation.bindings().button_names();
-    let tick_rate = simulation.definition().tick_rate;
+    let tick_rate = simulation.definition().tick_rate();
     let replay = match &options.replay {
         Some(path) => Some(Trace::load(path)?.player(&names, tick_rate)?),
         None => None,

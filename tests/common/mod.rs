@@ -166,10 +166,10 @@ pub fn assert_costs_are_window_minima(c: &Controller, out: &ReplayOutput) -> usi
     {
         let m = def.matrix(e.source_clip, e.target_clip).unwrap();
         let w = e.window;
-        let source = &def.clips[e.source_clip];
+        let source = &def.clips()[e.source_clip];
         let period = source.frames() - 1;
         let min_jump = if e.source_clip == e.target_clip {
-            min_self_jump(def.tick_rate, source.frames())
+            min_self_jump(def.tick_rate(), source.frames())
         } else {
             0
         };
