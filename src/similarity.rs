@@ -101,6 +101,25 @@ impl SimilarityMatrix {
         Ok(SimilarityMatrix { rows, cols, costs })
     }
 
+    /// A matrix from its parts, as [`SimilarityMatrix::rows`],
+    /// [`SimilarityMatrix::cols`] and [`SimilarityMatrix::costs`] give them
+    /// (a baked definition stores them so); the costs must fill the windows
+    /// exactly.
+    pub fn from_parts(
+        rows: Range<usize>,
+        cols: Range<usize>,
+        costs: Vec<f32>,
+    ) -> Result<SimilarityMatrix, MatchError> {
+        let cells = rows.len().checked_mul(cols.len());
+        if rows.start > rows.end || cols.start > cols.end || cells != Some(costs.len()) {
+            return Err(MatchError::Parameter(format!(
+                "{} costs do not fill frames {rows:?} × {cols:?}",
+                costs.len()
+            )));
+        }
+        Ok(SimilarityMatrix { rows, cols, costs })
+    }
+
     /// The frames of A the matrix covers.
     #[must_use]
     pub fn rows(&self) -> Range<usize> {

@@ -1,7 +1,6 @@
 //! `clipgraph check STATES.ron`: validate a states file and print its graph.
 
 use super::CliError;
-use clipgraph::machine::load::load;
 use clipgraph::machine::search::min_self_jump;
 use clipgraph::machine::{BlendSpec, Definition};
 use std::fmt::Write as _;
@@ -10,14 +9,14 @@ use std::path::PathBuf;
 /// Arguments of `check`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The states file.
+    /// The states file, or a baked one (`clipgraph bake`).
     pub states: PathBuf,
 }
 
 /// Loads the file (reporting every problem with its position) and prints
 /// the states, the transitions and the best cost each can reach.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let def = load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
+    let def = Definition::open(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
     print!("{}", describe(&def));
     Ok(())
 }

@@ -3,6 +3,7 @@
 //! Exit codes: 0 for success, 1 for bad input (a file that does not parse, a
 //! clip that cannot be processed), 2 for a usage error (clap reports most).
 
+mod bake;
 mod check;
 mod concat;
 mod convert;
@@ -59,6 +60,8 @@ enum Command {
     Remap(remap::Args),
     /// Validate a states file and print its states, transitions and costs.
     Check(check::Args),
+    /// Write a states file as a baked definition (clips, contacts, matrices).
+    Bake(bake::Args),
     /// Run a controller headless over an input trace; print the pose hash.
     Replay(replay::Args),
     /// Change a clip's frame rate, keeping its duration.
@@ -122,6 +125,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Convert(args)) => convert::run(args),
         Some(Command::Remap(args)) => remap::run(args),
         Some(Command::Check(args)) => check::run(args),
+        Some(Command::Bake(args)) => bake::run(args),
         Some(Command::Replay(args)) => replay::run(args),
         Some(Command::Resample(args)) => resample::run(args),
         Some(Command::Retime(args)) => retime::run(args),

@@ -8,7 +8,8 @@ use std::path::PathBuf;
 /// Open a window and steer the character with the keyboard or a gamepad.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// The states file; saving it reloads it.
+    /// The states file, or a baked one; saving (or baking) it again
+    /// reloads it.
     #[arg(default_value = "states/locomotion.ron")]
     pub states: PathBuf,
     /// Save the live input as a trace when the window closes.

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// Render a replayed trace to PNG frames, without a window.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// The states file of the controller to run.
+    /// The states file of the controller to run, or a baked one.
     pub states: PathBuf,
     /// The input trace to replay (RON, as written by `play --record`).
     pub trace: PathBuf,

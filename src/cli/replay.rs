@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Arguments of `replay`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The states file.
+    /// The states file, or a baked one (`clipgraph bake`).
     pub states: PathBuf,
     /// The input trace.
     pub trace: PathBuf,

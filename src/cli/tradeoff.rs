@@ -38,7 +38,8 @@ pub struct Args {
 /// Sweeps the penalties, prints the table and writes the plot.
 pub fn run(args: Args) -> Result<(), CliError> {
     let mut def = Arc::new(
-        clipgraph::machine::load::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?,
+        clipgraph::machine::Definition::open(&args.states)
+            .map_err(|e| CliError::Input(e.to_string()))?,
     );
     let traces = args
         .traces

@@ -45,16 +45,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.to, args.from
         )));
     }
-    let locked =
-        clipgraph::machine::load::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
+    let locked = clipgraph::machine::Definition::open(&args.states)
+        .map_err(|e| CliError::Input(e.to_string()))?;
     let trace = Trace::load(&args.trace).map_err(|e| CliError::Input(e.to_string()))?;
     let inputs: Vec<InputFrame> = trace
         .player(&locked.button_names(), locked.tick_rate())
         .map_err(|e| CliError::Input(format!("{}: {e}", args.trace.display())))?
         .take(args.to)
         .collect();
-    let mut free =
-        clipgraph::machine::load::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
+    let mut free = clipgraph::machine::Definition::open(&args.states)
+        .map_err(|e| CliError::Input(e.to_string()))?;
     let had_locks = free.foot_locking().is_some();
     free.disable_foot_locking();
     let panels = [

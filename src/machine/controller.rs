@@ -146,10 +146,10 @@ pub struct FootEvent {
 }
 
 impl Controller {
-    /// Loads a states file and starts a controller in its initial state at
-    /// the world origin, facing +Z.
+    /// Loads a states file or a baked one ([`Definition::open`]) and starts
+    /// a controller in its initial state at the world origin, facing +Z.
     pub fn load(path: impl AsRef<Path>) -> Result<Controller, LoadErrors> {
-        let def = super::load::load(path.as_ref())?;
+        let def = Definition::open(path)?;
         Ok(Controller::new(Arc::new(def)))
     }
 
@@ -359,11 +359,12 @@ impl Controller {
         self.dropped_events = 0;
     }
 
-    /// Loads a new definition from `path` and swaps it in (see
-    /// [`Controller::swap_definition`]). If loading fails, the controller
-    /// keeps running the old one and the errors are returned.
+    /// Loads a new definition from `path` (a states file or a baked one)
+    /// and swaps it in (see [`Controller::swap_definition`]). If loading
+    /// fails, the controller keeps running the old one and the errors are
+    /// returned.
     pub fn reload(&mut self, path: impl AsRef<Path>) -> Result<(), LoadErrors> {
-        let def = super::load::load(path.as_ref())?;
+        let def = Definition::open(path)?;
         self.swap_definition(Arc::new(def));
         Ok(())
     }

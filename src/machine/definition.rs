@@ -159,7 +159,8 @@ pub struct Parameter {
 ///
 /// Built only by loading, which validates everything the tick relies on:
 /// [`Definition::load`] (a states file), [`Definition::from_str`] (text
-/// and clips from memory). Its parts are read through accessors.
+/// and clips from memory) or [`Definition::load_baked`] (a file written by
+/// `clipgraph bake`). Its parts are read through accessors.
 #[derive(Debug)]
 pub struct Definition {
     /// The states file.
@@ -267,6 +268,24 @@ impl Definition {
         mut clips: impl ClipSource,
     ) -> Result<Definition, LoadErrors> {
         super::load::load_source_from(path, ron, &LoadOptions::default(), &mut clips)
+    }
+
+    /// Loads a states file or a baked one (see [`Definition::load_baked`]),
+    /// told apart by the baked file's magic bytes or its `.cgb` extension.
+    /// A baked file's error is reported as one diagnostic naming the file.
+    pub fn open(path: impl AsRef<Path>) -> Result<Definition, LoadErrors> {
+        let path = path.as_ref();
+        if !super::bake::is_baked(path) {
+            return Definition::load(path);
+        }
+        Definition::load_baked(path).map_err(|e| {
+            LoadErrors(vec![super::diagnostics::Diagnostic {
+                file: path.to_path_buf(),
+                line: 0,
+                column: 0,
+                message: e.to_string(),
+            }])
+        })
     }
 
     /// The file it was loaded from: the states file, or the baked file.

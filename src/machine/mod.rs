@@ -47,12 +47,14 @@
 //! Modules, one concept each: [`schema`] (the file), [`source`] (positions),
 //! [`diagnostics`] (errors), [`paths`] (`${VAR}` and relative paths),
 //! [`load`] (validation), [`clips`] (clip preparation), [`matrices`],
-//! [`clip_source`] (clips from files or memory), [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
+//! [`clip_source`] (clips from files or memory), [`bake`] (baked
+//! definitions), [`definition`], [`condition`], [`input`], [`bindings`], [`trace`],
 //! [`search`], [`placement`], [`layer`], [`settle`], [`controller`], [`events`],
 //! [`foot_contacts`] (load), [`foot_lock`] (tick),
 //! [`hash`], [`replay`], [`replay_figures`] (foot skating in and out of
 //! blends, response delay and knee rates of a replay).
 
+pub mod bake;
 pub mod bindings;
 pub mod clip_source;
 pub mod clips;
@@ -78,6 +80,7 @@ pub mod settle;
 pub mod source;
 pub mod trace;
 
+pub use bake::{BakeError, BakeErrorKind};
 pub use bindings::Bindings;
 pub use clip_source::{ClipSource, FileClips};
 pub use controller::{Controller, EVENT_CAPACITY, FootEvent, TransitionInFlight};

@@ -12,7 +12,6 @@
 
 use super::scene::{CharacterPose, Scene};
 use crate::fk::{ModelPose, local_to_model};
-use crate::machine::load::load;
 use crate::machine::{
     Bindings, Controller, Definition, InputFrame, LoadErrors, TransitionInFlight,
 };
@@ -64,9 +63,10 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Loads a states file and starts `count` controllers on it.
+    /// Loads a states file or a baked one and starts `count` controllers on
+    /// it.
     pub fn load(path: &Path, count: usize) -> Result<Simulation, LoadErrors> {
-        Ok(Simulation::new(Arc::new(load(path)?), count))
+        Ok(Simulation::new(Arc::new(Definition::open(path)?), count))
     }
 
     /// `count` controllers (at least one) on a definition, laid out on a square grid.
@@ -99,10 +99,10 @@ impl Simulation {
         }
     }
 
-    /// Loads the states file again and swaps it into every controller. On
-    /// error the controllers keep running the old definition.
+    /// Loads the states file (or baked file) again and swaps it into every
+    /// controller. On error the controllers keep running the old definition.
     pub fn reload(&mut self, path: &Path) -> Result<(), LoadErrors> {
-        let definition = Arc::new(load(path)?);
+        let definition = Arc::new(Definition::open(path)?);
         for c in &mut self.characters {
             c.controller.swap_definition(Arc::clone(&definition));
         }

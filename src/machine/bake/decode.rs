@@ -1,0 +1,577 @@
+//! The baked payload checked and put back together as a [`Definition`].
+//!
+//! A file that passes its checksum may still have been written by a buggy
+//! or hostile tool, so everything the tick indexes or divides by is checked
+//! here: indices in range, array lengths that agree with the clips' frames
+//! and the skeleton's joints, finite numbers, unit quaternions, and the
+//! ranges a states file is held to. What passes cannot make the tick panic.
+
+use super::format::{
+    Baked, BindingsRecord, BlendRecord, ButtonRecord, ClipRecord, FootLockingRecord, MatrixRecord,
+    Node, SkeletonData, SourceRecord, StickRecord, TransitionRecord,
+};
+use crate::blend::{Crossfade, DeadBlend, Inertializer};
+use crate::clip::Clip;
+use crate::machine::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource};
+use crate::machine::condition::{Compare, Condition};
+use crate::machine::definition::{
+    BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Parameter, ParameterSource, State,
+    Transition,
+};
+use crate::machine::input::Buttons;
+use crate::machine::load::{MAX_CLIP_FRAMES, SPEEDS, TICK_RATES};
+use crate::root_frame::RootFrame;
+use crate::rotation::Axis;
+use crate::similarity::SimilarityMatrix;
+use crate::skeleton::{Channel, ChannelLayout, EndSite, Skeleton};
+use glam::{Quat, Vec3};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The deepest condition a baked file may hold (a states file's nesting is
+/// bounded by the RON parser's recursion limit, 128).
+pub(super) const MAX_CONDITION_DEPTH: usize = 128;
+
+/// How far a stored rotation's squared length may be from 1.
+const UNIT_TOLERANCE: f32 = 1e-3;
+
+/// What is wrong, in words.
+type Invalid = String;
+
+/// `Err(message)` unless `ok`.
+fn ensure(ok: bool, message: impl FnOnce() -> String) -> Result<(), Invalid> {
+    if ok { Ok(()) } else { Err(message()) }
+}
+
+/// `index` is below `len`, or an error naming `what`.
+fn in_range(index: usize, len: usize, what: &str) -> Result<usize, Invalid> {
+    ensure(index < len, || {
+        format!("{what} {index} is out of range (there are {len})")
+    })?;
+    Ok(index)
+}
+
+/// Puts a checked definition together; `path` becomes [`Definition::path`].
+pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
+    ensure(TICK_RATES.contains(&b.tick_rate), || {
+        format!("tick rate {} is out of range", b.tick_rate)
+    })?;
+    let skeleton = Arc::new(skeleton(b.skeleton)?);
+    ensure(!b.clips.is_empty(), || "there are no clips".into())?;
+    let clips = b
+        .clips
+        .into_iter()
+        .map(|c| clip(c, &skeleton, b.tick_rate))
+        .collect::<Result<Vec<_>, _>>()?;
+    let states = states(b.states, clips.len())?;
+    let bindings = bindings(b.bindings)?;
+    let parameters = parameters(b.parameters, bindings.buttons.len())?;
+    let transitions = b
+        .transitions
+        .into_iter()
+        .map(|t| transition(t, (&states, &clips), parameters.len()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let initial = in_range(b.initial, states.len(), "initial state")?;
+    ensure(b.turn_rate.is_finite() && b.turn_rate >= 0.0, || {
+        format!("turn rate {} is not finite and 0 or more", b.turn_rate)
+    })?;
+    let matrices = matrices(b.matrices, &b.matrix_index, &b.matrix_spreads, &clips)?;
+    check_pairs(&b.matrix_index, &clips, &states, &transitions)?;
+    let foot_locking = b
+        .foot_locking
+        .map(|f| foot_locking(f, &skeleton, &clips))
+        .transpose()?;
+    Ok(Definition {
+        path: path.to_path_buf(),
+        tick_rate: b.tick_rate,
+        skeleton,
+        clips,
+        states,
+        transitions,
+        parameters,
+        bindings,
+        initial,
+        turn_rate: b.turn_rate,
+        matching: b.matching,
+        matrices,
+        matrix_index: b.matrix_index,
+        matrix_spreads: b.matrix_spreads,
+        foot_locking,
+    })
+}
+
+fn finite3(v: Vec3) -> bool {
+    v.is_finite()
+}
+
+fn skeleton(s: SkeletonData) -> Result<Skeleton, Invalid> {
+    let n = s.names.len();
+    ensure(n > 0, || "the skeleton has no joints".into())?;
+    ensure(
+        s.parents.len() == n && s.offsets.0.len() == n && s.channels.len() == n,
+        || format!("the skeleton's arrays disagree with its {n} joints"),
+    )?;
+    for (j, p) in s.parents.iter().enumerate() {
+        let ok = match p {
+            None => j == 0,
+            Some(p) => *p < j,
+        };
+        ensure(ok, || {
+            format!("joint {j}'s parent {p:?} is not an earlier joint")
+        })?;
+    }
+    ensure(s.offsets.0.iter().copied().all(finite3), || {
+        "a joint offset is not finite".into()
+    })?;
+    let end_sites = s
+        .end_sites
+        .into_iter()
+        .map(|(parent, offset)| {
+            let offset = Vec3::from_array(offset);
+            in_range(parent, n, "end site parent")?;
+            ensure(offset.is_finite(), || "an end site is not finite".into())?;
+            Ok(EndSite { parent, offset })
+        })
+        .collect::<Result<Vec<_>, Invalid>>()?;
+    let channels = s
+        .channels
+        .into_iter()
+        .map(channel_layout)
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Skeleton {
+        names: s.names,
+        parents: s.parents,
+        offsets: s.offsets.0,
+        end_sites,
+        channels,
+    })
+}
+
+fn channel_layout(codes: Vec<u8>) -> Result<ChannelLayout, Invalid> {
+    ensure(codes.len() <= 6, || {
+        "a joint has more than 6 channels".into()
+    })?;
+    let axis = |c: u8| [Axis::X, Axis::Y, Axis::Z][usize::from(c % 3)];
+    codes
+        .into_iter()
+        .map(|c| match c {
+            0..=2 => Ok(Channel::Position(axis(c))),
+            3..=5 => Ok(Channel::Rotation(axis(c))),
+            _ => Err(format!("channel code {c} is unknown")),
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map(ChannelLayout)
+}
+
+fn unit(q: &Quat) -> bool {
+    q.is_finite() && (q.length_squared() - 1.0).abs() <= UNIT_TOLERANCE
+}
+
+fn root_frames_finite(frames: &[RootFrame]) -> bool {
+    frames
+        .iter()
+        .all(|f| f.origin.is_finite() && f.yaw.is_finite())
+}
+
+fn clip(c: ClipRecord, skeleton: &Arc<Skeleton>, tick_rate: f64) -> Result<ClipData, Invalid> {
+    let name = c.name;
+    let bad = |what: &str| format!("clip \"{name}\": {what}");
+    let frames = c.root_positions.0.len();
+    ensure((2..=MAX_CLIP_FRAMES).contains(&frames), || {
+        bad(&format!("{frames} frames, not 2 to {MAX_CLIP_FRAMES}"))
+    })?;
+    ensure((c.frame_time * tick_rate - 1.0).abs() < 1e-3, || {
+        bad("its frame time is not one tick")
+    })?;
+    ensure(c.root_positions.0.iter().all(|p| p.is_finite()), || {
+        bad("a root position is not finite")
+    })?;
+    ensure(c.rotations.0.iter().all(unit), || {
+        bad("a rotation is not a finite unit quaternion")
+    })?;
+    if let Some(t) = &c.translations {
+        ensure(t.0.iter().copied().all(finite3), || {
+            bad("a translation is not finite")
+        })?;
+    }
+    ensure(
+        c.root_frames.0.len() == frames && c.deltas.0.len() == frames - 1,
+        || bad("its root frames disagree with its frames"),
+    )?;
+    ensure(
+        root_frames_finite(&c.root_frames.0) && root_frames_finite(&c.deltas.0),
+        || bad("a root frame is not finite"),
+    )?;
+    let clip = Clip::new(
+        Arc::clone(skeleton),
+        c.frame_time,
+        c.root_positions.0,
+        c.rotations.0,
+        c.translations.map(|t| t.0),
+    )
+    .map_err(|e| bad(&e.to_string()))?;
+    Ok(ClipData {
+        name,
+        file: PathBuf::from(c.file),
+        clip,
+        looping: c.looping,
+        root_frames: c.root_frames.0,
+        deltas: c.deltas.0,
+    })
+}
+
+fn states(records: Vec<super::format::StateRecord>, clips: usize) -> Result<Vec<State>, Invalid> {
+    ensure(!records.is_empty(), || "there are no states".into())?;
+    records
+        .into_iter()
+        .map(|s| {
+            in_range(s.clip, clips, "a state's clip")?;
+            ensure(SPEEDS.contains(&s.speed), || {
+                format!("state \"{}\": speed {} is out of range", s.name, s.speed)
+            })?;
+            Ok(State {
+                name: s.name,
+                clip: s.clip,
+                speed: s.speed,
+                root_motion: s.root_motion,
+                steer: s.steer,
+            })
+        })
+        .collect()
+}
+
+fn bindings(b: BindingsRecord) -> Result<Bindings, Invalid> {
+    ensure(
+        b.dead_zone.is_finite() && (0.0..1.0).contains(&b.dead_zone),
+        || format!("dead zone {} is not in [0, 1)", b.dead_zone),
+    )?;
+    ensure(b.buttons.len() <= Buttons::CAPACITY, || {
+        format!(
+            "{} buttons, more than {}",
+            b.buttons.len(),
+            Buttons::CAPACITY
+        )
+    })?;
+    let stick = b
+        .stick
+        .into_iter()
+        .map(|s| match s {
+            StickRecord::Keys([up, down, left, right]) => StickSource::Keys {
+                up,
+                down,
+                left,
+                right,
+            },
+            StickRecord::Gamepad(x, y) => StickSource::Gamepad { x, y },
+        })
+        .collect();
+    let buttons = b
+        .buttons
+        .into_iter()
+        .map(|(name, sources)| ButtonBinding {
+            name,
+            sources: sources
+                .into_iter()
+                .map(|s| match s {
+                    ButtonRecord::Key(k) => ButtonInput::Key(k),
+                    ButtonRecord::Gamepad(g) => ButtonInput::Gamepad(g),
+                })
+                .collect(),
+        })
+        .collect();
+    Ok(Bindings {
+        dead_zone: b.dead_zone,
+        stick,
+        buttons,
+    })
+}
+
+fn parameters(
+    records: Vec<super::format::ParameterRecord>,
+    buttons: usize,
+) -> Result<Vec<Parameter>, Invalid> {
+    records
+        .into_iter()
+        .map(|p| {
+            let source = match p.source {
+                SourceRecord::StickMagnitude => ParameterSource::StickMagnitude,
+                SourceRecord::StickAngle => ParameterSource::StickAngle,
+                SourceRecord::Button(b) => {
+                    ParameterSource::Button(in_range(b, buttons, "a parameter's button")?)
+                }
+            };
+            Ok(Parameter {
+                name: p.name,
+                source,
+            })
+        })
+        .collect()
+}
+
+fn transition(
+    t: TransitionRecord,
+    (states, clips): (&[State], &[ClipData]),
+    parameters: usize,
+) -> Result<Transition, Invalid> {
+    if let Some(from) = t.from {
+        in_range(from, states.len(), "a transition's source state")?;
+    }
+    let to = in_range(t.to, states.len(), "a transition's target state")?;
+    let frames = clips[states[to].clip].frames();
+    let (start, end) = t.entry;
+    ensure(start < end && end <= frames, || {
+        format!(
+            "transition {}: entry {start}..{end} is outside its target clip of {frames} frames",
+            t.index
+        )
+    })?;
+    ensure(t.wait_penalty.is_finite() && t.wait_penalty >= 0.0, || {
+        format!("transition {}: wait penalty is not 0 or more", t.index)
+    })?;
+    Ok(Transition {
+        index: t.index,
+        from: t.from,
+        to,
+        condition: condition(&t.condition, parameters)?,
+        priority: t.priority,
+        blend: blend(t.blend)?,
+        max_wait_frames: t.max_wait_frames,
+        entry: t.entry,
+        wait_penalty: t.wait_penalty,
+    })
+}
+
+fn blend(b: BlendRecord) -> Result<BlendSpec, Invalid> {
+    let checked = |r: Result<(), String>| r.map_err(|e| format!("a transition's blend: {e}"));
+    match b {
+        BlendRecord::Cut => Ok(BlendSpec::Cut),
+        BlendRecord::Crossfade(duration) => {
+            checked(
+                Crossfade::new(duration)
+                    .map(drop)
+                    .map_err(|e| e.to_string()),
+            )?;
+            Ok(BlendSpec::Crossfade { duration })
+        }
+        BlendRecord::Inertialize(config) => {
+            let made = Inertializer::new(1, config);
+            checked(made.map(drop).map_err(|e| e.to_string()))?;
+            Ok(BlendSpec::Inertialize(config))
+        }
+        BlendRecord::Dead(duration, halflife) => {
+            let made = DeadBlend::new(1, duration, halflife);
+            checked(made.map(drop).map_err(|e| e.to_string()))?;
+            Ok(BlendSpec::Dead { duration, halflife })
+        }
+    }
+}
+
+/// A condition from its postfix nodes, built with an explicit stack (no
+/// recursion) and at most [`MAX_CONDITION_DEPTH`] deep.
+fn condition(nodes: &[Node], parameters: usize) -> Result<Condition, Invalid> {
+    let mut stack: Vec<(Condition, usize)> = Vec::new();
+    for node in nodes {
+        let made = match *node {
+            Node::And(n) | Node::Or(n) => combine(&mut stack, n, matches!(node, Node::And(_)))?,
+            Node::Not => {
+                let (inner, depth) = stack.pop().ok_or("a Not has no operand")?;
+                (Condition::Not(Box::new(inner)), depth + 1)
+            }
+            leaf => (leaf_condition(leaf, parameters)?, 1),
+        };
+        ensure(made.1 <= MAX_CONDITION_DEPTH, || {
+            format!("a condition is nested deeper than {MAX_CONDITION_DEPTH}")
+        })?;
+        stack.push(made);
+    }
+    match (stack.pop(), stack.is_empty()) {
+        (Some((c, _)), true) => Ok(c),
+        _ => Err("a condition is not one expression".into()),
+    }
+}
+
+/// `And` or `Or` of the last `n` conditions on the stack.
+fn combine(
+    stack: &mut Vec<(Condition, usize)>,
+    n: usize,
+    and: bool,
+) -> Result<(Condition, usize), Invalid> {
+    ensure(n <= stack.len(), || {
+        format!("a condition combines {n} operands but has {}", stack.len())
+    })?;
+    let operands = stack.split_off(stack.len() - n);
+    let depth = 1 + operands.iter().map(|o| o.1).max().unwrap_or(0);
+    let all = operands.into_iter().map(|o| o.0).collect();
+    Ok((
+        if and {
+            Condition::And(all)
+        } else {
+            Condition::Or(all)
+        },
+        depth,
+    ))
+}
+
+fn leaf_condition(node: Node, parameters: usize) -> Result<Condition, Invalid> {
+    let seconds = |t: f64| {
+        ensure(t.is_finite() && t >= 0.0, || {
+            format!("a condition's time {t} is not 0 or more")
+        })
+        .map(|()| t)
+    };
+    Ok(match node {
+        Node::Always => Condition::Always,
+        Node::Compare(p, op, v) => {
+            let op = [Compare::Gt, Compare::Ge, Compare::Lt, Compare::Le]
+                .get(usize::from(op))
+                .copied()
+                .ok_or_else(|| format!("comparison code {op} is unknown"))?;
+            Condition::Compare(in_range(p, parameters, "a condition's parameter")?, op, v)
+        }
+        Node::Held(p) => Condition::Held(in_range(p, parameters, "a condition's parameter")?),
+        Node::StateTime(t) => Condition::StateTime(seconds(t)?),
+        Node::ClipEnded => Condition::ClipEnded,
+        Node::ClipRemaining(t) => Condition::ClipRemaining(seconds(t)?),
+        Node::And(_) | Node::Or(_) | Node::Not => return Err("an operator is not a leaf".into()),
+    })
+}
+
+fn matrices(
+    records: Vec<MatrixRecord>,
+    index: &[Option<usize>],
+    spreads: &[f32],
+    clips: &[ClipData],
+) -> Result<Vec<SimilarityMatrix>, Invalid> {
+    let n = clips.len();
+    ensure(index.len() == n * n, || {
+        format!("the matrix index has {} entries for {n} clips", index.len())
+    })?;
+    ensure(spreads.len() == records.len(), || {
+        "the matrix spreads disagree with the matrices".into()
+    })?;
+    ensure(spreads.iter().all(|s| s.is_finite() && *s >= 0.0), || {
+        "a matrix spread is not finite and 0 or more".into()
+    })?;
+    let mut used = vec![false; records.len()];
+    for (pair, m) in index.iter().enumerate() {
+        let Some(m) = *m else { continue };
+        let record = records
+            .get(m)
+            .ok_or_else(|| format!("matrix {m} is missing"))?;
+        ensure(!std::mem::replace(&mut used[m], true), || {
+            format!("matrix {m} serves two clip pairs")
+        })?;
+        let (a, b) = (clips[pair / n].frames(), clips[pair % n].frames());
+        ensure(record.rows == (0, a) && record.cols == (0, b), || {
+            format!("matrix {m} does not cover its clips' {a} × {b} frames")
+        })?;
+    }
+    ensure(used.iter().all(|u| *u), || {
+        "a matrix belongs to no clip pair".into()
+    })?;
+    records.into_iter().map(matrix).collect()
+}
+
+fn matrix(m: MatrixRecord) -> Result<SimilarityMatrix, Invalid> {
+    ensure(m.costs.0.iter().all(|c| !c.is_nan()), || {
+        "a matrix cost is not a number".into()
+    })?;
+    SimilarityMatrix::from_parts(m.rows.0..m.rows.1, m.cols.0..m.cols.1, m.costs.0)
+        .map_err(|e| e.to_string())
+}
+
+/// Every clip pair a transition can use has a matrix.
+fn check_pairs(
+    index: &[Option<usize>],
+    clips: &[ClipData],
+    states: &[State],
+    transitions: &[Transition],
+) -> Result<(), Invalid> {
+    let n = clips.len();
+    for (a, b) in crate::machine::matrices::pairs(n, states, transitions) {
+        ensure(index[a * n + b].is_some(), || {
+            format!(
+                "no matrix for clips \"{}\" → \"{}\", which a transition uses",
+                clips[a].name, clips[b].name
+            )
+        })?;
+    }
+    Ok(())
+}
+
+fn foot_locking(
+    f: FootLockingRecord,
+    skeleton: &Skeleton,
+    clips: &[ClipData],
+) -> Result<FootLocking, Invalid> {
+    ensure(!f.feet.is_empty(), || "foot locking has no feet".into())?;
+    let feet = f
+        .feet
+        .into_iter()
+        .map(|k| foot(k, skeleton))
+        .collect::<Result<Vec<_>, _>>()?;
+    let numbers = [f.release_distance, f.reach, f.blend_out];
+    ensure(numbers.iter().all(|v| v.is_finite() && *v > 0.0), || {
+        "a foot-locking distance or time is not positive".into()
+    })?;
+    ensure(
+        f.floors.len() == feet.len() && f.floors.iter().all(|v| v.is_finite()),
+        || "the feet's floors disagree with the feet".into(),
+    )?;
+    ensure(f.contacts.len() == clips.len(), || {
+        "the contacts disagree with the clips".into()
+    })?;
+    for (c, clip) in f.contacts.iter().zip(clips) {
+        ensure(c.len() == clip.frames() * feet.len(), || {
+            format!(
+                "the contacts of clip \"{}\" disagree with its frames",
+                clip.name
+            )
+        })?;
+    }
+    Ok(FootLocking {
+        feet,
+        release_distance: f.release_distance,
+        reach: f.reach,
+        blend_out: f.blend_out,
+        contacts: f.contacts,
+        floors: f.floors,
+    })
+}
+
+/// A locked foot whose joints are a toe → ankle → knee → hip chain and whose
+/// FK chain runs from the root down to the toe.
+fn foot(k: super::format::FootRecord, skeleton: &Skeleton) -> Result<LockedFoot, Invalid> {
+    let toe = in_range(k.toe, skeleton.len(), "a locked foot's toe")?;
+    let not_a_leg = || {
+        format!(
+            "locked foot \"{}\" is not a toe → ankle → knee → hip chain",
+            k.name
+        )
+    };
+    let mut joint = toe;
+    for expected in [k.ankle, k.knee, k.hip] {
+        joint = skeleton.parents[joint]
+            .filter(|&p| p == expected)
+            .ok_or_else(not_a_leg)?;
+    }
+    let mut chain = vec![toe];
+    while let Some(p) = skeleton.parents[chain[chain.len() - 1]] {
+        chain.push(p);
+    }
+    chain.reverse();
+    ensure(chain == k.chain, || {
+        format!(
+            "locked foot \"{}\": its chain is not the path from the root",
+            k.name
+        )
+    })?;
+    Ok(LockedFoot {
+        name: k.name,
+        toe,
+        ankle: k.ankle,
+        knee: k.knee,
+        hip: k.hip,
+        chain,
+    })
+}

@@ -1,0 +1,224 @@
+//! A definition taken apart into the baked payload.
+
+use super::format::{
+    Baked, BindingsRecord, BlendRecord, ButtonRecord, ClipRecord, FootLockingRecord, FootRecord,
+    MatrixRecord, Node, Packed, ParameterRecord, SkeletonData, SourceRecord, StateRecord,
+    StickRecord, TransitionRecord,
+};
+use crate::machine::bindings::{Bindings, ButtonInput, StickSource};
+use crate::machine::condition::{Compare, Condition};
+use crate::machine::definition::{
+    BlendSpec, ClipData, Definition, FootLocking, ParameterSource, Transition,
+};
+use crate::similarity::SimilarityMatrix;
+use crate::skeleton::{Channel, Skeleton};
+
+/// The payload of a definition.
+pub(super) fn baked(def: &Definition) -> Baked {
+    Baked {
+        tick_rate: def.tick_rate,
+        skeleton: skeleton(&def.skeleton),
+        clips: def.clips.iter().map(clip).collect(),
+        states: def
+            .states
+            .iter()
+            .map(|s| StateRecord {
+                name: s.name.clone(),
+                clip: s.clip,
+                speed: s.speed,
+                root_motion: s.root_motion,
+                steer: s.steer,
+            })
+            .collect(),
+        transitions: def.transitions.iter().map(transition).collect(),
+        parameters: def
+            .parameters
+            .iter()
+            .map(|p| ParameterRecord {
+                name: p.name.clone(),
+                source: match p.source {
+                    ParameterSource::StickMagnitude => SourceRecord::StickMagnitude,
+                    ParameterSource::StickAngle => SourceRecord::StickAngle,
+                    ParameterSource::Button(b) => SourceRecord::Button(b),
+                },
+            })
+            .collect(),
+        bindings: bindings(&def.bindings),
+        initial: def.initial,
+        turn_rate: def.turn_rate,
+        matching: def.matching.clone(),
+        matrices: def.matrices.iter().map(matrix).collect(),
+        matrix_index: def.matrix_index.clone(),
+        matrix_spreads: def.matrix_spreads.clone(),
+        foot_locking: def.foot_locking.as_ref().map(foot_locking),
+    }
+}
+
+/// The code of a channel (see [`SkeletonData`]).
+pub(super) fn channel_code(c: Channel) -> u8 {
+    match c {
+        Channel::Position(a) => a as u8,
+        Channel::Rotation(a) => 3 + a as u8,
+    }
+}
+
+fn skeleton(s: &Skeleton) -> SkeletonData {
+    SkeletonData {
+        names: s.names.clone(),
+        parents: s.parents.clone(),
+        offsets: Packed(s.offsets.clone()),
+        end_sites: s
+            .end_sites
+            .iter()
+            .map(|e| (e.parent, e.offset.to_array()))
+            .collect(),
+        channels: s
+            .channels
+            .iter()
+            .map(|l| l.0.iter().map(|&c| channel_code(c)).collect())
+            .collect(),
+    }
+}
+
+fn clip(c: &ClipData) -> ClipRecord {
+    let clip = &c.clip;
+    ClipRecord {
+        name: c.name.clone(),
+        file: c.file.to_string_lossy().into_owned(),
+        looping: c.looping,
+        frame_time: clip.frame_time(),
+        root_positions: Packed(clip.root_positions().to_vec()),
+        rotations: Packed(clip.all_rotations().to_vec()),
+        translations: clip.translations(0).map(|_| {
+            Packed(
+                (0..clip.frame_count())
+                    .flat_map(|f| clip.translations(f).unwrap_or_default().iter().copied())
+                    .collect(),
+            )
+        }),
+        root_frames: Packed(c.root_frames.clone()),
+        deltas: Packed(c.deltas.clone()),
+    }
+}
+
+fn transition(t: &Transition) -> TransitionRecord {
+    let mut condition = Vec::new();
+    postfix(&t.condition, &mut condition);
+    TransitionRecord {
+        index: t.index,
+        from: t.from,
+        to: t.to,
+        condition,
+        priority: t.priority,
+        blend: match t.blend {
+            BlendSpec::Cut => BlendRecord::Cut,
+            BlendSpec::Crossfade { duration } => BlendRecord::Crossfade(duration),
+            BlendSpec::Inertialize(config) => BlendRecord::Inertialize(config),
+            BlendSpec::Dead { duration, halflife } => BlendRecord::Dead(duration, halflife),
+        },
+        max_wait_frames: t.max_wait_frames,
+        entry: t.entry,
+        wait_penalty: t.wait_penalty,
+    }
+}
+
+/// The code of a comparison (see [`Node::Compare`]).
+pub(super) fn compare_code(op: Compare) -> u8 {
+    match op {
+        Compare::Gt => 0,
+        Compare::Ge => 1,
+        Compare::Lt => 2,
+        Compare::Le => 3,
+    }
+}
+
+/// Writes a condition in postfix order. A loaded condition is only as deep
+/// as its states file's nesting, which the RON parser bounds.
+fn postfix(c: &Condition, out: &mut Vec<Node>) {
+    let node = match c {
+        Condition::Always => Node::Always,
+        Condition::Compare(p, op, v) => Node::Compare(*p, compare_code(*op), *v),
+        Condition::Held(p) => Node::Held(*p),
+        Condition::StateTime(t) => Node::StateTime(*t),
+        Condition::ClipEnded => Node::ClipEnded,
+        Condition::ClipRemaining(t) => Node::ClipRemaining(*t),
+        Condition::And(all) | Condition::Or(all) => {
+            all.iter().for_each(|c| postfix(c, out));
+            if matches!(c, Condition::And(_)) {
+                Node::And(all.len())
+            } else {
+                Node::Or(all.len())
+            }
+        }
+        Condition::Not(inner) => {
+            postfix(inner, out);
+            Node::Not
+        }
+    };
+    out.push(node);
+}
+
+fn bindings(b: &Bindings) -> BindingsRecord {
+    BindingsRecord {
+        dead_zone: b.dead_zone,
+        stick: b
+            .stick
+            .iter()
+            .map(|s| match s {
+                StickSource::Keys {
+                    up,
+                    down,
+                    left,
+                    right,
+                } => StickRecord::Keys([up, down, left, right].map(Clone::clone)),
+                StickSource::Gamepad { x, y } => StickRecord::Gamepad(*x, *y),
+            })
+            .collect(),
+        buttons: b
+            .buttons
+            .iter()
+            .map(|b| {
+                let sources = b
+                    .sources
+                    .iter()
+                    .map(|s| match s {
+                        ButtonInput::Key(k) => ButtonRecord::Key(k.clone()),
+                        ButtonInput::Gamepad(g) => ButtonRecord::Gamepad(*g),
+                    })
+                    .collect();
+                (b.name.clone(), sources)
+            })
+            .collect(),
+    }
+}
+
+fn matrix(m: &SimilarityMatrix) -> MatrixRecord {
+    let (rows, cols) = (m.rows(), m.cols());
+    MatrixRecord {
+        rows: (rows.start, rows.end),
+        cols: (cols.start, cols.end),
+        costs: Packed(m.costs().to_vec()),
+    }
+}
+
+fn foot_locking(f: &FootLocking) -> FootLockingRecord {
+    FootLockingRecord {
+        feet: f
+            .feet
+            .iter()
+            .map(|k| FootRecord {
+                name: k.name.clone(),
+                toe: k.toe,
+                ankle: k.ankle,
+                knee: k.knee,
+                hip: k.hip,
+                chain: k.chain.clone(),
+            })
+            .collect(),
+        release_distance: f.release_distance,
+        reach: f.reach,
+        blend_out: f.blend_out,
+        contacts: f.contacts.clone(),
+        floors: f.floors.clone(),
+    }
+}
