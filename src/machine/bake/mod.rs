@@ -20,6 +20,8 @@
 mod decode;
 mod encode;
 mod format;
+#[cfg(test)]
+mod tests;
 
 use super::definition::{Definition, MEMORY};
 use std::path::{Path, PathBuf};
