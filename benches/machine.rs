@@ -1,13 +1,14 @@
 //! State machine benchmarks: one controller tick during a blend (31 joints,
 //! Edinburgh; 20 joints, games105), replaying a one-hour trace with the BVH
-//! output off, and loading a states file with its matrices.
+//! output off, and loading a states file with its matrices, and games105
+//! from its states file against from its bake.
 //!
 //! `cargo bench --bench machine -- --warm-up-time 1 --measurement-time 3`
 //!
 //! Characters per core at 60 Hz follow from the tick: `(1/60 s) / tick`.
 
 use clipgraph::machine::replay::{ReplayOptions, replay};
-use clipgraph::machine::{Buttons, Controller, InputFrame, Trace};
+use clipgraph::machine::{Buttons, Controller, Definition, InputFrame, Trace};
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec2;
 use std::hint::black_box;
@@ -128,5 +129,32 @@ fn bench_load(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_tick, bench_replay, bench_load);
+/// Loading games105 from its states file (read, resample, contacts,
+/// matrices) against loading its bake (read, checksum, decode, check).
+fn bench_load_baked(c: &mut Criterion) {
+    let mut group = c.benchmark_group("load_games105");
+    group.sample_size(10);
+    let states = root().join("states/games105.ron");
+    let dir = tempfile::tempdir().unwrap();
+    let baked = dir.path().join("games105.cgb");
+    Definition::load(&states)
+        .unwrap()
+        .write_baked(&baked)
+        .unwrap();
+    group.bench_function("ron", |b| {
+        b.iter(|| Definition::load(black_box(&states)).unwrap())
+    });
+    group.bench_function("baked", |b| {
+        b.iter(|| Definition::load_baked(black_box(&baked)).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_tick,
+    bench_replay,
+    bench_load,
+    bench_load_baked
+);
 criterion_main!(benches);

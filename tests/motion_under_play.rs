@@ -102,7 +102,7 @@ fn a_locked_foot_does_not_move_on_the_floor() {
     for input in inputs(&def, "circles.ron") {
         c.tick(&input);
         c.clear_events();
-        local_to_model(&def.skeleton(), c.pose(), &mut model);
+        local_to_model(def.skeleton(), c.pose(), &mut model);
         for (k, foot) in feet.iter().enumerate() {
             let toe = model.world_position(foot.toe);
             if !c.foot_locked(k) {

@@ -137,7 +137,7 @@ fn check_pose(def: &Definition, c: &Controller, model: &mut ModelPose, tick: u64
             "tick {tick}: {q:?}"
         );
     }
-    local_to_model(&def.skeleton(), pose, model);
+    local_to_model(def.skeleton(), pose, model);
     let mut worst = 0.0f32;
     for (j, parent) in def.skeleton().parents.iter().enumerate() {
         let Some(p) = *parent else { continue };
