@@ -191,7 +191,7 @@ fn check_prints_only_pairs_the_controller_could_pick() {
             continue;
         }
         self_pairs += 1;
-        let clip = def.clips.iter().find(|c| c.name == a).unwrap();
+        let clip = def.clips().iter().find(|c| c.name == a).unwrap();
         let period = clip.frames() - 1;
         let (i, j): (usize, usize) = (i.parse().unwrap(), j.parse().unwrap());
         let apart = if clip.looping {
@@ -199,7 +199,7 @@ fn check_prints_only_pairs_the_controller_could_pick() {
         } else {
             i.abs_diff(j)
         };
-        let shortest = clipgraph::machine::min_self_jump(def.tick_rate, clip.frames());
+        let shortest = clipgraph::machine::min_self_jump(def.tick_rate(), clip.frames());
         assert!(
             apart >= shortest,
             "{line}: {apart} < {shortest} frames apart"

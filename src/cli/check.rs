@@ -1,7 +1,6 @@
 //! `clipgraph check STATES.ron`: validate a states file and print its graph.
 
 use super::CliError;
-use clipgraph::machine::load::load;
 use clipgraph::machine::{BlendSpec, Definition};
 use clipgraph::machine::{SearchWindow, min_self_jump};
 use std::fmt::Write as _;
@@ -10,14 +9,14 @@ use std::path::PathBuf;
 /// Arguments of `check`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The states file.
+    /// The states file, or a baked one (`clipgraph bake`).
     pub states: PathBuf,
 }
 
 /// Loads the file (reporting every problem with its position) and prints
 /// the states, the transitions and the best cost each can reach.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let def = load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
+    let def = Definition::open(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
     print!("{}", describe(&def));
     Ok(())
 }
@@ -28,14 +27,14 @@ fn describe(def: &Definition) -> String {
     let _ = writeln!(
         out,
         "{}: ok, {} joints, {} Hz, initial state \"{}\"",
-        def.path.display(),
-        def.skeleton.len(),
-        def.tick_rate,
-        def.states[def.initial].name
+        def.path().display(),
+        def.skeleton().len(),
+        def.tick_rate(),
+        def.states()[def.initial()].name
     );
     let _ = writeln!(out, "states:");
-    for s in &def.states {
-        let clip = &def.clips[s.clip];
+    for s in def.states() {
+        let clip = &def.clips()[s.clip];
         let _ = writeln!(
             out,
             "  {:<12} clip {:<20} {:>4} frames{}, speed {}, root motion {}, steer {}",
@@ -48,7 +47,7 @@ fn describe(def: &Definition) -> String {
             on_off(s.steer)
         );
     }
-    if let Some(f) = &def.foot_locking {
+    if let Some(f) = def.foot_locking() {
         let names: Vec<&str> = f.feet.iter().map(|k| k.name.as_str()).collect();
         let _ = writeln!(
             out,
@@ -60,9 +59,9 @@ fn describe(def: &Definition) -> String {
         );
     }
     let _ = writeln!(out, "transitions (in evaluation order):");
-    for t in &def.transitions {
-        let from = t.from.map_or("*", |f| def.states[f].name.as_str());
-        let to = &def.states[t.to];
+    for t in def.transitions() {
+        let from = t.from.map_or("*", |f| def.states()[f].name.as_str());
+        let to = &def.states()[t.to];
         let _ = writeln!(
             out,
             "  {from} -> {} priority {} blend {} max wait {} frames, entry {}..{}, wait penalty {} × matrix spread",
@@ -74,14 +73,14 @@ fn describe(def: &Definition) -> String {
             t.entry.1,
             t.wait_penalty
         );
-        for (s, state) in def.states.iter().enumerate() {
+        for (s, state) in def.states().iter().enumerate() {
             if !t.from.map_or(s != t.to, |f| f == s) {
                 continue;
             }
             let Some(m) = def.matrix(state.clip, to.clip) else {
                 continue;
             };
-            let source = &def.clips[state.clip];
+            let source = &def.clips()[state.clip];
             let last = source.frames() - 1;
             // The controller's own search, over every frame it may leave
             // from, waiting free: the best pair it can ever pick.
@@ -94,7 +93,7 @@ fn describe(def: &Definition) -> String {
                 seconds_per_frame: def.dt(),
                 wait_penalty: 0.0,
                 min_jump: if state.clip == to.clip {
-                    min_self_jump(def.tick_rate, source.frames())
+                    min_self_jump(def.tick_rate(), source.frames())
                 } else {
                     0
                 },
@@ -107,7 +106,9 @@ fn describe(def: &Definition) -> String {
                 let _ = writeln!(
                     out,
                     "      from {:<12} best cost {c:.4} at {} frame {i} -> {} frame {j}",
-                    state.name, def.clips[state.clip].name, def.clips[to.clip].name
+                    state.name,
+                    def.clips()[state.clip].name,
+                    def.clips()[to.clip].name
                 );
             }
         }

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// Render a replayed trace to PNG frames, without a window.
 #[derive(Debug, ClapArgs)]
 pub struct Args {
-    /// The states file of the controller to run.
+    /// The states file of the controller to run, or a baked one.
     pub states: PathBuf,
     /// The input trace to replay (RON, as written by `play --record`).
     pub trace: PathBuf,
@@ -91,7 +91,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let trace = Trace::load(&args.trace).map_err(input)?;
     let names = simulation.bindings().button_names();
     let player = trace
-        .player(&names, simulation.definition().tick_rate)
+        .player(&names, simulation.definition().tick_rate())
         .map_err(input)?;
     let gpu = Gpu::headless().map_err(|e| {
         CliError::Input(format!(

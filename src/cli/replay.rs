@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Arguments of `replay`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The states file.
+    /// The states file, or a baked one (`clipgraph bake`).
     pub states: PathBuf,
     /// The input trace.
     pub trace: PathBuf,
@@ -90,10 +90,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let trace = Trace::load(&args.trace).map_err(|e| CliError::Input(e.to_string()))?;
     let def = controller.definition().clone();
     let inputs = trace
-        .player(&def.button_names(), def.tick_rate)
+        .player(&def.button_names(), def.tick_rate())
         .map_err(|e| CliError::Input(format!("{}: {e}", args.trace.display())))?;
     if let Some(path) = args.output.as_ref().filter(|_| !args.allow_large_output) {
-        let bytes = estimated_output(trace.ticks, def.skeleton.len());
+        let bytes = estimated_output(trace.ticks, def.skeleton().len());
         if bytes > LARGE_OUTPUT_BYTES {
             return Err(CliError::Input(format!(
                 "{}: {} ticks would write about {:.1} GiB of BVH (and hold every pose in memory); pass --allow-large-output to write it anyway",
@@ -119,7 +119,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     progress.finish_and_clear();
     let interrupted = stop.load(Ordering::Relaxed);
     if let Some(path) = &args.output {
-        let clip = Clip::from_poses(def.skeleton.clone(), def.dt(), &out.poses)
+        let clip = Clip::from_poses(def.skeleton().clone(), def.dt(), &out.poses)
             .map_err(|e| CliError::Input(e.to_string()))?;
         // The controller's clips are in metres.
         clip_output::write(&clip, path, &Default::default(), Units::Known(1.0))?;
@@ -163,7 +163,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     println!("hash: {}", out.hash.hex());
     if args.figures || args.figures_json.is_some() {
-        let inputs = trace.player(&def.button_names(), def.tick_rate);
+        let inputs = trace.player(&def.button_names(), def.tick_rate());
         let inputs = inputs.map_err(|e| CliError::Input(e.to_string()))?;
         super::figures::report(&def, inputs, args.figures_json.as_deref())?;
     }

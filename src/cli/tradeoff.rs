@@ -38,7 +38,8 @@ pub struct Args {
 /// Sweeps the penalties, prints the table and writes the plot.
 pub fn run(args: Args) -> Result<(), CliError> {
     let mut def = Arc::new(
-        clipgraph::machine::load::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?,
+        clipgraph::machine::Definition::open(&args.states)
+            .map_err(|e| CliError::Input(e.to_string()))?,
     );
     let traces = args
         .traces
@@ -46,7 +47,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .map(|path| {
             let trace = Trace::load(path).map_err(|e| CliError::Input(e.to_string()))?;
             let inputs = trace
-                .player(&def.button_names(), def.tick_rate)
+                .player(&def.button_names(), def.tick_rate())
                 .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
             Ok(inputs.collect())
         })
@@ -67,9 +68,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut points = Vec::with_capacity(args.penalties.len());
     for &penalty in &args.penalties {
         let every = Arc::get_mut(&mut def).expect("no controller outlives its penalty");
-        for t in &mut every.transitions {
-            t.wait_penalty = penalty;
-        }
+        every
+            .set_wait_penalty(penalty)
+            .map_err(|e| CliError::Usage(format!("--penalties: {e}")))?;
         let point = sweep_point(&def, &traces, penalty);
         points.push(point);
     }

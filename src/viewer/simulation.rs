@@ -12,7 +12,6 @@
 
 use super::scene::{CharacterPose, Scene};
 use crate::fk::{ModelPose, local_to_model};
-use crate::machine::load::load;
 use crate::machine::{
     Bindings, Controller, Definition, InputFrame, LoadErrors, TransitionInFlight,
 };
@@ -64,9 +63,10 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Loads a states file and starts `count` controllers on it.
+    /// Loads a states file or a baked one and starts `count` controllers on
+    /// it.
     pub fn load(path: &Path, count: usize) -> Result<Simulation, LoadErrors> {
-        Ok(Simulation::new(Arc::new(load(path)?), count))
+        Ok(Simulation::new(Arc::new(Definition::open(path)?), count))
     }
 
     /// `count` controllers (at least one) on a definition, laid out on a square grid.
@@ -75,7 +75,7 @@ impl Simulation {
         let count = count.max(1);
         let side = (count as f64).sqrt().ceil() as usize;
         let centre = (side as f64 - 1.0) * 0.5;
-        let joints = definition.skeleton.len();
+        let joints = definition.skeleton().len();
         let characters = (0..count)
             .map(|i| {
                 let (col, row) = ((i % side) as f64, (i / side) as f64);
@@ -99,10 +99,10 @@ impl Simulation {
         }
     }
 
-    /// Loads the states file again and swaps it into every controller. On
-    /// error the controllers keep running the old definition.
+    /// Loads the states file (or baked file) again and swaps it into every
+    /// controller. On error the controllers keep running the old definition.
     pub fn reload(&mut self, path: &Path) -> Result<(), LoadErrors> {
-        let definition = Arc::new(load(path)?);
+        let definition = Arc::new(Definition::open(path)?);
         for c in &mut self.characters {
             c.controller.swap_definition(Arc::clone(&definition));
         }
@@ -118,7 +118,7 @@ impl Simulation {
     /// The input bindings of the states file.
     #[must_use]
     pub fn bindings(&self) -> &Bindings {
-        &self.definition().bindings
+        self.definition().bindings()
     }
 
     /// The number of characters.
@@ -207,7 +207,7 @@ impl Simulation {
     /// A model pose buffer sized for this simulation's skeleton.
     #[must_use]
     pub fn model_buffer(&self) -> ModelPose {
-        ModelPose::new(self.definition().skeleton.len())
+        ModelPose::new(self.definition().skeleton().len())
     }
 }
 
@@ -223,7 +223,7 @@ fn pose_of(controller: &Controller, offset: DVec3, out: &mut ModelPose) {
 
 /// The skeleton's rest height (highest minus lowest joint), at least 0.5 m.
 fn standing_height(definition: &Definition) -> f32 {
-    let rest = crate::fk::rest_pose(&definition.skeleton);
+    let rest = crate::fk::rest_pose(definition.skeleton());
     let ys = rest.positions.iter().map(|p| p.y);
     let (lo, hi) = ys.fold((f32::MAX, f32::MIN), |(lo, hi), y| (lo.min(y), hi.max(y)));
     (hi - lo).max(0.5)

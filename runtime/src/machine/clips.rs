@@ -26,24 +26,24 @@ pub struct ClipProblem {
     pub message: String,
 }
 
-/// Reads a clip's file and converts its units and axes; `file` is the
-/// resolved path.
-pub fn read_clip(def: &ClipDef, file: &Path) -> Result<Clip, ClipProblem> {
-    let at_file = |message: String| ClipProblem {
-        offset: def.file.offset,
-        message,
-    };
+/// Reads the clip file at `file` (the resolved form of `written`, the path
+/// as the states file wrote it) as it is on disk.
+pub fn read_clip_file(written: &str, file: &Path) -> Result<Clip, String> {
     if !crate::clip_file::exists(file) {
-        return Err(at_file(missing_file_message(&def.file.value, file)));
+        return Err(missing_file_message(written, file));
     }
     // BVH, or glTF for `.gltf`/`.glb` (`FILE.glb#Name` picks an animation).
-    let clip =
-        crate::clip_file::read_clip(file).map_err(|e| at_file(format!("cannot read clip: {e}")))?;
+    crate::clip_file::read_clip(file).map_err(|e| format!("cannot read clip: {e}"))
+}
+
+/// Checks that a clip as read (from a file or from memory, `named` in
+/// messages) has at least 2 frames and converts its units and axes.
+pub fn prepare_read(clip: Clip, def: &ClipDef, named: &str) -> Result<Clip, ClipProblem> {
     if clip.frame_count() < 2 {
-        return Err(at_file(format!(
-            "clip {} has fewer than 2 frames",
-            file.display()
-        )));
+        return Err(ClipProblem {
+            offset: def.file.offset,
+            message: format!("clip {named} has fewer than 2 frames"),
+        });
     }
     Ok(convert(
         clip,

@@ -47,13 +47,16 @@
 //! Modules, one concept each: `schema` (the file), `source` (positions),
 //! `diagnostics` (errors), [`paths`] (`${VAR}` and relative paths),
 //! [`load`] (validation), `clips` (clip preparation), `matrices`,
-//! `definition`, `condition`, [`input`], [`bindings`], [`trace`],
+//! `clip_source` (clips from files or memory), `bake` (baked
+//! definitions), `definition`, `condition`, [`input`], [`bindings`], [`trace`],
 //! `search`, `layer`, `settle`, `controller`, `events`,
 //! `foot_contacts` (load), `foot_lock` (tick),
 //! `hash`, [`replay`], [`replay_figures`] (foot skating in and out of
 //! blends, response delay and knee rates of a replay).
 
+mod bake;
 pub mod bindings;
+mod clip_source;
 mod clips;
 mod condition;
 mod controller;
@@ -76,7 +79,9 @@ mod settle;
 mod source;
 pub mod trace;
 
+pub use bake::{BakeError, BakeErrorKind, EXTENSION as BAKED_EXTENSION, FORMAT_VERSION, is_baked};
 pub use bindings::Bindings;
+pub use clip_source::{ClipSource, FileClips};
 pub use controller::{Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, TransitionInFlight};
 pub use definition::{BlendSpec, Definition};
 pub use diagnostics::{Diagnostic, LoadErrors};
