@@ -18,7 +18,7 @@
 //! scene's node tree when there is no skin), in parent-first order; joint
 //! names are node names (unnamed nodes are called `nodeN`), so clips remap by
 //! name. Leaf nodes under joints that are not joints become end sites. Every
-//! animation becomes a [`Clip`] sampled at a fixed frame time: the mean key
+//! animation becomes a [`Clip`](crate::Clip) sampled at a fixed frame time: the mean key
 //! interval of the channel with the most keys (a whole number of frames per
 //! second where the keys sit on one). LINEAR channels are interpolated (slerp for
 //! rotations), STEP channels hold, CUBICSPLINE channels are evaluated as

@@ -44,46 +44,44 @@
 //!   `foot_contacts`).
 //! * **Trace** — recorded input, replayed headless ([`trace`]).
 //!
-//! Modules, one concept each: `schema` (the file), `source` (positions),
-//! `diagnostics` (errors), [`paths`] (`${VAR}` and relative paths),
-//! [`load`] (validation), `clips` (clip preparation), `matrices`,
-//! `clip_source` (clips from files or memory), `bake` (baked
-//! definitions), `definition`, `condition`, [`input`], [`bindings`], [`trace`],
-//! `search`, `layer`, `settle`, `controller`, `events`,
-//! `foot_contacts` (load), `foot_lock` (tick),
-//! `hash`, [`replay`], [`replay_figures`] (foot skating in and out of
-//! blends, response delay and knee rates of a replay).
+//! Two halves, one concept per file:
+//! * [`load`] (once per states file): `schema` (the file), `source`
+//!   (positions), `diagnostics` (errors), [`paths`] (`${VAR}` and relative
+//!   paths), validation, `clips` (preparation, from a `clip_source`: files
+//!   or memory), `matrices`, `foot_contacts`, `bake` (baked definitions);
+//!   the result is a `definition`.
+//! * `tick` (every step, allocation-free): `controller`, `condition`,
+//!   `search`, `layer` (clips, their stack and steering), `settle`,
+//!   `foot_lock`, `events`, `hash`.
+//!
+//! Around them: [`input`] and [`bindings`] (what a player presses),
+//! [`trace`] (recorded input), [`replay`] and [`replay_figures`] (foot
+//! skating in and out of blends, response delay and knee rates of a
+//! replay).
 
-mod bake;
 pub mod bindings;
-mod clip_source;
-mod clips;
-mod condition;
-mod controller;
 mod definition;
-mod diagnostics;
-mod events;
-mod foot_contacts;
-mod foot_lock;
-mod hash;
 pub mod input;
-mod layer;
 pub mod load;
-mod matrices;
-pub mod paths;
 pub mod replay;
 pub mod replay_figures;
-mod schema;
-mod search;
-mod settle;
-mod source;
+mod tick;
 pub mod trace;
+
+pub use load::paths;
+use load::{bake, clip_source, clips, diagnostics, foot_contacts, matrices, schema, source};
+use tick::{
+    condition, controller, events, foot_lock, hash, layer, search, settle, stack, steering,
+};
 
 pub use bake::{BakeError, BakeErrorKind, EXTENSION as BAKED_EXTENSION, FORMAT_VERSION, is_baked};
 pub use bindings::Bindings;
 pub use clip_source::{ClipSource, FileClips};
 pub use controller::{Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, TransitionInFlight};
-pub use definition::{BlendSpec, Definition};
+pub use definition::{
+    BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Parameter, ParameterSource, State,
+    Transition,
+};
 pub use diagnostics::{Diagnostic, LoadErrors};
 pub use events::{Event, EventKind};
 pub use foot_lock::FootChange;

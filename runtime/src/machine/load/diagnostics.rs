@@ -1,6 +1,6 @@
 //! Load errors with their place in the source: `FILE:LINE:COLUMN: message`.
 
-use super::source::line_column;
+use crate::machine::source::line_column;
 use std::fmt;
 use std::path::{Path, PathBuf};
 

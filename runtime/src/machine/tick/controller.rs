@@ -13,7 +13,7 @@
 //!        ─▶ pending transition reached its source frame? start it
 //!           ("started"): align the target under the displayed root, then
 //!           cut, push a crossfade layer, or restart the settling blend
-//!           (inertialization or dead blending, see [`super::settle`])
+//!           (inertialization or dead blending, see [`crate::machine::settle`])
 //!        ─▶ blend done? ("finished")
 //! ```
 //!
@@ -44,16 +44,18 @@
 //! and the event log has room reserved (drain it with
 //! [`Controller::clear_events`]).
 
-use super::condition::Context;
-use super::definition::{BlendSpec, Definition, ParameterSource};
-use super::diagnostics::LoadErrors;
-use super::events::{Event, EventKind};
-use super::foot_lock::{FootChange, FootLocker};
-use super::input::{InputFrame, apply_dead_zone};
-use super::layer::{Layer, write_neighbour_pose};
-use super::search::{SearchWindow, min_self_jump};
-use super::settle::{SettleBlend, Settler};
 use crate::blend::{Crossfade, InertialForm, InertializeConfig, MotionState};
+use crate::machine::condition::Context;
+use crate::machine::definition::{BlendSpec, Definition, ParameterSource};
+use crate::machine::diagnostics::LoadErrors;
+use crate::machine::events::{Event, EventKind};
+use crate::machine::foot_lock::{FootChange, FootLocker};
+use crate::machine::input::{InputFrame, apply_dead_zone};
+use crate::machine::layer::{Layer, write_neighbour_pose};
+use crate::machine::search::{SearchWindow, min_self_jump};
+use crate::machine::settle::{SettleBlend, Settler};
+use crate::machine::stack::{advance_layers, evaluate_stack};
+use crate::machine::steering::stick_yaw;
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::similarity::SimilarityMatrix;
@@ -836,95 +838,8 @@ impl Controller {
     }
 }
 
-/// Plays every layer one tick. The top layer's heading error sets the
-/// turning rate ([`steer`]); every layer whose state steers turns by it, so
-/// that layers still fading out of a crossfade turn with the character
-/// instead of walking on straight.
-fn advance_layers(def: &Definition, layers: &mut [Layer], stick: Vec2, turning: &mut f32) {
-    let top = layers.len() - 1;
-    let dt = def.dt() as f32;
-    for layer in layers.iter_mut() {
-        let state = &def.states[layer.state];
-        layer.advance(
-            &def.clips[layer.clip],
-            f64::from(state.speed),
-            state.root_motion,
-        );
-    }
-    if !def.states[layers[top].state].steer {
-        *turning = 0.0;
-        return;
-    }
-    let before = layers[top].placement.yaw;
-    steer(
-        &mut layers[top].placement,
-        turning,
-        stick,
-        def.turn_rate,
-        dt,
-    );
-    let turn = wrap_angle(layers[top].placement.yaw - before);
-    for layer in layers[..top].iter_mut() {
-        if def.states[layer.state].steer {
-            layer.placement.yaw = wrap_angle(layer.placement.yaw + turn);
-        }
-    }
-}
-
-/// Seconds over which the heading error sets the wanted turning rate:
-/// `ω* = clamp(error / STEER_TIME, ±turn_rate)`.
-pub const STEER_TIME: f32 = 0.25;
-
-/// Seconds over which the turning rate follows the wanted one (a first-order
-/// lag), so that the turn starts and stops without a jolt.
-pub const STEER_LAG: f32 = 0.15;
-
-/// Turns a placement toward the stick. The wanted rate is proportional to
-/// the heading error, `ω* = clamp(wrap(ψ* − ψ) / STEER_TIME, ±max_rate)`
-/// with `ψ* = atan2(stick.x, stick.y)` (zero for a centred stick); the rate
-/// follows it with a lag, `ω += (ω* − ω)(1 − e^(−dt/STEER_LAG))`, and the
-/// heading turns by `ω·dt`. A smooth rate keeps steering from adding jolts
-/// that the clips do not have.
-pub fn steer(placement: &mut RootFrame, turning: &mut f32, stick: Vec2, max_rate: f32, dt: f32) {
-    let wanted = if stick == Vec2::ZERO {
-        0.0
-    } else {
-        let error = wrap_angle(stick_yaw(stick) - placement.yaw);
-        (error / STEER_TIME).clamp(-max_rate, max_rate)
-    };
-    *turning += (wanted - *turning) * (1.0 - (-dt / STEER_LAG).exp());
-    placement.yaw = wrap_angle(placement.yaw + *turning * dt);
-}
-
-/// The yaw the stick points to: `atan2(x, y)` (x along world +X, y along +Z).
-#[must_use]
-pub fn stick_yaw(stick: Vec2) -> f32 {
-    stick.x.atan2(stick.y)
-}
-
 /// The first whole frame at or after a frame position, allowing for
 /// rounding: `⌈u − 10⁻⁹⌉`.
 fn first_frame_shown(u: f64) -> f64 {
     (u - 1e-9).ceil()
-}
-
-/// Blends the layers bottom to top into `out`, advancing their fades.
-fn evaluate_stack(
-    def: &Definition,
-    layers: &mut [Layer],
-    out: &mut Pose,
-    a: &mut Pose,
-    b: &mut Pose,
-) {
-    layers[0].write_pose(&def.clips[layers[0].clip], out);
-    for layer in layers.iter_mut().skip(1) {
-        layer.write_pose(&def.clips[layer.clip], a);
-        match layer.fade.as_mut() {
-            Some(fade) => {
-                fade.update(def.dt() as f32, out, a, b);
-                std::mem::swap(out, b);
-            }
-            None => std::mem::swap(out, a),
-        }
-    }
 }

@@ -29,9 +29,9 @@
 //! from the root to each toe), so a lock costs a few dozen quaternion
 //! products. Allocation-free.
 
-use super::definition::{FootLocking, LockedFoot};
 use crate::blend::decay::{polynomial, quintic_vec};
 use crate::ik::Limb;
+use crate::machine::definition::{FootLocking, LockedFoot};
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::skeleton::Skeleton;

@@ -11,9 +11,9 @@
 //!   root motion: C ← C ∘ D(f)·step    (D(f) = F(f)⁻¹ ∘ F(f+1))
 //! ```
 
-use super::definition::ClipData;
 use crate::alignment::RootAlignment;
 use crate::blend::Crossfade;
+use crate::machine::definition::ClipData;
 use crate::pose::Pose;
 use crate::root_frame::RootFrame;
 use crate::sampling::{Interp, Wrap, sample_frame};

@@ -10,8 +10,8 @@
 //! `interrupted` instead of `finished`; a pending one that input makes moot
 //! before it starts ends with `cancelled`.
 
-use super::definition::BlendSpec;
-use super::search::SearchWindow;
+use crate::machine::definition::BlendSpec;
+use crate::machine::search::SearchWindow;
 
 /// What happened.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

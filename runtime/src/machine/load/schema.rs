@@ -2,13 +2,13 @@
 //!
 //! These types mirror the file one to one and check only its shape (unknown
 //! fields are errors). Meaning — names that exist, numbers that make sense —
-//! is checked by [`super::load`], which turns them into a
+//! is checked by [`crate::machine::load`], which turns them into a
 //! [`super::Definition`]. Every name and checked number is [`Spanned`] so that
 //! those later errors can point into the file.
 //!
 //! Durations and times are seconds, angles degrees, rates per second.
 
-use super::source::Spanned;
+use crate::machine::source::Spanned;
 use crate::matching::{FeatureWeights, JointSelection, MatchConfig, Metric};
 use crate::rotation::Axis;
 use serde::de::{MapAccess, Visitor};
@@ -80,7 +80,7 @@ pub struct ControllerFile {
     pub foot_locking: Option<FootLockingDef>,
     /// The most memory the loaded clips, their matching features and the
     /// similarity matrices may take, in MiB (2²⁰ bytes); left out,
-    /// [`super::load::DEFAULT_MEMORY_BUDGET`]. Loading checks the estimate
+    /// [`crate::machine::load::DEFAULT_MEMORY_BUDGET`]. Loading checks the estimate
     /// before it allocates.
     #[serde(default)]
     pub memory_budget_mb: Option<Spanned<f64>>,

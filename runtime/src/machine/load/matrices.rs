@@ -3,7 +3,7 @@
 //! clips, with features normalised over all of the controller's clips so
 //! that costs compare across pairs.
 
-use super::definition::{ClipData, State, Transition};
+use crate::machine::definition::{ClipData, State, Transition};
 use crate::matching::{MatchConfig, MatchFeatures, feature_bytes_per_frame};
 use crate::similarity::SimilarityMatrix;
 

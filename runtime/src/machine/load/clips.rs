@@ -3,11 +3,11 @@
 //! one frame per tick. Also the per-frame root frames and root motion that
 //! locomotion uses.
 
-use super::definition::ClipData;
-use super::schema::ClipDef;
 use crate::blend::motion_root::clip_world_transform;
 use crate::clip::Clip;
 use crate::editing::resample;
+use crate::machine::definition::ClipData;
+use crate::machine::schema::ClipDef;
 use crate::remap::{Renames, remap};
 use crate::root_frame::RootFrame;
 use crate::sampling::Interp;
@@ -57,8 +57,9 @@ pub fn prepare_read(clip: Clip, def: &ClipDef, named: &str) -> Result<Clip, Clip
 /// "not found", and why when the mocap folder is to blame.
 fn missing_file_message(written: &str, file: &Path) -> String {
     let mut message = format!("clip file not found: {}", file.display());
-    if written.contains(&format!("${{{}}}", super::paths::MOCAP_DIR_VAR)) {
-        let dir = super::paths::variable(super::paths::MOCAP_DIR_VAR).unwrap_or_default();
+    if written.contains(&format!("${{{}}}", crate::machine::paths::MOCAP_DIR_VAR)) {
+        let dir = crate::machine::paths::variable(crate::machine::paths::MOCAP_DIR_VAR)
+            .unwrap_or_default();
         if Path::new(&dir).is_dir() {
             message.push_str(&format!(" (CLIPGRAPH_MOCAP_DIR is {dir})"));
         } else {
@@ -77,7 +78,7 @@ pub fn renames(def: &ClipDef, skeleton: &Skeleton, problems: &mut Vec<ClipProble
         if skeleton.find(&from.value).is_none() {
             problems.push(ClipProblem {
                 offset: from.offset,
-                message: super::diagnostics::unknown_name(
+                message: crate::machine::diagnostics::unknown_name(
                     "joint",
                     &from.value,
                     skeleton.names.iter().map(String::as_str),
@@ -122,7 +123,7 @@ pub fn trim(clip: &Clip, def: &ClipDef) -> Result<Clip, ClipProblem> {
     };
     let duration = clip.duration();
     let slack = clip.frame_time() * 0.5;
-    let bad = |s: &super::source::Spanned<f64>, message: String| ClipProblem {
+    let bad = |s: &crate::machine::source::Spanned<f64>, message: String| ClipProblem {
         offset: s.offset,
         message,
     };

@@ -6,21 +6,21 @@
 //! `up` are applied: loading converts, remaps, trims and resamples it the
 //! same way whatever the source.
 
-use super::paths::resolve;
 use crate::clip::Clip;
+use crate::machine::paths::resolve;
 use std::path::{Path, PathBuf};
 
 /// Hands over the clips a states file names, by the `file:` path as the
 /// file writes it.
 ///
 /// Any `FnMut(&str) -> Result<Clip, String>` is a source (see the example on
-/// [`Definition`](super::Definition)); [`FileClips`] reads files.
+/// [`Definition`](crate::machine::Definition)); [`FileClips`] reads files.
 pub trait ClipSource {
     /// The clip that `written` names. An error is reported at the clip's
     /// `file:` in the states file, like a missing file.
     fn clip(&mut self, written: &str) -> Result<Clip, String>;
 
-    /// The file a clip is recorded as coming from ([`super::definition::ClipData::file`]):
+    /// The file a clip is recorded as coming from ([`ClipData::file`](crate::machine::ClipData::file)):
     /// by default the path as written.
     fn file(&self, written: &str) -> PathBuf {
         PathBuf::from(written)
@@ -34,7 +34,7 @@ impl<F: FnMut(&str) -> Result<Clip, String>> ClipSource for F {
 }
 
 /// Clips read from BVH files, with paths relative to a states file's folder
-/// and `${VAR}` expanded: what [`super::load::load`] uses.
+/// and `${VAR}` expanded: what [`crate::machine::load::load`] uses.
 #[derive(Debug, Clone)]
 pub struct FileClips {
     states_file: PathBuf,
@@ -54,7 +54,7 @@ impl FileClips {
 impl ClipSource for FileClips {
     fn clip(&mut self, written: &str) -> Result<Clip, String> {
         let file = resolve(&self.states_file, written)?;
-        super::clips::read_clip_file(written, &file)
+        crate::machine::clips::read_clip_file(written, &file)
     }
 
     fn file(&self, written: &str) -> PathBuf {

@@ -15,22 +15,39 @@
 //!   chain above it;
 //! * states that no chain of transitions reaches from the initial state.
 
-use super::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource, known_keys};
-use super::clip_source::{ClipSource, FileClips};
-use super::clips::{
+//!
+//! The load-time half of the state machine lives here: the file's `schema`,
+//! its text positions (`source`), `diagnostics`, [`paths`], clip
+//! preparation (`clips`, from a `clip_source`), the similarity `matrices`,
+//! `foot_contacts`, and `bake`d definitions. The per-tick half is in
+//! `machine::tick`.
+
+pub(super) mod bake;
+pub(super) mod clip_source;
+pub(super) mod clips;
+pub(super) mod diagnostics;
+pub(super) mod foot_contacts;
+pub(super) mod matrices;
+pub mod paths;
+pub(super) mod schema;
+pub(super) mod source;
+
+use crate::blend::InertializeConfig;
+use crate::machine::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource, known_keys};
+use crate::machine::clip_source::{ClipSource, FileClips};
+use crate::machine::clips::{
     ClipProblem, at_tick_rate, clip_data, onto, prepare_read, renamed_skeleton, renames, trim,
 };
-use super::condition::{Compare, Condition};
-use super::definition::{
+use crate::machine::condition::{Compare, Condition};
+use crate::machine::definition::{
     BlendSpec, ClipData, Definition, Parameter, ParameterSource, State, Transition,
 };
-use super::diagnostics::{Diagnostic, LoadErrors, Reporter, unknown_name};
-use super::schema::{
+use crate::machine::diagnostics::{Diagnostic, LoadErrors, Reporter, unknown_name};
+use crate::machine::schema::{
     BlendDef, ButtonSource, ClipDef, ConditionDef, ControllerFile, Named, ParameterDef,
     StickBinding, TransitionDef,
 };
-use super::source::{Spanned, with_scanner};
-use crate::blend::InertializeConfig;
+use crate::machine::source::{Spanned, with_scanner};
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::Skeleton;
 use std::collections::HashMap;
@@ -220,11 +237,12 @@ pub fn load_source_from(
         .as_ref()
         .filter(|f| f.enabled)
         .and_then(|f| skeleton.as_ref().map(|s| (f, s)))
-        .map(|(f, s)| super::foot_contacts::check(&mut r, f, s));
+        .map(|(f, s)| crate::machine::foot_contacts::check(&mut r, f, s));
     r.finish()?;
     let skeleton = skeleton.expect("no errors means the clips loaded");
     let clips: Vec<ClipData> = clips.into_iter().map(|c| c.expect("no errors")).collect();
-    let foot_locking = feet.map(|settings| super::foot_contacts::prepare(settings, &clips));
+    let foot_locking =
+        feet.map(|settings| crate::machine::foot_contacts::prepare(settings, &clips));
     let mut transitions: Vec<Transition> = transitions.into_iter().flatten().collect();
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
@@ -238,12 +256,14 @@ pub fn load_source_from(
         &transitions,
         &mut budget,
     )?;
-    let (matrices, matrix_index) = super::matrices::build(&clips, &states, &transitions, &matching)
-        .map_err(|message| {
-            let mut r = Reporter::new(path, source);
-            r.error(None, message);
-            r.finish().expect_err("an error was reported")
-        })?;
+    let (matrices, matrix_index) =
+        crate::machine::matrices::build(&clips, &states, &transitions, &matching).map_err(
+            |message| {
+                let mut r = Reporter::new(path, source);
+                r.error(None, message);
+                r.finish().expect_err("an error was reported")
+            },
+        )?;
     let matrix_spreads = matrices.iter().map(SimilarityMatrix::spread).collect();
     Ok(Definition {
         path: path.to_path_buf(),
@@ -329,8 +349,9 @@ fn check_matrix_budget(
     transitions: &[Transition],
     budget: &mut Budget,
 ) -> Result<(), LoadErrors> {
-    let pairs = super::matrices::pairs(clips.len(), states, transitions);
-    let (features, matrices) = super::matrices::estimate(clips, &pairs, &file.matching.config());
+    let pairs = crate::machine::matrices::pairs(clips.len(), states, transitions);
+    let (features, matrices) =
+        crate::machine::matrices::estimate(clips, &pairs, &file.matching.config());
     let mut r = Reporter::new(path, source);
     if let Err(total) = budget.take(features) {
         r.error(
@@ -458,7 +479,7 @@ fn suggestion<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> 
     if name.len() > LONG_NAME {
         return None;
     }
-    super::diagnostics::did_you_mean(name, candidates)
+    crate::machine::diagnostics::did_you_mean(name, candidates)
 }
 
 /// Reads, converts, maps and resamples every clip. The first clip that
@@ -545,7 +566,7 @@ fn check_clip_size(
     clip: &crate::Clip,
     tick_rate: f64,
     budget: &mut Budget,
-    def: &super::schema::ClipDef,
+    def: &crate::machine::schema::ClipDef,
 ) -> Result<(), ClipProblem> {
     let problem = |message| ClipProblem {
         offset: def.file.offset,
@@ -632,7 +653,7 @@ fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
             format!("dead_zone must be in [0, 1), found {}", dz.value),
         );
     }
-    if buttons.len() > super::input::Buttons::CAPACITY {
+    if buttons.len() > crate::machine::input::Buttons::CAPACITY {
         r.error(
             file.bindings.buttons.0[64].0.offset,
             "a controller binds at most 64 buttons",

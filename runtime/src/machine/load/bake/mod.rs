@@ -23,7 +23,7 @@ mod format;
 #[cfg(test)]
 mod tests;
 
-use super::definition::{Definition, MEMORY};
+use crate::machine::definition::{Definition, MEMORY};
 use std::path::{Path, PathBuf};
 
 /// The first bytes of every baked file.
@@ -47,7 +47,7 @@ pub enum BakeErrorKind {
     /// It is shorter than its header, or than the payload its header promises.
     #[error("the baked file is truncated: {0}")]
     Truncated(String),
-    /// It does not start with [`MAGIC`].
+    /// It does not start with `MAGIC` (`89 CGB 0D 0A 1A 0A`).
     #[error("not a baked clipgraph definition (its first bytes are not the baked file's magic)")]
     Magic,
     /// It was written with another [`FORMAT_VERSION`].
@@ -90,7 +90,7 @@ fn checksum(payload: &[u8]) -> u32 {
     crc32fast::hash(payload)
 }
 
-/// Whether `path` holds a baked definition: it starts with [`MAGIC`], or
+/// Whether `path` holds a baked definition: it starts with `MAGIC` (`89 CGB 0D 0A 1A 0A`), or
 /// (when it cannot be read) its extension is [`EXTENSION`].
 #[must_use]
 pub fn is_baked(path: &Path) -> bool {

@@ -12,12 +12,12 @@
 //! Contacts come from [`crate::features`] (height and speed over each clip's
 //! own floor, with hysteresis), once per clip and foot.
 
-use super::definition::{ClipData, FootLocking, LockedFoot};
-use super::diagnostics::Reporter;
-use super::schema::FootLockingDef;
 use crate::body_parts::contact_joints;
 use crate::features::{FeatureConfig, Side, compute};
 use crate::fk::{ModelPose, clip_frame_to_model};
+use crate::machine::definition::{ClipData, FootLocking, LockedFoot};
+use crate::machine::diagnostics::Reporter;
+use crate::machine::schema::FootLockingDef;
 use crate::sampling::Wrap;
 use crate::skeleton::Skeleton;
 
@@ -52,19 +52,20 @@ pub fn check(r: &mut Reporter<'_>, def: &FootLockingDef, skeleton: &Skeleton) ->
             .filter_map(|name| named_leg(r, skeleton, name))
             .collect()
     };
-    let mut number = |value: &super::source::Spanned<f32>, what: &str, range: (f32, f32)| {
-        let ok = value.value.is_finite() && value.value > range.0 && value.value <= range.1;
-        if !ok {
-            r.error(
-                value.offset,
-                format!(
-                    "{what} must be above {} and at most {}, found {}",
-                    range.0, range.1, value.value
-                ),
-            );
-        }
-        value.value
-    };
+    let mut number =
+        |value: &crate::machine::source::Spanned<f32>, what: &str, range: (f32, f32)| {
+            let ok = value.value.is_finite() && value.value > range.0 && value.value <= range.1;
+            if !ok {
+                r.error(
+                    value.offset,
+                    format!(
+                        "{what} must be above {} and at most {}, found {}",
+                        range.0, range.1, value.value
+                    ),
+                );
+            }
+            value.value
+        };
     FootSettings {
         release_distance: number(
             &def.release_distance,
@@ -81,13 +82,13 @@ pub fn check(r: &mut Reporter<'_>, def: &FootLockingDef, skeleton: &Skeleton) ->
 fn named_leg(
     r: &mut Reporter<'_>,
     skeleton: &Skeleton,
-    name: &super::source::Spanned<String>,
+    name: &crate::machine::source::Spanned<String>,
 ) -> Option<LockedFoot> {
     let Some(toe) = skeleton.find(&name.value) else {
         let known = skeleton.names.iter().map(String::as_str);
         r.error(
             name.offset,
-            super::diagnostics::unknown_name("joint", &name.value, known),
+            crate::machine::diagnostics::unknown_name("joint", &name.value, known),
         );
         return None;
     };
