@@ -75,6 +75,7 @@ fn teleporting_moves_pose_blends_and_planted_feet_rigidly() {
         in_blend > 0 && while_locked > 0,
         "{in_blend} {while_locked}"
     );
+    eprintln!("a teleported replay differs from the free one moved by {worst:.1e} m at most");
     assert!(
         worst < 1e-3,
         "joints differ by {worst} m from the moved replay"
