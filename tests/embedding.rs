@@ -138,3 +138,76 @@ fn a_body_stopped_by_a_wall_holds_the_character_without_pops() {
         "the hips jumped {largest_step} m in a tick"
     );
 }
+
+/// Clips read from the project's assets by name, for the builder.
+fn asset(file: &str) -> Result<clipgraph::Clip, String> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(file);
+    clipgraph::bvh::read_file(path).map_err(|e| e.to_string())
+}
+
+fn idle_walk() -> clipgraph::machine::DefinitionBuilder {
+    use clipgraph::machine::{Blend, DefinitionBuilder, When};
+    DefinitionBuilder::new("idle")
+        .clip("idle", "idle.bvh", true)
+        .clip("walk", "walk.bvh", true)
+        .stick_magnitude("speed")
+        .button("wave")
+        .state_in_place("idle", "idle")
+        .state("walk", "walk")
+        .transition(
+            Some("idle"),
+            "walk",
+            When::Gt("speed".into(), 0.1),
+            Blend::Inertialize(0.1),
+        )
+        .transition(
+            Some("walk"),
+            "idle",
+            When::Lt("speed".into(), 0.1),
+            Blend::Crossfade(0.3),
+        )
+}
+
+#[test]
+fn a_definition_built_in_code_runs() {
+    let def = std::sync::Arc::new(idle_walk().build(asset).unwrap());
+    assert_eq!(def.button_names(), ["wave"]);
+    let mut c = Controller::new(def);
+    let push = InputFrame {
+        stick: Vec2::new(0.0, 1.0),
+        ..InputFrame::default()
+    };
+    for _ in 0..60 {
+        c.tick(&push);
+    }
+    assert_eq!(c.state_name(), "walk");
+    for _ in 0..60 {
+        c.tick(&InputFrame::default());
+    }
+    assert_eq!(c.state_name(), "idle");
+}
+
+#[test]
+fn a_definition_built_in_code_is_validated_like_a_file() {
+    use clipgraph::machine::{Blend, When};
+    let bad = idle_walk().state("run", "sprint").transition(
+        Some("walk"),
+        "run",
+        When::Held("dash".into()),
+        Blend::Cut,
+    );
+    let err = bad.build(asset).unwrap_err().to_string();
+    // Both mistakes, each at its place in the generated text.
+    assert!(
+        err.contains("<builder>:") && err.contains("sprint") && err.contains("dash"),
+        "{err}"
+    );
+    let ron = bad.to_ron();
+    let line = ron.lines().position(|l| l.contains("\"sprint\"")).unwrap() + 1;
+    assert!(
+        err.contains(&format!("<builder>:{line}:")),
+        "line {line}: {err}\n{ron}"
+    );
+}

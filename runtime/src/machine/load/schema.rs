@@ -229,7 +229,9 @@ pub enum BlendDef {
     /// Switch at once, then decay the pose offset with a critically damped
     /// spring.
     Inertialize {
-        /// Seconds for the offset to halve.
+        /// The spring's halflife in seconds, in Holden's convention (an
+        /// offset at rest keeps about 0.6 of itself after one halflife and
+        /// is zero after four).
         halflife: Spanned<f32>,
     },
     /// Switch at once, then decay the offset with Bollo's quintic, which

@@ -1,0 +1,259 @@
+//! Definitions written in code: [`DefinitionBuilder`] assembles a states
+//! file and loads it through the same validation as a file, so a definition
+//! built in code obeys every rule a loaded one does.
+//!
+//! ```
+//! use clipgraph_runtime::machine::{Blend, DefinitionBuilder, When};
+//! # let clip = |_: &str| -> Result<clipgraph_runtime::Clip, String> {
+//! #     let repo = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+//! #     let idle = clipgraph_runtime::bvh::read_file(format!("{repo}/assets/idle.bvh"));
+//! #     idle.map_err(|e| e.to_string())
+//! # };
+//! let def = DefinitionBuilder::new("stand")
+//!     .clip("idle", "idle.bvh", true)
+//!     .stick_magnitude("speed")
+//!     .state_in_place("stand", "idle")
+//!     .state_in_place("fidget", "idle")
+//!     .transition(Some("stand"), "fidget", When::StateTime(2.0), Blend::Inertialize(0.2))
+//!     .transition(None, "stand", When::Gt("speed".into(), 0.5), Blend::Crossfade(0.3))
+//!     .build(clip)?;
+//! assert_eq!(def.states().len(), 2);
+//! # Ok::<(), clipgraph_runtime::machine::LoadErrors>(())
+//! ```
+
+use crate::machine::clip_source::ClipSource;
+use crate::machine::definition::Definition;
+use crate::machine::diagnostics::LoadErrors;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// When a transition fires (the states file's conditions).
+#[derive(Debug, Clone, PartialEq)]
+pub enum When {
+    /// Every tick.
+    Always,
+    /// A parameter above a value.
+    Gt(String, f32),
+    /// A parameter below a value.
+    Lt(String, f32),
+    /// A button held.
+    Held(String),
+    /// At least this many seconds in the state.
+    StateTime(f32),
+    /// The state's clip has played to its end (or wrapped).
+    ClipEnded,
+    /// All of them.
+    And(Vec<When>),
+    /// Any of them.
+    Or(Vec<When>),
+    /// Not this.
+    Not(Box<When>),
+}
+
+/// How a transition hides its seam (the states file's blends).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Blend {
+    /// Switch at once.
+    Cut,
+    /// A crossfade of this many seconds.
+    Crossfade(f32),
+    /// Inertialization by a spring of this halflife, in seconds.
+    Inertialize(f32),
+    /// Dead blending: a crossfade of `.0` seconds from the source
+    /// extrapolated with its velocity halving every `.1` seconds.
+    Dead(f32, f32),
+}
+
+/// A states file assembled in code. Names are the file's names; a clip's
+/// `file` is what the [`ClipSource`] given to [`DefinitionBuilder::build`]
+/// is asked for.
+#[derive(Debug, Clone, Default)]
+pub struct DefinitionBuilder {
+    initial: String,
+    tick_rate: Option<u32>,
+    clips: Vec<String>,
+    parameters: Vec<String>,
+    buttons: Vec<String>,
+    states: Vec<String>,
+    transitions: Vec<String>,
+}
+
+impl DefinitionBuilder {
+    /// A definition that starts in state `initial`.
+    #[must_use]
+    pub fn new(initial: &str) -> DefinitionBuilder {
+        DefinitionBuilder {
+            initial: initial.to_owned(),
+            ..DefinitionBuilder::default()
+        }
+    }
+
+    /// Ticks per second (60 unless set).
+    #[must_use]
+    pub fn tick_rate(mut self, hz: u32) -> DefinitionBuilder {
+        self.tick_rate = Some(hz);
+        self
+    }
+
+    /// A clip named `name`, read as `file` from the clip source.
+    #[must_use]
+    pub fn clip(mut self, name: &str, file: &str, looping: bool) -> DefinitionBuilder {
+        self.clips.push(format!(
+            "{}: (file: {}, looping: {looping})",
+            quote(name),
+            quote(file)
+        ));
+        self
+    }
+
+    /// A parameter holding the stick's deflection, 0 to 1.
+    #[must_use]
+    pub fn stick_magnitude(mut self, name: &str) -> DefinitionBuilder {
+        self.parameters
+            .push(format!("{}: StickMagnitude", quote(name)));
+        self
+    }
+
+    /// A parameter holding the stick's angle from the facing, in degrees.
+    #[must_use]
+    pub fn stick_angle(mut self, name: &str) -> DefinitionBuilder {
+        self.parameters.push(format!("{}: StickAngle", quote(name)));
+        self
+    }
+
+    /// A button, and a parameter of the same name that is 1 while it is
+    /// held. Buttons are bits of [`Buttons`](crate::machine::Buttons) in the
+    /// order they are added.
+    #[must_use]
+    pub fn button(mut self, name: &str) -> DefinitionBuilder {
+        self.parameters
+            .push(format!("{}: Button({})", quote(name), quote(name)));
+        self.buttons.push(format!("{}: []", quote(name)));
+        self
+    }
+
+    /// A state playing `clip` with root motion and steering.
+    #[must_use]
+    pub fn state(mut self, name: &str, clip: &str) -> DefinitionBuilder {
+        self.states
+            .push(format!("{}: (clip: {})", quote(name), quote(clip)));
+        self
+    }
+
+    /// A state playing `clip` on the spot (no root motion, no steering).
+    #[must_use]
+    pub fn state_in_place(mut self, name: &str, clip: &str) -> DefinitionBuilder {
+        self.states.push(format!(
+            "{}: (clip: {}, root_motion: false)",
+            quote(name),
+            quote(clip)
+        ));
+        self
+    }
+
+    /// A transition from `from` (`None`: from any other state) to `to`,
+    /// tried in the order added (the first whose condition holds wins).
+    #[must_use]
+    pub fn transition(
+        mut self,
+        from: Option<&str>,
+        to: &str,
+        when: When,
+        blend: Blend,
+    ) -> DefinitionBuilder {
+        let priority = -(self.transitions.len() as i64);
+        self.transitions.push(format!(
+            "(from: {}, to: {}, when: {}, blend: {}, priority: {priority})",
+            quote(from.unwrap_or("*")),
+            quote(to),
+            condition(&when),
+            blend_text(blend),
+        ));
+        self
+    }
+
+    /// The states file this builder stands for, as RON: what
+    /// [`DefinitionBuilder::build`] loads, and where its errors point.
+    #[must_use]
+    pub fn to_ron(&self) -> String {
+        let mut out = String::from("Controller(\n");
+        if let Some(hz) = self.tick_rate {
+            let _ = writeln!(out, "    tick_rate: {hz},");
+        }
+        for (key, items) in [
+            ("clips", &self.clips),
+            ("parameters", &self.parameters),
+            ("states", &self.states),
+        ] {
+            let _ = writeln!(
+                out,
+                "    {key}: {{\n        {}\n    }},",
+                items.join(",\n        ")
+            );
+        }
+        let _ = writeln!(out, "    initial: {},", quote(&self.initial));
+        let _ = writeln!(
+            out,
+            "    transitions: [\n        {}\n    ],",
+            self.transitions.join(",\n        ")
+        );
+        let _ = writeln!(
+            out,
+            "    bindings: (stick: [], buttons: {{ {} }}),\n)",
+            self.buttons.join(", ")
+        );
+        out
+    }
+
+    /// Loads the definition with its clips from `clips`, validating it as a
+    /// states file is validated; errors point into [`DefinitionBuilder::to_ron`],
+    /// named `<builder>`.
+    pub fn build(&self, clips: impl ClipSource) -> Result<Definition, LoadErrors> {
+        Definition::from_str_named(Path::new("<builder>"), &self.to_ron(), clips)
+    }
+}
+
+/// A RON string literal.
+fn quote(text: &str) -> String {
+    let mut out = String::with_capacity(text.len() + 2);
+    out.push('"');
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            c if c.is_control() => {
+                let _ = write!(out, "\\u{{{:x}}}", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// A condition in the states file's syntax.
+fn condition(when: &When) -> String {
+    let list = |items: &[When]| items.iter().map(condition).collect::<Vec<_>>().join(", ");
+    match when {
+        When::Always => "Always".to_owned(),
+        When::Gt(p, v) => format!("Gt({}, {v:?})", quote(p)),
+        When::Lt(p, v) => format!("Lt({}, {v:?})", quote(p)),
+        When::Held(b) => format!("Held({})", quote(b)),
+        When::StateTime(t) => format!("StateTime({t:?})"),
+        When::ClipEnded => "ClipEnded".to_owned(),
+        When::And(items) => format!("And([{}])", list(items)),
+        When::Or(items) => format!("Or([{}])", list(items)),
+        When::Not(inner) => format!("Not({})", condition(inner)),
+    }
+}
+
+/// A blend in the states file's syntax.
+fn blend_text(blend: Blend) -> String {
+    match blend {
+        Blend::Cut => "Cut".to_owned(),
+        Blend::Crossfade(d) => format!("Crossfade(duration: {d:?})"),
+        Blend::Inertialize(h) => format!("Inertialize(halflife: {h:?})"),
+        Blend::Dead(d, h) => format!("Dead(duration: {d:?}, halflife: {h:?})"),
+    }
+}
