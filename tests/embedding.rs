@@ -148,7 +148,8 @@ fn asset(file: &str) -> Result<clipgraph::Clip, String> {
 }
 
 fn idle_walk() -> clipgraph::machine::DefinitionBuilder {
-    use clipgraph::machine::{Blend, DefinitionBuilder, When};
+    use clipgraph::blend::InertializeConfig;
+    use clipgraph::machine::{BlendSpec, DefinitionBuilder, When};
     DefinitionBuilder::new("idle")
         .clip("idle", "idle.bvh", true)
         .clip("walk", "walk.bvh", true)
@@ -160,13 +161,13 @@ fn idle_walk() -> clipgraph::machine::DefinitionBuilder {
             Some("idle"),
             "walk",
             When::Gt("speed".into(), 0.1),
-            Blend::Inertialize(0.1),
+            BlendSpec::Inertialize(InertializeConfig::spring(0.1)),
         )
         .transition(
             Some("walk"),
             "idle",
             When::Lt("speed".into(), 0.1),
-            Blend::Crossfade(0.3),
+            BlendSpec::Crossfade { duration: 0.3 },
         )
 }
 
@@ -191,12 +192,12 @@ fn a_definition_built_in_code_runs() {
 
 #[test]
 fn a_definition_built_in_code_is_validated_like_a_file() {
-    use clipgraph::machine::{Blend, When};
+    use clipgraph::machine::{BlendSpec, When};
     let bad = idle_walk().state("run", "sprint").transition(
         Some("walk"),
         "run",
         When::Held("dash".into()),
-        Blend::Cut,
+        BlendSpec::Cut,
     );
     let err = bad.build(asset).unwrap_err().to_string();
     // Both mistakes, each at its place in the generated text.
@@ -209,5 +210,21 @@ fn a_definition_built_in_code_is_validated_like_a_file() {
     assert!(
         err.contains(&format!("<builder>:{line}:")),
         "line {line}: {err}\n{ron}"
+    );
+}
+
+#[test]
+fn a_blend_no_states_file_can_write_is_reported() {
+    use clipgraph::blend::InertializeConfig;
+    use clipgraph::machine::{BlendSpec, When};
+    let clamped = BlendSpec::Inertialize(InertializeConfig::quintic(0.3, true));
+    let err = idle_walk()
+        .transition(None, "idle", When::Always, clamped)
+        .build(asset)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("InertializationAStatesFileCannotWrite"),
+        "{err}"
     );
 }

@@ -3,7 +3,8 @@
 //! built in code obeys every rule a loaded one does.
 //!
 //! ```
-//! use clipgraph_runtime::machine::{Blend, DefinitionBuilder, When};
+//! use clipgraph_runtime::blend::InertializeConfig;
+//! use clipgraph_runtime::machine::{BlendSpec, DefinitionBuilder, When};
 //! # let clip = |_: &str| -> Result<clipgraph_runtime::Clip, String> {
 //! #     let repo = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
 //! #     let idle = clipgraph_runtime::bvh::read_file(format!("{repo}/assets/idle.bvh"));
@@ -14,14 +15,16 @@
 //!     .stick_magnitude("speed")
 //!     .state_in_place("stand", "idle")
 //!     .state_in_place("fidget", "idle")
-//!     .transition(Some("stand"), "fidget", When::StateTime(2.0), Blend::Inertialize(0.2))
-//!     .transition(None, "stand", When::Gt("speed".into(), 0.5), Blend::Crossfade(0.3))
+//!     .transition(Some("stand"), "fidget", When::StateTime(2.0), BlendSpec::Inertialize(InertializeConfig::spring(0.2)))
+//!     .transition(None, "stand", When::Gt("speed".into(), 0.5), BlendSpec::Crossfade { duration: 0.3 })
 //!     .build(clip)?;
 //! assert_eq!(def.states().len(), 2);
 //! # Ok::<(), clipgraph_runtime::machine::LoadErrors>(())
 //! ```
 
+use crate::blend::InertialForm;
 use crate::machine::clip_source::ClipSource;
+use crate::machine::definition::BlendSpec;
 use crate::machine::definition::Definition;
 use crate::machine::diagnostics::LoadErrors;
 use std::fmt::Write as _;
@@ -48,20 +51,6 @@ pub enum When {
     Or(Vec<When>),
     /// Not this.
     Not(Box<When>),
-}
-
-/// How a transition hides its seam (the states file's blends).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Blend {
-    /// Switch at once.
-    Cut,
-    /// A crossfade of this many seconds.
-    Crossfade(f32),
-    /// Inertialization by a spring of this halflife, in seconds.
-    Inertialize(f32),
-    /// Dead blending: a crossfade of `.0` seconds from the source
-    /// extrapolated with its velocity halving every `.1` seconds.
-    Dead(f32, f32),
 }
 
 /// A states file assembled in code. Names are the file's names; a clip's
@@ -152,14 +141,17 @@ impl DefinitionBuilder {
     }
 
     /// A transition from `from` (`None`: from any other state) to `to`,
-    /// tried in the order added (the first whose condition holds wins).
+    /// tried in the order added (the first whose condition holds wins). An
+    /// inertialization must be one a states file can write: a spring or a
+    /// quintic (without overshoot clamping) for root and joints alike;
+    /// another is reported by [`DefinitionBuilder::build`].
     #[must_use]
     pub fn transition(
         mut self,
         from: Option<&str>,
         to: &str,
         when: When,
-        blend: Blend,
+        blend: BlendSpec,
     ) -> DefinitionBuilder {
         let priority = -(self.transitions.len() as i64);
         self.transitions.push(format!(
@@ -167,7 +159,7 @@ impl DefinitionBuilder {
             quote(from.unwrap_or("*")),
             quote(to),
             condition(&when),
-            blend_text(blend),
+            blend_text(&blend),
         ));
         self
     }
@@ -248,12 +240,32 @@ fn condition(when: &When) -> String {
     }
 }
 
-/// A blend in the states file's syntax.
-fn blend_text(blend: Blend) -> String {
-    match blend {
-        Blend::Cut => "Cut".to_owned(),
-        Blend::Crossfade(d) => format!("Crossfade(duration: {d:?})"),
-        Blend::Inertialize(h) => format!("Inertialize(halflife: {h:?})"),
-        Blend::Dead(d, h) => format!("Dead(duration: {d:?}, halflife: {h:?})"),
+/// A blend in the states file's syntax. An inertialization the file cannot
+/// write becomes a blend name the loader reports, at its place.
+fn blend_text(blend: &BlendSpec) -> String {
+    match *blend {
+        BlendSpec::Cut => "Cut".to_owned(),
+        BlendSpec::Crossfade { duration } => format!("Crossfade(duration: {duration:?})"),
+        BlendSpec::Inertialize(config) => match (config.root, config.joints) {
+            (InertialForm::Spring { halflife: a }, InertialForm::Spring { halflife: b })
+                if a == b =>
+            {
+                format!("Inertialize(halflife: {a:?})")
+            }
+            (
+                InertialForm::Quintic {
+                    duration: a,
+                    clamp_overshoot: false,
+                },
+                InertialForm::Quintic {
+                    duration: b,
+                    clamp_overshoot: false,
+                },
+            ) if a == b => format!("Quintic(duration: {a:?})"),
+            _ => "InertializationAStatesFileCannotWrite".to_owned(),
+        },
+        BlendSpec::Dead { duration, halflife } => {
+            format!("Dead(duration: {duration:?}, halflife: {halflife:?})")
+        }
     }
 }

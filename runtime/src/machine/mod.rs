@@ -77,7 +77,7 @@ use tick::{
 
 pub use bake::{BakeError, BakeErrorKind, EXTENSION as BAKED_EXTENSION, FORMAT_VERSION, is_baked};
 pub use bindings::Bindings;
-pub use builder::{Blend, DefinitionBuilder, When};
+pub use builder::{DefinitionBuilder, When};
 pub use clip_source::{ClipSource, FileClips};
 pub use controller::{Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, TransitionInFlight};
 pub use definition::{

@@ -53,7 +53,7 @@ use crate::machine::foot_lock::{FootChange, FootLocker};
 use crate::machine::input::{InputFrame, apply_dead_zone};
 use crate::machine::layer::{Layer, write_neighbour_pose};
 use crate::machine::search::{SearchWindow, min_self_jump};
-use crate::machine::settle::{SettleBlend, Settler};
+use crate::machine::settle::Settler;
 use crate::machine::stack::{advance_layers, evaluate_stack};
 use crate::machine::steering::stick_yaw;
 use crate::pose::Pose;
@@ -78,7 +78,7 @@ pub const EVENT_CAPACITY: usize = 64;
 
 /// The blend used to hide a hot reload and a full layer stack: a spring of
 /// 0.1 s halflife.
-const RELOAD: SettleBlend = SettleBlend::Inertialize(InertializeConfig {
+const RELOAD: BlendSpec = BlendSpec::Inertialize(InertializeConfig {
     root: InertialForm::Spring { halflife: 0.1 },
     joints: InertialForm::Spring { halflife: 0.1 },
 });
@@ -773,10 +773,7 @@ impl Controller {
                 self.layer_count = 1;
                 self.fill_target_motion(&target);
                 let settle = match blend {
-                    Some(BlendSpec::Inertialize(config)) => SettleBlend::Inertialize(config),
-                    Some(BlendSpec::Dead { duration, halflife }) => {
-                        SettleBlend::Dead { duration, halflife }
-                    }
+                    Some(b @ (BlendSpec::Inertialize(_) | BlendSpec::Dead { .. })) => b,
                     // A crossfade with the layer stack full.
                     _ => RELOAD,
                 };

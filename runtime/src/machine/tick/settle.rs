@@ -10,23 +10,10 @@
 //! transitions in its graph.
 
 use crate::blend::{DeadBlend, InertializeConfig, Inertializer, MotionState};
+use crate::machine::definition::BlendSpec;
 use crate::pose::Pose;
 use crate::root_frame::RootFrame;
 use crate::skeleton::Skeleton;
-
-/// A settling blend to start, with its times (validated at load).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SettleBlend {
-    /// Target plus a decaying offset.
-    Inertialize(InertializeConfig),
-    /// Extrapolated source crossfaded into the target.
-    Dead {
-        /// Seconds of crossfade.
-        duration: f32,
-        /// Halflife of the source's extrapolated velocity.
-        halflife: f32,
-    },
-}
 
 /// Which of the two blends is running.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,18 +63,20 @@ impl Settler {
     /// Begins `blend` from the source's motion at the switch (and the
     /// target's, which inertialization needs), and writes the output at the
     /// switch: the source's pose exactly. Whatever ran before is replaced.
+    /// A cut or a crossfade does not settle: it stops the settler and writes
+    /// the destination.
     ///
     /// # Panics
     /// If the blend's times are not positive (the loader rejects those).
     pub fn start(
         &mut self,
-        blend: SettleBlend,
+        blend: BlendSpec,
         src: &MotionState,
         dst: &MotionState,
         out: &mut Pose,
     ) {
         match blend {
-            SettleBlend::Inertialize(config) => {
+            BlendSpec::Inertialize(config) => {
                 self.inertializer
                     .set_config(config)
                     .expect("validated at load");
@@ -95,13 +84,17 @@ impl Settler {
                 self.inertializer.write(&dst.pose, out);
                 self.running = Running::Inertial;
             }
-            SettleBlend::Dead { duration, halflife } => {
+            BlendSpec::Dead { duration, halflife } => {
                 self.dead
                     .set_times(duration, halflife)
                     .expect("validated at load");
                 self.dead.start(src);
                 out.copy_from(&src.pose);
                 self.running = Running::Dead;
+            }
+            BlendSpec::Cut | BlendSpec::Crossfade { .. } => {
+                self.running = Running::Nothing;
+                out.copy_from(&dst.pose);
             }
         }
     }
