@@ -279,6 +279,17 @@ fn replaying_a_billion_ticks_to_a_file_is_refused_up_front() {
     );
     assert!(err.contains("--allow-large-output"), "{err}");
     assert!(!out.exists());
+    // A glTF is estimated from its binary channels: 16 bytes a joint a tick.
+    let glb = dir.path().join("out.glb");
+    let err = refused(&[
+        "replay".as_ref(),
+        path.as_os_str(),
+        trace.as_os_str(),
+        "-o".as_ref(),
+        glb.as_os_str(),
+    ]);
+    assert!(err.contains("GiB of glTF"), "{err}");
+    assert!(!glb.exists());
 }
 
 #[test]

@@ -7,7 +7,7 @@ use clipgraph::Clip;
 use clipgraph::machine::replay::{ReplayOptions, replay};
 use clipgraph::machine::{Controller, Trace};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -69,15 +69,23 @@ fn interrupt_flag() -> Arc<AtomicBool> {
     }))
 }
 
-/// The estimated BVH size above which `-o` is refused without
+/// The estimated output size above which `-o` is refused without
 /// `--allow-large-output`: 1 GiB.
 pub const LARGE_OUTPUT_BYTES: f64 = (1u64 << 30) as f64;
 
-/// The estimated bytes of the BVH `-o` writes: a motion row per tick of
-/// three values for each joint's rotation and three for the root's
-/// position, about 11 characters each, and the hierarchy (a rounding).
-fn estimated_output(ticks: u64, joints: usize) -> f64 {
-    ticks as f64 * (3.0 * joints as f64 + 3.0) * 11.0
+/// The estimated bytes `-o` writes to `path`, and the format's name. BVH:
+/// a motion row per tick of three values for each joint's rotation and
+/// three for the root's position, about 11 characters each. glTF: a key
+/// time, a unit quaternion per joint and the root's translation per tick,
+/// in f32, a third more in a `.gltf`'s base64. The hierarchy is a rounding.
+fn estimated_output(path: &Path, ticks: u64, joints: usize) -> (f64, &'static str) {
+    let ticks = ticks as f64;
+    let binary = ticks * (4.0 + 16.0 * joints as f64 + 12.0);
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("glb") => (binary, "glTF"),
+        Some(e) if e.eq_ignore_ascii_case("gltf") => (binary * 4.0 / 3.0, "glTF"),
+        _ => (ticks * (3.0 * joints as f64 + 3.0) * 11.0, "BVH"),
+    }
 }
 
 /// Replays the trace and writes what was asked for.
@@ -93,10 +101,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .player(&def.button_names(), def.tick_rate())
         .map_err(|e| CliError::Input(format!("{}: {e}", args.trace.display())))?;
     if let Some(path) = args.output.as_ref().filter(|_| !args.allow_large_output) {
-        let bytes = estimated_output(trace.ticks, def.skeleton().len());
+        let (bytes, format) = estimated_output(path, trace.ticks, def.skeleton().len());
         if bytes > LARGE_OUTPUT_BYTES {
             return Err(CliError::Input(format!(
-                "{}: {} ticks would write about {:.1} GiB of BVH (and hold every pose in memory); pass --allow-large-output to write it anyway",
+                "{}: {} ticks would write about {:.1} GiB of {format} (and hold every pose in memory); pass --allow-large-output to write it anyway",
                 path.display(),
                 trace.ticks,
                 bytes / LARGE_OUTPUT_BYTES
