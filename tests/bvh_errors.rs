@@ -126,6 +126,32 @@ fn values_that_are_not_numbers_nan_or_infinite() {
     assert_eq!(line, 18);
 }
 
+/// Found by the `bvh` fuzz target: offsets of 3e38 fit f32, but two of
+/// them down a chain made forward kinematics infinite. Numbers past 1e9 are
+/// refused where they are written; 1e9 itself reads and stays finite.
+#[test]
+fn values_past_1e9_are_refused_where_they_are_written() {
+    let (line, column, message) = error(&GOOD.replace(
+        "OFFSET 0 1 0\n    CHANNELS",
+        "OFFSET 0 3e38 0\n    CHANNELS",
+    ));
+    assert!(message.contains("within ±1e9 for OFFSET"), "{message}");
+    assert_eq!((line, column), (8, 14));
+    let (line, column, message) = error(&GOOD.replace("0 1 1 0", "0 -1.5e9 1 0"));
+    assert!(message.contains("within ±1e9"), "{message}");
+    assert_eq!((line, column), (20, 3));
+    let text = GOOD
+        .replace("OFFSET 0 1 0\n    CHANNELS", "OFFSET 0 1e9 0\n    CHANNELS")
+        .replace("OFFSET 0 1 0\n    }", "OFFSET 0 -1e9 0\n    }")
+        .replace("0 1 1 0", "0 1e9 1 0");
+    let clip = bvh::parse(&text, "test.bvh").unwrap();
+    let mut model = clipgraph::fk::ModelPose::new(clip.joint_count());
+    for frame in 0..clip.frame_count() {
+        clipgraph::fk::clip_frame_to_model(&clip, frame, &mut model);
+        assert!(model.root.is_finite());
+        assert!(model.positions.iter().all(|p| p.is_finite()));
+    }
+}
 #[test]
 fn unknown_channel_or_wrong_channel_count() {
     let (line, column, message) =

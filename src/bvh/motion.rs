@@ -69,10 +69,15 @@ pub(super) fn scan_rows(
     Ok(())
 }
 
-/// Whether a value is finite and small enough for the f32 storage that
-/// joint offsets and translations use.
-pub(super) fn fits_f32(v: f64) -> bool {
-    v.is_finite() && v.abs() <= f64::from(f32::MAX)
+/// The largest magnitude a number in a BVH file may have. Joint offsets and
+/// translations are stored in f32: summed down the deepest chain the reader
+/// allows (256 joints) and squared for distances, values up to 10⁹ stay
+/// finite, where values near f32's limit (3.4e38) become infinite.
+pub(super) const MAX_MAGNITUDE: f64 = 1e9;
+
+/// Whether a value is finite and within [`MAX_MAGNITUDE`].
+pub(super) fn in_range(v: f64) -> bool {
+    v.is_finite() && v.abs() <= MAX_MAGNITUDE
 }
 
 /// Skips spaces, tabs and carriage returns, but not newlines.
@@ -122,14 +127,14 @@ fn scan_row(
         pos = end;
         let whole = pos == bytes.len() || bytes[pos].is_ascii_whitespace();
         match value {
-            Some(v) if whole && fits_f32(v) => values[count] = v,
+            Some(v) if whole && in_range(v) => values[count] = v,
             _ => {
                 while pos < bytes.len() && !bytes[pos].is_ascii_whitespace() {
                     pos += 1;
                 }
                 let token = &bytes[token_start..pos];
                 let expected_what = if whole && value.is_some() {
-                    "a finite number within the f32 range (±3.4e38)"
+                    "a finite number within ±1e9"
                 } else {
                     "a number"
                 };

@@ -1,6 +1,6 @@
 //! The BVH reader: the HIERARCHY section by tokens, then the MOTION rows.
 
-use super::motion::{fits_f32, parse_number, scan_rows};
+use super::motion::{in_range, parse_number, scan_rows};
 use super::{BvhError, TextPos};
 use crate::clip::Clip;
 use crate::rotation::Axis;
@@ -172,10 +172,10 @@ impl<'a> Lexer<'a> {
     fn number(&mut self, what: &str) -> Result<f64, (TextPos, String)> {
         match self.next() {
             Some((t, pos)) => match parse_number(t.as_bytes()) {
-                Some(v) if fits_f32(v) => Ok(v),
+                Some(v) if in_range(v) => Ok(v),
                 Some(_) => Err((
                     pos,
-                    format!("expected a finite number for {what}, found `{t}`"),
+                    format!("expected a finite number within ±1e9 for {what}, found `{t}`"),
                 )),
                 None => Err((pos, format!("expected a number for {what}, found `{t}`"))),
             },
