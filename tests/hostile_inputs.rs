@@ -76,6 +76,20 @@ fn a_tiny_speed_is_refused_where_it_is_written() {
     refused_at(&text, "1e-13", 0, "speed must be between 0.01 and 100");
 }
 
+/// Found with the `states` fuzz target's finite-output check: clips at
+/// `scale: 1e30` loaded, then foot locking's IK squared the leg lengths to
+/// infinity and panicked on a NaN clamp.
+#[test]
+fn a_scale_outside_1e_6_to_1e6_is_refused_where_it_is_written() {
+    for scale in ["1e30", "1e-30"] {
+        let text = STATES.replace(
+            "(file: \"walk.bvh\", looping: true)",
+            &format!("(file: \"walk.bvh\", looping: true, scale: {scale})"),
+        );
+        refused_at(&text, scale, 0, "scale must be between 1e-6 and 1e6");
+    }
+}
+
 #[test]
 fn a_tick_rate_past_1000_is_refused() {
     let text = with_top_level("tick_rate: 10000");

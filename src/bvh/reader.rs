@@ -169,13 +169,18 @@ impl<'a> Lexer<'a> {
         }
     }
 
-    fn number(&mut self, what: &str) -> Result<f64, (TextPos, String)> {
+    /// A finite number, within ±1e9 ([`super::motion::MAX_MAGNITUDE`]) where
+    /// `bounded`.
+    fn number(&mut self, what: &str, bounded: bool) -> Result<f64, (TextPos, String)> {
         match self.next() {
             Some((t, pos)) => match parse_number(t.as_bytes()) {
-                Some(v) if in_range(v) => Ok(v),
+                Some(v) if v.is_finite() && (!bounded || in_range(v)) => Ok(v),
                 Some(_) => Err((
                     pos,
-                    format!("expected a finite number within ±1e9 for {what}, found `{t}`"),
+                    format!(
+                        "expected a finite number{} for {what}, found `{t}`",
+                        if bounded { " within ±1e9" } else { "" }
+                    ),
                 )),
                 None => Err((pos, format!("expected a number for {what}, found `{t}`"))),
             },
@@ -342,9 +347,9 @@ fn parse_end_site(lexer: &mut Lexer) -> Result<Vec3, (TextPos, String)> {
 }
 
 fn read_vec3(lexer: &mut Lexer, what: &str) -> Result<Vec3, (TextPos, String)> {
-    let x = lexer.number(what)?;
-    let y = lexer.number(what)?;
-    let z = lexer.number(what)?;
+    let x = lexer.number(what, true)?;
+    let y = lexer.number(what, true)?;
+    let z = lexer.number(what, true)?;
     Ok(DVec3::new(x, y, z).as_vec3())
 }
 
@@ -429,7 +434,8 @@ fn parse_motion_header(lexer: &mut Lexer) -> Result<(usize, f64), (TextPos, Stri
     lexer.expect("Frame", "after the frame count")?;
     lexer.expect("Time:", "after `Frame`")?;
     let time_pos = lexer.end_pos();
-    let frame_time = lexer.number("Frame Time")?;
+    // Any finite value: the range below says what a frame time may be.
+    let frame_time = lexer.number("Frame Time", false)?;
     if !FRAME_TIMES.contains(&frame_time) {
         return Err((
             time_pos,

@@ -50,6 +50,11 @@ pub const TICK_RATES: std::ops::RangeInclusive<f64> = 1.0..=1000.0;
 /// transition's countdown (frames left ÷ speed ticks) finite and short.
 pub const SPEEDS: std::ops::RangeInclusive<f32> = 0.01..=100.0;
 
+/// The scales a clip may have, metres per file unit. The BVH reader keeps
+/// numbers within 10⁹, so scaled lengths stay within 10¹⁵, which foot
+/// locking's IK can still square; at 10³⁰ its leg lengths overflowed to NaN.
+pub const SCALES: std::ops::RangeInclusive<f64> = 1e-6..=1e6;
+
 /// The most frames a clip may have once resampled to the tick rate: about
 /// 17 minutes at 1000 per second, 4.9 hours at 60.
 pub const MAX_CLIP_FRAMES: usize = 1 << 20;
@@ -462,10 +467,14 @@ fn load_clips(
     for (name, def) in &file.clips.0 {
         let mut problems = Vec::new();
         let scale = def.scale.value;
-        if !(scale.is_finite() && scale > 0.0) {
+        if !SCALES.contains(&scale) {
             problems.push(ClipProblem {
                 offset: def.scale.offset,
-                message: format!("scale must be positive, found {scale}"),
+                message: format!(
+                    "scale must be between {:e} and {:e} (metres per file unit), found {scale}",
+                    SCALES.start(),
+                    SCALES.end()
+                ),
             });
         }
         let prepared = super::paths::resolve(path, &def.file.value)
