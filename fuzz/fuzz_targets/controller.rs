@@ -17,8 +17,15 @@ use std::sync::{Arc, OnceLock};
 /// The most ticks one input runs.
 const MAX_TICKS: usize = 300;
 
-/// The most reloads from disk one input makes (each is a load).
-const MAX_RELOADS: usize = 1;
+/// The most reloads from disk one input makes. Loading the good file takes
+/// about 17 ms here (five clips, their matrices and foot contacts), 10 times
+/// the ticks of an input, so only one input in [`GOOD_RELOAD_EVERY`] (by its
+/// `start`) may make one; [`Op::Swap`] swaps in loaded definitions cheaply,
+/// and the `states` target fuzzes loading itself.
+const MAX_RELOADS: usize = 2;
+
+/// See [`MAX_RELOADS`].
+const GOOD_RELOAD_EVERY: u8 = 16;
 
 #[derive(Debug, Arbitrary)]
 enum Op {
@@ -92,7 +99,7 @@ fuzz_target!(|input: Input| {
                 check_controller(&c, &mut model);
             }
             Op::Reload(good) => {
-                if reloads == MAX_RELOADS {
+                if reloads == MAX_RELOADS || (good && input.start % GOOD_RELOAD_EVERY != 0) {
                     continue;
                 }
                 reloads += 1;
