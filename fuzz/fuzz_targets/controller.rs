@@ -8,7 +8,9 @@
 use arbitrary::Arbitrary;
 use clipgraph::fk::ModelPose;
 use clipgraph::machine::{Buttons, Controller, InputFrame};
-use clipgraph_fuzz::{check_controller, fixture_dir, on_fixture, reload_targets, repo_root};
+use clipgraph_fuzz::{
+    check_controller, fixture_dir, on_fixture, reload_targets, repo_root, write_shared,
+};
 use glam::Vec2;
 use libfuzzer_sys::fuzz_target;
 use std::path::PathBuf;
@@ -58,13 +60,12 @@ fn reload_files() -> &'static (PathBuf, PathBuf) {
         let source = std::fs::read_to_string(repo_root().join("states/locomotion.ron"))
             .expect("states/locomotion.ron");
         let good = fixture_dir().join("reload.ron");
-        std::fs::write(&good, on_fixture(&source)).expect("write reload.ron");
+        write_shared(&good, &on_fixture(&source));
         let broken = fixture_dir().join("broken.ron");
-        std::fs::write(
+        write_shared(
             &broken,
-            source.replace("\"idle\": (clip", "\"idle\": (clop"),
-        )
-        .expect("write broken.ron");
+            &source.replace("\"idle\": (clip", "\"idle\": (clop"),
+        );
         (good, broken)
     })
 }

@@ -94,11 +94,12 @@ pub fn scripted_input(t: usize) -> InputFrame {
 /// The folder of fixture clips: `idle`, `walk`, `run`, `walk_turn_left`
 /// and `walk_turn_right` (`.bvh`), short cuts of the project's own assets
 /// at 30 frames per second, so that loading a states file that uses them
-/// takes a millisecond or so. Made once per process, in the temp folder.
+/// stays cheap. Written once per process into one folder of the temp folder
+/// that every run shares (see [`write_shared`]).
 pub fn fixture_dir() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("clipgraph-fuzz-{}", std::process::id()));
+        let dir = std::env::temp_dir().join("clipgraph-fuzz-fixture");
         std::fs::create_dir_all(&dir).expect("temp folder");
         let assets = repo_root().join("assets");
         for (name, seconds) in [
@@ -111,15 +112,21 @@ pub fn fixture_dir() -> &'static Path {
             let clip = clipgraph::bvh::read_file(assets.join(format!("{name}.bvh")))
                 .expect("the assets read");
             let short = shorten(&clip, seconds, 2);
-            clipgraph::bvh::write_file(
-                &short,
-                dir.join(format!("{name}.bvh")),
-                &Default::default(),
-            )
-            .expect("the fixture writes");
+            let text = clipgraph::bvh::write(&short, &Default::default());
+            write_shared(&dir.join(format!("{name}.bvh")), &text);
         }
         dir
     })
+}
+
+/// Writes a fixture file that other fuzzing processes may be reading: to a
+/// file of this process, then renamed over the shared one (the contents are
+/// the same in every process, and a rename replaces a file at once).
+pub fn write_shared(path: &Path, text: &str) {
+    let mut own = path.as_os_str().to_owned();
+    own.push(format!(".{}", std::process::id()));
+    std::fs::write(&own, text).expect("the fixture writes");
+    std::fs::rename(&own, path).expect("the fixture is renamed into place");
 }
 
 /// The first `seconds` of a clip, keeping one frame in `every`.
