@@ -100,7 +100,9 @@ fuzz_target!(|input: Input| {
                 check_controller(&c, &mut model);
             }
             Op::Reload(good) => {
-                if reloads == MAX_RELOADS || (good && input.start % GOOD_RELOAD_EVERY != 0) {
+                if reloads == MAX_RELOADS
+                    || (good && !input.start.is_multiple_of(GOOD_RELOAD_EVERY))
+                {
                     continue;
                 }
                 reloads += 1;
