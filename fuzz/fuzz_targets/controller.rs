@@ -107,12 +107,12 @@ fuzz_target!(|input: Input| {
                 }
                 reloads += 1;
                 let (ok, broken) = reload_files();
-                let before = c.definition().path.clone();
+                let before = c.definition().path().to_path_buf();
                 match c.reload(if good { ok } else { broken }) {
                     Ok(()) => assert!(good, "the broken file loaded"),
                     Err(e) => {
                         assert!(!good, "the fixture file failed: {e}");
-                        assert_eq!(c.definition().path, before, "a failed reload swapped");
+                        assert_eq!(c.definition().path(), before, "a failed reload swapped");
                     }
                 }
                 model = ModelPose::new(c.skeleton().len());

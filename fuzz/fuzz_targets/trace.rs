@@ -33,7 +33,7 @@ fuzz_target!(|data: &[u8]| {
     let def = locomotion();
     static BUTTONS: OnceLock<Vec<String>> = OnceLock::new();
     let buttons = BUTTONS.get_or_init(|| def.button_names());
-    let Ok(player) = trace.player(buttons, def.tick_rate) else {
+    let Ok(player) = trace.player(buttons, def.tick_rate()) else {
         return;
     };
     let mut c = Controller::new(Arc::clone(def));
