@@ -18,6 +18,7 @@ mod motion;
 mod reader;
 mod writer;
 
+pub use motion::MAX_MAGNITUDE;
 pub use reader::{parse, parse_bytes, read_file};
 pub use writer::{LineEnding, WriteOptions, write, write_file};
 

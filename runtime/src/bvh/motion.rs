@@ -73,7 +73,7 @@ pub(super) fn scan_rows(
 /// translations are stored in f32: summed down the deepest chain the reader
 /// allows (256 joints) and squared for distances, values up to 10⁹ stay
 /// finite, where values near f32's limit (3.4e38) become infinite.
-pub(super) const MAX_MAGNITUDE: f64 = 1e9;
+pub const MAX_MAGNITUDE: f64 = 1e9;
 
 /// Whether a value is finite and within [`MAX_MAGNITUDE`].
 pub(super) fn in_range(v: f64) -> bool {

@@ -11,6 +11,7 @@ use super::format::{
     Node, SkeletonData, SourceRecord, StickRecord, TransitionRecord,
 };
 use crate::blend::{Crossfade, DeadBlend, Inertializer};
+use crate::bvh::MAX_MAGNITUDE;
 use crate::clip::Clip;
 use crate::machine::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource};
 use crate::machine::condition::{Compare, Condition};
@@ -24,7 +25,7 @@ use crate::root_frame::RootFrame;
 use crate::rotation::Axis;
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::{Channel, ChannelLayout, EndSite, Skeleton};
-use glam::{Quat, Vec3};
+use glam::{DVec3, Quat, Vec3};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -100,8 +101,15 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
     })
 }
 
+/// Finite and within ±[`MAX_MAGNITUDE`] (1e9), the bound a BVH file's
+/// numbers keep: past it, forward kinematics and leg IK overflow.
 fn finite3(v: Vec3) -> bool {
-    v.is_finite()
+    v.is_finite() && f64::from(v.abs().max_element()) <= MAX_MAGNITUDE
+}
+
+/// [`finite3`] for an f64 position.
+fn finite_d3(v: DVec3) -> bool {
+    v.is_finite() && v.abs().max_element() <= MAX_MAGNITUDE
 }
 
 fn skeleton(s: SkeletonData) -> Result<Skeleton, Invalid> {
@@ -121,7 +129,7 @@ fn skeleton(s: SkeletonData) -> Result<Skeleton, Invalid> {
         })?;
     }
     ensure(s.offsets.0.iter().copied().all(finite3), || {
-        "a joint offset is not finite".into()
+        "a joint offset is not finite within ±1e9".into()
     })?;
     let end_sites = s
         .end_sites
@@ -129,7 +137,9 @@ fn skeleton(s: SkeletonData) -> Result<Skeleton, Invalid> {
         .map(|(parent, offset)| {
             let offset = Vec3::from_array(offset);
             in_range(parent, n, "end site parent")?;
-            ensure(offset.is_finite(), || "an end site is not finite".into())?;
+            ensure(finite3(offset), || {
+                "an end site is not finite within ±1e9".into()
+            })?;
             Ok(EndSite { parent, offset })
         })
         .collect::<Result<Vec<_>, Invalid>>()?;
@@ -170,7 +180,7 @@ fn unit(q: &Quat) -> bool {
 fn root_frames_finite(frames: &[RootFrame]) -> bool {
     frames
         .iter()
-        .all(|f| f.origin.is_finite() && f.yaw.is_finite())
+        .all(|f| finite_d3(f.origin) && f.yaw.is_finite())
 }
 
 fn clip(c: ClipRecord, skeleton: &Arc<Skeleton>, tick_rate: f64) -> Result<ClipData, Invalid> {
@@ -183,15 +193,15 @@ fn clip(c: ClipRecord, skeleton: &Arc<Skeleton>, tick_rate: f64) -> Result<ClipD
     ensure((c.frame_time * tick_rate - 1.0).abs() < 1e-3, || {
         bad("its frame time is not one tick")
     })?;
-    ensure(c.root_positions.0.iter().all(|p| p.is_finite()), || {
-        bad("a root position is not finite")
+    ensure(c.root_positions.0.iter().copied().all(finite_d3), || {
+        bad("a root position is not finite within ±1e9")
     })?;
     ensure(c.rotations.0.iter().all(unit), || {
         bad("a rotation is not a finite unit quaternion")
     })?;
     if let Some(t) = &c.translations {
         ensure(t.0.iter().copied().all(finite3), || {
-            bad("a translation is not finite")
+            bad("a translation is not finite within ±1e9")
         })?;
     }
     ensure(
@@ -200,7 +210,7 @@ fn clip(c: ClipRecord, skeleton: &Arc<Skeleton>, tick_rate: f64) -> Result<ClipD
     )?;
     ensure(
         root_frames_finite(&c.root_frames.0) && root_frames_finite(&c.deltas.0),
-        || bad("a root frame is not finite"),
+        || bad("a root frame is not finite within ±1e9"),
     )?;
     let clip = Clip::new(
         Arc::clone(skeleton),
@@ -510,12 +520,21 @@ fn foot_locking(
         .into_iter()
         .map(|k| foot(k, skeleton))
         .collect::<Result<Vec<_>, _>>()?;
-    let numbers = [f.release_distance, f.reach, f.blend_out];
-    ensure(numbers.iter().all(|v| v.is_finite() && *v > 0.0), || {
-        "a foot-locking distance or time is not positive".into()
-    })?;
+    // The states file's own ranges (`foot_contacts`).
+    let ranges = [
+        (f.release_distance, 10.0),
+        (f.reach, 1.0),
+        (f.blend_out, 10.0),
+    ];
     ensure(
-        f.floors.len() == feet.len() && f.floors.iter().all(|v| v.is_finite()),
+        ranges.iter().all(|&(v, most)| v > 0.0 && v <= most) && f.reach >= 0.5,
+        || "a foot-locking distance or time is out of its range".into(),
+    )?;
+    ensure(
+        f.floors.len() == feet.len()
+            && f.floors
+                .iter()
+                .all(|v| v.is_finite() && f64::from(v.abs()) <= MAX_MAGNITUDE),
         || "the feet's floors disagree with the feet".into(),
     )?;
     ensure(f.contacts.len() == clips.len(), || {

@@ -93,6 +93,17 @@ fn clip_arrays_must_agree_with_the_frames_and_be_finite_units() {
     refused("root position is not finite", |b| {
         b.clips[1].root_positions.0[2].y = f64::INFINITY;
     });
+    // Finite but past a BVH file's ±1e9: FK overflowed to an infinite root
+    // (found by the `baked` fuzz target).
+    refused("root position is not finite within ±1e9", |b| {
+        b.clips[1].root_positions.0[2].y = 1e30;
+    });
+    refused("a joint offset is not finite within ±1e9", |b| {
+        b.skeleton.offsets.0[1].x = 3e38;
+    });
+    refused("root frame is not finite within ±1e9", |b| {
+        b.clips[0].deltas.0[0].origin.z = -1e12;
+    });
     refused("rotations for", |b| {
         b.clips[0].rotations.0.pop();
     });
