@@ -3,8 +3,8 @@
 //! refuse them); the other half get a valid header put in front, so that
 //! the payload decoder and the structure checks see every payload the
 //! fuzzer makes. A bake that reads runs a controller for a few hundred ticks
-//! with finite output and unit quaternions, and bakes again to the same
-//! bytes.
+//! with finite output and unit quaternions, and a bake of it reads and bakes
+//! to itself.
 #![no_main]
 
 use clipgraph::fk::ModelPose;
@@ -48,10 +48,15 @@ fuzz_target!(|data: &[u8]| {
             return;
         }
     };
+    // The payload may spell a value another way (postcard varints, say),
+    // so a bake read back need not be these bytes; but baked again it reads,
+    // and bakes to itself.
+    let once = def.to_baked_bytes();
+    let again = Definition::from_baked_bytes(&once).expect("a re-baked definition reads");
     assert_eq!(
-        def.to_baked_bytes(),
-        bytes,
-        "a bake read back bakes to other bytes"
+        again.to_baked_bytes(),
+        once,
+        "a re-baked definition changed"
     );
     let mut c = Controller::new(Arc::new(def));
     let mut model = ModelPose::new(c.skeleton().len());
