@@ -15,7 +15,6 @@ use glam::Vec2;
 use proptest::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::{Arc, OnceLock};
 
 fn root() -> PathBuf {
@@ -269,25 +268,13 @@ proptest! {
     }
 }
 
-fn clipgraph_cli(args: &[&std::ffi::OsStr]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_clipgraph"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 #[test]
 fn cli_bake_then_replay_prints_the_ron_hash() {
     let dir = tempfile::tempdir().unwrap();
     let states = root().join("states/locomotion.ron");
     let baked = dir.path().join("locomotion.cgb");
     let trace = root().join("tests/traces/walk_run.ron");
-    let (code, out, err) = clipgraph_cli(&[
+    let (code, out, err) = common::run_cli(&[
         "bake".as_ref(),
         states.as_os_str(),
         "-o".as_ref(),
@@ -305,13 +292,13 @@ fn cli_bake_then_replay_prints_the_ron_hash() {
             trace.as_os_str(),
             "--hash".as_ref(),
         ];
-        let (code, out, err) = clipgraph_cli(&args);
+        let (code, out, err) = common::run_cli(&args);
         assert_eq!(code, 0, "{err}");
         out
     };
     assert_eq!(replay_hash(&baked), replay_hash(&states));
     assert_eq!(replay_hash(&baked).trim(), "hash: 208de52e0a44a928");
-    let (code, out, err) = clipgraph_cli(&["check".as_ref(), baked.as_os_str()]);
+    let (code, out, err) = common::run_cli(&["check".as_ref(), baked.as_os_str()]);
     assert_eq!(code, 0, "{err}");
     assert!(
         out.contains("ok, 22 joints, 60 Hz, initial state \"idle\""),
@@ -323,7 +310,7 @@ fn cli_bake_then_replay_prints_the_ron_hash() {
     bytes[middle] ^= 1;
     std::fs::write(&baked, bytes).unwrap();
     let args = ["replay".as_ref(), baked.as_os_str(), trace.as_os_str()];
-    let (code, _, err) = clipgraph_cli(&args);
+    let (code, _, err) = common::run_cli(&args);
     assert_eq!(code, 1);
     assert!(
         err.contains(&format!("{}: the baked file is corrupt", baked.display())),

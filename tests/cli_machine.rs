@@ -1,22 +1,11 @@
 //! `clipgraph check` and `clipgraph replay` on the project's own controller.
 
+mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn clipgraph(args: &[&std::ffi::OsStr]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_clipgraph"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 fn os(p: &Path) -> &std::ffi::OsStr {
@@ -26,7 +15,7 @@ fn os(p: &Path) -> &std::ffi::OsStr {
 #[test]
 fn check_prints_states_transitions_and_best_costs() {
     let states = root().join("states/locomotion.ron");
-    let (code, out, err) = clipgraph(&["check".as_ref(), os(&states)]);
+    let (code, out, err) = common::run_cli(&["check".as_ref(), os(&states)]);
     assert_eq!(code, 0, "{err}");
     assert!(
         out.contains("ok, 22 joints, 60 Hz, initial state \"idle\""),
@@ -57,7 +46,7 @@ fn replay_writes_motion_timeline_and_hash() {
     let (bvh, json) = (dir.path().join("out.bvh"), dir.path().join("timeline.json"));
     let states = root().join("states/locomotion.ron");
     let trace = root().join("tests/traces/walk_run.ron");
-    let (code, out, err) = clipgraph(&[
+    let (code, out, err) = common::run_cli(&[
         "replay".as_ref(),
         os(&states),
         os(&trace),
@@ -73,7 +62,7 @@ fn replay_writes_motion_timeline_and_hash() {
         "{out}"
     );
     // --hash prints the same line alone.
-    let (_, only, _) = clipgraph(&[
+    let (_, only, _) = common::run_cli(&[
         "replay".as_ref(),
         os(&states),
         os(&trace),
@@ -137,7 +126,7 @@ fn replay_rejects_unknown_buttons_in_traces() {
     let trace = dir.path().join("t.ron");
     std::fs::write(&trace, "Trace(tick_rate: 60, ticks: 10, events: [(tick: 0, stick: (0.0, 1.0), buttons: [\"jump\"])])").unwrap();
     let states = root().join("states/locomotion.ron");
-    let (code, _, err) = clipgraph(&["replay".as_ref(), os(&states), os(&trace)]);
+    let (code, _, err) = common::run_cli(&["replay".as_ref(), os(&states), os(&trace)]);
     assert_eq!(code, 1);
     assert!(
         err.contains("unknown button \"jump\"; the states file binds: run"),
@@ -179,7 +168,7 @@ fn replay_hash_is_the_same_on_glibcs_fma_and_sse2_paths() {
 #[ignore = "needs ../shared/mocap"]
 fn check_prints_only_pairs_the_controller_could_pick() {
     let states = Path::new(env!("CARGO_MANIFEST_DIR")).join("states/games105.ron");
-    let (code, out, err) = clipgraph(&[os(Path::new("check")), os(&states)]);
+    let (code, out, err) = common::run_cli(&[os(Path::new("check")), os(&states)]);
     assert_eq!(code, 0, "{err}");
     let def = clipgraph::machine::load::load(&states).unwrap();
     let mut self_pairs = 0;

@@ -4,12 +4,12 @@
 //! files; states files on glTF clips; the CLI's refusal of output formats
 //! it has no writer for.
 
+mod common;
 use clipgraph::Clip;
 use clipgraph::fk::{ModelPose, clip_frame_to_model};
 use clipgraph::gltf::{self, WriteOptions};
 use clipgraph::units::guess;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -250,18 +250,6 @@ fn broken_files_give_errors_naming_the_file() {
     assert!(missing.contains("none.glb"), "{missing}");
 }
 
-fn clipgraph_cli(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_clipgraph"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 #[test]
 fn outputs_without_a_writer_are_usage_errors() {
     let dir = tempfile::tempdir().unwrap();
@@ -285,7 +273,7 @@ fn outputs_without_a_writer_are_usage_errors() {
             ],
         ];
         for args in runs {
-            let (code, _, err) = clipgraph_cli(&args);
+            let (code, _, err) = common::run_cli(&args);
             assert_eq!(code, 2, "{args:?}: {err}");
             assert!(
                 err.contains(&format!(".{ext}")) && err.contains(".glb"),
@@ -295,7 +283,7 @@ fn outputs_without_a_writer_are_usage_errors() {
         }
     }
     let bare = dir.path().join("noext");
-    let (code, _, err) = clipgraph_cli(&["convert", walk, "-o", bare.to_str().unwrap()]);
+    let (code, _, err) = common::run_cli(&["convert", walk, "-o", bare.to_str().unwrap()]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("no extension"), "{err}");
 }
@@ -305,7 +293,7 @@ fn convert_writes_glb_that_fk_and_inspect_read() {
     let dir = tempfile::tempdir().unwrap();
     let source = root().join("assets/run.bvh");
     let glb = dir.path().join("run.glb");
-    let (code, _, err) = clipgraph_cli(&[
+    let (code, _, err) = common::run_cli(&[
         "convert",
         source.to_str().unwrap(),
         "-o",
@@ -313,12 +301,12 @@ fn convert_writes_glb_that_fk_and_inspect_read() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(std::fs::read(&glb).unwrap().starts_with(b"glTF"));
-    let (code, json, err) = clipgraph_cli(&["inspect", glb.to_str().unwrap(), "--json"]);
+    let (code, json, err) = common::run_cli(&["inspect", glb.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{err}");
     assert!(json.contains("\"unit_guess\": \"metres\""), "{json}");
-    let (_, a, _) = clipgraph_cli(&["fk", source.to_str().unwrap(), "--frames", "3..4"]);
+    let (_, a, _) = common::run_cli(&["fk", source.to_str().unwrap(), "--frames", "3..4"]);
     let (code, b, err) =
-        clipgraph_cli(&["fk", &format!("{}#run", glb.display()), "--frames", "3..4"]);
+        common::run_cli(&["fk", &format!("{}#run", glb.display()), "--frames", "3..4"]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(a.lines().count(), b.lines().count());
     for (la, lb) in a.lines().zip(b.lines()).skip(1) {
@@ -335,7 +323,7 @@ fn convert_writes_glb_that_fk_and_inspect_read() {
 /// Reads a replay's `-o` output.
 fn replay_clip(states: &Path, out: &Path) -> Clip {
     let trace = root().join("tests/traces/walk_run.ron");
-    let (code, _, err) = clipgraph_cli(&[
+    let (code, _, err) = common::run_cli(&[
         "replay",
         states.to_str().unwrap(),
         trace.to_str().unwrap(),

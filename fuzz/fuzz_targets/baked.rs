@@ -7,11 +7,9 @@
 //! to itself.
 #![no_main]
 
-use clipgraph::fk::ModelPose;
-use clipgraph::machine::{Controller, Definition, FORMAT_VERSION};
-use clipgraph_fuzz::{check_controller, scripted_input};
+use clipgraph::machine::{Definition, FORMAT_VERSION};
+use clipgraph_fuzz::run_scripted;
 use libfuzzer_sys::fuzz_target;
-use std::sync::Arc;
 
 /// Ticks run on a bake that reads.
 const TICKS: usize = 200;
@@ -58,12 +56,5 @@ fuzz_target!(|data: &[u8]| {
         once,
         "a re-baked definition changed"
     );
-    let mut c = Controller::new(Arc::new(def));
-    let mut model = ModelPose::new(c.skeleton().len());
-    check_controller(&c, &mut model);
-    for t in 0..TICKS {
-        c.tick(&scripted_input(t));
-        check_controller(&c, &mut model);
-        c.clear_events();
-    }
+    run_scripted(def, TICKS);
 });

@@ -5,12 +5,9 @@
 //! with finite output and unit quaternions.
 #![no_main]
 
-use clipgraph::fk::ModelPose;
-use clipgraph::machine::Controller;
 use clipgraph::machine::load::load_source_with;
-use clipgraph_fuzz::{LOAD_OPTIONS, check_controller, fixture_states_path, scripted_input};
+use clipgraph_fuzz::{LOAD_OPTIONS, fixture_states_path, run_scripted};
 use libfuzzer_sys::fuzz_target;
-use std::sync::Arc;
 
 /// Ticks run on a definition that loads.
 const TICKS: usize = 300;
@@ -33,12 +30,5 @@ fuzz_target!(|data: &[u8]| {
             return;
         }
     };
-    let mut c = Controller::new(Arc::new(def));
-    let mut model = ModelPose::new(c.skeleton().len());
-    check_controller(&c, &mut model);
-    for t in 0..TICKS {
-        c.tick(&scripted_input(t));
-        check_controller(&c, &mut model);
-        c.clear_events();
-    }
+    run_scripted(def, TICKS);
 });

@@ -81,6 +81,19 @@ pub fn check_controller(c: &Controller, model: &mut ModelPose) {
     }
 }
 
+/// Runs a controller of `def` for `ticks` ticks of [`scripted_input`],
+/// checking what it shows before the first tick and after every one.
+pub fn run_scripted(def: Definition, ticks: usize) {
+    let mut c = Controller::new(Arc::new(def));
+    let mut model = ModelPose::new(c.skeleton().len());
+    check_controller(&c, &mut model);
+    for t in 0..ticks {
+        c.tick(&scripted_input(t));
+        check_controller(&c, &mut model);
+        c.clear_events();
+    }
+}
+
 /// The input of tick `t` of a fixed, varied script: the stick goes round
 /// at changing strength, and the buttons toggle in turn.
 pub fn scripted_input(t: usize) -> InputFrame {

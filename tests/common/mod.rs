@@ -208,3 +208,17 @@ pub fn assert_costs_are_window_minima(c: &Controller, out: &ReplayOutput) -> usi
     }
     checked
 }
+
+/// Runs the `clipgraph` binary with `args`: its exit code, stdout and
+/// stderr.
+pub fn run_cli<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_clipgraph"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
