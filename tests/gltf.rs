@@ -189,6 +189,39 @@ fn clips_of_another_skeleton_are_refused_by_the_writer() {
 
 /// Every prefix of a valid file, and a few corruptions, read to an error
 /// that names the file; none panics.
+/// Unknown enum values are errors, not panics: the `gltf` crate's own
+/// validation refuses most, and the reader the one it lets through and then
+/// panics on, a channel's target path (found by the `gltf` fuzz target).
+#[test]
+fn unknown_enum_values_are_errors_not_panics() {
+    let idle = clipgraph::bvh::read_file(root().join("assets/idle.bvh")).unwrap();
+    let text = gltf::to_gltf(&[("idle", &idle)], &WriteOptions::default()).unwrap();
+    for (from, to, words) in [
+        (
+            "\"path\":\"rotation\"",
+            "\"path\":\"spin\"",
+            "unknown target path",
+        ),
+        (
+            "\"interpolation\":\"LINEAR\"",
+            "\"interpolation\":\"WOBBLY\"",
+            "Invalid value",
+        ),
+        ("\"type\":\"VEC4\"", "\"type\":\"VEC5\"", "Invalid value"),
+    ] {
+        assert!(text.contains(from), "the writer wrote no {from}");
+        let broken = text.replacen(from, to, 1);
+        let err = match gltf::parse(broken.as_bytes(), "broken.gltf", None) {
+            Ok(_) => panic!("{to} was read"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            err.contains("broken.gltf") && err.contains(words),
+            "{to}: {err}"
+        );
+    }
+}
+
 #[test]
 fn broken_files_give_errors_naming_the_file() {
     let walk = clipgraph::bvh::read_file(root().join("assets/idle.bvh")).unwrap();

@@ -61,6 +61,34 @@ pub fn read_animation(path: impl AsRef<Path>) -> Result<NamedClip, GltfError> {
     }
 }
 
+/// Refuses the unknown enum values (`Checked::Invalid`) that the `gltf`
+/// crate's accessors would panic on. Its validation lets a channel's target
+/// path through (found by the `gltf` fuzz target); the others are checked
+/// here too, so that the reader does not lean on which ones it validates.
+fn check_enums(root: &gltf::json::Root) -> Result<(), String> {
+    use gltf::json::validation::Checked;
+    for (a, animation) in root.animations.iter().enumerate() {
+        for (c, channel) in animation.channels.iter().enumerate() {
+            if matches!(channel.target.path, Checked::Invalid) {
+                return Err(format!("animation {a}, channel {c}: unknown target path"));
+            }
+        }
+        for (k, sampler) in animation.samplers.iter().enumerate() {
+            if matches!(sampler.interpolation, Checked::Invalid) {
+                return Err(format!("animation {a}, sampler {k}: unknown interpolation"));
+            }
+        }
+    }
+    for (k, accessor) in root.accessors.iter().enumerate() {
+        if matches!(accessor.component_type, Checked::Invalid)
+            || matches!(accessor.type_, Checked::Invalid)
+        {
+            return Err(format!("accessor {k}: unknown component or element type"));
+        }
+    }
+    Ok(())
+}
+
 /// Reads every animation of glTF data (JSON or binary). `path` names the
 /// data in errors; `base` is the folder that relative buffer URIs are read
 /// from (none: such buffers are an error). At least one clip comes back.
@@ -71,6 +99,7 @@ pub fn parse(bytes: &[u8], path: &str, base: Option<&Path>) -> Result<Vec<NamedC
     };
     check_container(bytes).map_err(format)?;
     let gltf = Gltf::from_slice(bytes).map_err(|e| format(e.to_string()))?;
+    check_enums(gltf.document.as_json()).map_err(format)?;
     let buffers = load_buffers(&gltf, base).map_err(format)?;
     let unsupported = |message: String| GltfError::Unsupported {
         path: path.to_string(),
