@@ -189,11 +189,12 @@ fn clips_of_another_skeleton_are_refused_by_the_writer() {
 
 /// Every prefix of a valid file, and a few corruptions, read to an error
 /// that names the file; none panics.
-/// Unknown enum values are errors, not panics: the `gltf` crate's own
-/// validation refuses most, and the reader the one it lets through and then
-/// panics on, a channel's target path (found by the `gltf` fuzz target).
+/// Unknown enum values and indices past their arrays are errors, not
+/// panics: the `gltf` crate's own validation refuses most, and the reader
+/// those it lets through and then panics on, a channel's target path and
+/// target node (found by the `gltf` fuzz target).
 #[test]
-fn unknown_enum_values_are_errors_not_panics() {
+fn unknown_values_and_stray_indices_are_errors_not_panics() {
     let idle = clipgraph::bvh::read_file(root().join("assets/idle.bvh")).unwrap();
     let text = gltf::to_gltf(&[("idle", &idle)], &WriteOptions::default()).unwrap();
     for (from, to, words) in [
@@ -208,6 +209,7 @@ fn unknown_enum_values_are_errors_not_panics() {
             "Invalid value",
         ),
         ("\"type\":\"VEC4\"", "\"type\":\"VEC5\"", "Invalid value"),
+        ("\"node\":1,", "\"node\":9999,", "node 9999 is past"),
     ] {
         assert!(text.contains(from), "the writer wrote no {from}");
         let broken = text.replacen(from, to, 1);

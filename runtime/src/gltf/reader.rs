@@ -61,22 +61,46 @@ pub fn read_animation(path: impl AsRef<Path>) -> Result<NamedClip, GltfError> {
     }
 }
 
-/// Refuses the unknown enum values (`Checked::Invalid`) that the `gltf`
-/// crate's accessors would panic on. Its validation lets a channel's target
-/// path through (found by the `gltf` fuzz target); the others are checked
-/// here too, so that the reader does not lean on which ones it validates.
+/// Refuses what the `gltf` crate's accessors would panic on: unknown enum
+/// values (`Checked::Invalid`) and indices past their arrays. Its
+/// validation lets a channel's target path and target node through (both
+/// found by the `gltf` fuzz target); the rest are checked here too, so that
+/// the reader does not lean on which ones it validates.
 fn check_enums(root: &gltf::json::Root) -> Result<(), String> {
     use gltf::json::validation::Checked;
+    let within = |what: String, index: usize, len: usize| {
+        if index < len {
+            Ok(())
+        } else {
+            Err(format!("{what} {index} is past the {len} there are"))
+        }
+    };
+    let (nodes, accessors) = (root.nodes.len(), root.accessors.len());
     for (a, animation) in root.animations.iter().enumerate() {
         for (c, channel) in animation.channels.iter().enumerate() {
             if matches!(channel.target.path, Checked::Invalid) {
                 return Err(format!("animation {a}, channel {c}: unknown target path"));
             }
+            let at = format!("animation {a}, channel {c}:");
+            within(format!("{at} node"), channel.target.node.value(), nodes)?;
+            let samplers = animation.samplers.len();
+            within(format!("{at} sampler"), channel.sampler.value(), samplers)?;
         }
         for (k, sampler) in animation.samplers.iter().enumerate() {
             if matches!(sampler.interpolation, Checked::Invalid) {
                 return Err(format!("animation {a}, sampler {k}: unknown interpolation"));
             }
+            let at = format!("animation {a}, sampler {k}:");
+            within(
+                format!("{at} input accessor"),
+                sampler.input.value(),
+                accessors,
+            )?;
+            within(
+                format!("{at} output accessor"),
+                sampler.output.value(),
+                accessors,
+            )?;
         }
     }
     for (k, accessor) in root.accessors.iter().enumerate() {
@@ -84,6 +108,46 @@ fn check_enums(root: &gltf::json::Root) -> Result<(), String> {
             || matches!(accessor.type_, Checked::Invalid)
         {
             return Err(format!("accessor {k}: unknown component or element type"));
+        }
+        if let Some(view) = accessor.buffer_view {
+            let views = root.buffer_views.len();
+            within(format!("accessor {k}: buffer view"), view.value(), views)?;
+        }
+    }
+    for (k, view) in root.buffer_views.iter().enumerate() {
+        let buffers = root.buffers.len();
+        within(
+            format!("buffer view {k}: buffer"),
+            view.buffer.value(),
+            buffers,
+        )?;
+    }
+    for (k, node) in root.nodes.iter().enumerate() {
+        for child in node.children.iter().flatten() {
+            within(format!("node {k}: child"), child.value(), nodes)?;
+        }
+        if let Some(skin) = node.skin {
+            within(format!("node {k}: skin"), skin.value(), root.skins.len())?;
+        }
+    }
+    for (k, skin) in root.skins.iter().enumerate() {
+        for joint in &skin.joints {
+            within(format!("skin {k}: joint"), joint.value(), nodes)?;
+        }
+        if let Some(m) = skin.inverse_bind_matrices {
+            within(
+                format!("skin {k}: inverse bind matrices"),
+                m.value(),
+                accessors,
+            )?;
+        }
+        if let Some(top) = skin.skeleton {
+            within(format!("skin {k}: skeleton"), top.value(), nodes)?;
+        }
+    }
+    for (k, scene) in root.scenes.iter().enumerate() {
+        for n in &scene.nodes {
+            within(format!("scene {k}: node"), n.value(), nodes)?;
         }
     }
     Ok(())
