@@ -66,7 +66,7 @@ pub fn read_animation(path: impl AsRef<Path>) -> Result<NamedClip, GltfError> {
 /// validation lets a channel's target path and target node through (both
 /// found by the `gltf` fuzz target); the rest are checked here too, so that
 /// the reader does not lean on which ones it validates.
-fn check_enums(root: &gltf::json::Root) -> Result<(), String> {
+fn check_references(root: &gltf::json::Root) -> Result<(), String> {
     use gltf::json::validation::Checked;
     let within = |what: String, index: usize, len: usize| {
         if index < len {
@@ -163,7 +163,7 @@ pub fn parse(bytes: &[u8], path: &str, base: Option<&Path>) -> Result<Vec<NamedC
     };
     check_container(bytes).map_err(format)?;
     let gltf = Gltf::from_slice(bytes).map_err(|e| format(e.to_string()))?;
-    check_enums(gltf.document.as_json()).map_err(format)?;
+    check_references(gltf.document.as_json()).map_err(format)?;
     let buffers = load_buffers(&gltf, base).map_err(format)?;
     let unsupported = |message: String| GltfError::Unsupported {
         path: path.to_string(),
