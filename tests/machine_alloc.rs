@@ -87,6 +87,28 @@ fn ticks_never_allocate() {
     assert!(events > 50, "only {events} events");
     assert_eq!(count, 0, "tick allocated {count} times");
 
+    // A blend space (walk to run on the stick), swept up and down, turning.
+    let blend =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/states/blend_locomotion.ron");
+    let mut b = Controller::load(blend).unwrap();
+    let sweep: Vec<InputFrame> = (0..1200)
+        .map(|t| {
+            let a = t as f32 / 150.0;
+            let m = if t % 400 < 350 {
+                0.5 + 0.5 * a.sin().abs()
+            } else {
+                0.0
+            };
+            InputFrame {
+                stick: glam::Vec2::new(a.cos(), 1.0).normalize() * m,
+                ..InputFrame::default()
+            }
+        })
+        .collect();
+    let (count, events) = allocations_in_ticks(&mut b, &sweep);
+    assert!(events > 5, "only {events} events");
+    assert_eq!(count, 0, "a blend-space tick allocated {count} times");
+
     // A caller that never clears the log: it fills, then counts what it drops.
     let mut ticks = 0;
     COUNTING.store(true, Ordering::SeqCst);

@@ -4,6 +4,7 @@
 //! shared, so many characters can run one definition.
 
 use super::bindings::Bindings;
+use super::blend_space::BlendSpace;
 use super::clip_source::ClipSource;
 use super::condition::Condition;
 use super::diagnostics::LoadErrors;
@@ -100,14 +101,30 @@ impl BlendSpec {
 pub struct State {
     /// Its name.
     pub name: String,
-    /// The clip it plays (index into [`Definition::clips`]).
+    /// The clip it plays (index into [`Definition::clips`]); in a
+    /// blend-space state, its first member.
     pub clip: usize,
+    /// The blend space it plays instead of one clip, if it does.
+    pub blend: Option<BlendSpace>,
     /// Playback speed.
     pub speed: f32,
     /// Whether root motion moves the character.
     pub root_motion: bool,
     /// Whether the stick turns the character.
     pub steer: bool,
+}
+
+impl State {
+    /// Every clip the state can show: its blend space's members, or its
+    /// clip.
+    pub fn clips(&self) -> impl Iterator<Item = usize> + '_ {
+        let members = self
+            .blend
+            .iter()
+            .flat_map(|s| s.members.iter().map(|m| m.clip));
+        let single = self.blend.is_none().then_some(self.clip);
+        members.chain(single)
+    }
 }
 
 /// One transition, compiled.

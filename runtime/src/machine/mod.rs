@@ -60,6 +60,7 @@
 //! replay).
 
 pub mod bindings;
+pub mod blend_space;
 mod builder;
 mod definition;
 pub mod input;
@@ -79,7 +80,9 @@ pub use bake::{BakeError, BakeErrorKind, EXTENSION as BAKED_EXTENSION, FORMAT_VE
 pub use bindings::Bindings;
 pub use builder::{DefinitionBuilder, When};
 pub use clip_source::{ClipSource, FileClips};
-pub use controller::{Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, TransitionInFlight};
+pub use controller::{
+    BlendPlayback, Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, TransitionInFlight,
+};
 pub use definition::{
     BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Parameter, ParameterSource, State,
     Transition,

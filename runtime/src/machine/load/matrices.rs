@@ -12,11 +12,12 @@ use crate::similarity::SimilarityMatrix;
 pub fn pairs(clips: usize, states: &[State], transitions: &[Transition]) -> Vec<(usize, usize)> {
     let mut needed = vec![false; clips * clips];
     for t in transitions {
-        let target = states[t.to].clip;
-        for (s, state) in states.iter().enumerate() {
-            let leaves = t.from.map_or(s != t.to, |f| f == s);
-            if leaves {
-                needed[state.clip * clips + target] = true;
+        for target in states[t.to].clips() {
+            for (s, state) in states.iter().enumerate() {
+                let leaves = t.from.map_or(s != t.to, |f| f == s);
+                for source in state.clips().filter(|_| leaves) {
+                    needed[source * clips + target] = true;
+                }
             }
         }
     }

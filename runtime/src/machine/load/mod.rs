@@ -23,6 +23,7 @@
 //! `machine::tick`.
 
 pub(super) mod bake;
+mod blend_spaces;
 pub(super) mod clip_source;
 pub(super) mod clips;
 pub(super) mod diagnostics;
@@ -216,7 +217,7 @@ pub fn load_source_from(
     let bindings = check_bindings(&mut r, &file);
     let parameters = check_parameters(&mut r, &file, &bindings);
     let state_index = NameIndex::of(&file.states);
-    let states = check_states(&mut r, &file, &clips);
+    let states = check_states(&mut r, &file, &clips, &parameters);
     always_cycles(&mut r, &file, &state_index);
     let initial = find(&mut r, "state", &file.initial, (&file.states, &state_index));
     let transitions = check_transitions(
@@ -402,12 +403,11 @@ fn first_transition_using(
 ) -> Option<usize> {
     transitions
         .iter()
-        .filter(|t| states[t.to].clip == b)
+        .filter(|t| states[t.to].clips().any(|c| c == b))
         .filter(|t| {
-            states
-                .iter()
-                .enumerate()
-                .any(|(s, state)| state.clip == a && t.from.map_or(s != t.to, |f| f == s))
+            states.iter().enumerate().any(|(s, state)| {
+                state.clips().any(|c| c == a) && t.from.map_or(s != t.to, |f| f == s)
+            })
         })
         .map(|t| t.index)
         .min()
@@ -712,18 +712,19 @@ fn check_parameters(
         .collect()
 }
 
-/// Compiles the states: their clips exist and their speeds are positive.
+/// Compiles the states: their clips (or blend spaces) exist and their
+/// speeds are positive.
 fn check_states(
     r: &mut Reporter<'_>,
     file: &ControllerFile,
     clips: &[Option<ClipData>],
+    parameters: &[Parameter],
 ) -> Vec<Option<State>> {
     let clip_index = NameIndex::of(&file.clips);
     file.states
         .0
         .iter()
         .map(|(name, def)| {
-            let clip = find(r, "clip", &def.clip, (&file.clips, &clip_index));
             let speed = def.speed.value;
             if !SPEEDS.contains(&speed) {
                 r.error(
@@ -735,10 +736,34 @@ fn check_states(
                     ),
                 );
             }
-            let clip = clip.filter(|&c| clips[c].is_some())?;
+            let (clip, blend) = match (&def.clip, &def.blend) {
+                (Some(clip), None) => (find(r, "clip", clip, (&file.clips, &clip_index))?, None),
+                (None, Some(space)) => {
+                    let space = blend_spaces::check(
+                        r,
+                        space,
+                        (&file.clips, &clip_index),
+                        clips,
+                        parameters,
+                    )?;
+                    (space.members.first()?.clip, Some(space))
+                }
+                _ => {
+                    r.error(
+                        name.offset,
+                        format!(
+                            "state \"{}\" must name either a `clip` or a `blend` space",
+                            name.value
+                        ),
+                    );
+                    return None;
+                }
+            };
+            clips[clip].as_ref()?;
             Some(State {
                 name: name.value.clone(),
                 clip,
+                blend,
                 speed,
                 root_motion: def.root_motion,
                 steer: def.steer.unwrap_or(def.root_motion),

@@ -136,12 +136,16 @@ pub enum ParameterDef {
     Button(Spanned<String>),
 }
 
-/// One state: a clip and how it plays.
+/// One state: a clip (or a blend space of clips) and how it plays.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StateDef {
-    /// The clip this state plays.
-    pub clip: Spanned<String>,
+    /// The clip this state plays; a state names a clip or a blend space.
+    #[serde(default)]
+    pub clip: Option<Spanned<String>>,
+    /// The blend space this state plays instead of one clip.
+    #[serde(default)]
+    pub blend: Option<BlendSpaceDef>,
     /// Playback speed (1 = as recorded).
     #[serde(default = "one_f32")]
     pub speed: Spanned<f32>,
@@ -153,6 +157,34 @@ pub struct StateDef {
     /// same as `root_motion`). Turn clips turn by themselves and say `false`.
     #[serde(default)]
     pub steer: Option<bool>,
+}
+
+/// A one-dimensional blend space: looping clips placed along a parameter,
+/// played in step (see [`crate::machine::blend_space`]).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlendSpaceDef {
+    /// The parameter that places the blend on the axis.
+    pub parameter: Spanned<String>,
+    /// The clips and where each sits on the axis, in ascending order.
+    pub clips: Vec<BlendMemberDef>,
+    /// The halflife, seconds, with which the blend follows the parameter.
+    #[serde(default = "default_smoothing")]
+    pub smoothing: Spanned<f32>,
+}
+
+/// One clip on a blend space's axis.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlendMemberDef {
+    /// The clip.
+    pub clip: Spanned<String>,
+    /// Its position on the axis.
+    pub at: Spanned<f32>,
+}
+
+fn default_smoothing() -> Spanned<f32> {
+    Spanned::bare(0.1)
 }
 
 fn one_f32() -> Spanned<f32> {

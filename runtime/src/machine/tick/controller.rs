@@ -54,7 +54,7 @@ use crate::machine::input::{InputFrame, apply_dead_zone};
 use crate::machine::layer::{Layer, write_neighbour_pose};
 use crate::machine::search::{SearchWindow, min_self_jump};
 use crate::machine::settle::Settler;
-use crate::machine::stack::{advance_layers, evaluate_stack};
+use crate::machine::stack::{advance_layers, evaluate_stack, write_layer};
 use crate::machine::steering::stick_yaw;
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
@@ -146,6 +146,8 @@ pub struct Controller {
     pose: Pose,
     previous: Pose,
     scratch: [Pose; 3],
+    /// A blend space's two clips, before they are blended.
+    members: [Pose; 2],
     source_motion: MotionState,
     target_motion: MotionState,
     events: Vec<Event>,
@@ -160,6 +162,22 @@ pub struct Controller {
     foot_events: Vec<FootEvent>,
     /// The root frame's motion over the last tick, in the frame it left.
     root_motion: RootFrame,
+}
+
+/// What a blend-space state is playing now: where on its axis, and each of
+/// the two clips blended at the shared phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlendPlayback {
+    /// The blend position (the parameter, smoothed).
+    pub position: f32,
+    /// The shared phase: segment index plus the fraction through it.
+    pub phase: f64,
+    /// The clip at or below the position and its frame position.
+    pub low: (usize, f64),
+    /// The clip above it and its frame position (the same clip at an end).
+    pub high: (usize, f64),
+    /// The weight of `high`.
+    pub weight: f32,
 }
 
 /// A foot touching down and being locked, or being let go.
@@ -188,7 +206,11 @@ impl Controller {
         let n = def.skeleton.len();
         let state = def.initial;
         let clip = def.states[state].clip;
-        let layer = Layer::new(state, clip, 0.0, RootFrame::IDENTITY);
+        let start = def.states[state]
+            .blend
+            .as_ref()
+            .map_or(0.0, |s| s.members[0].position);
+        let layer = Layer::enter(&def, (state, clip, 0.0), RootFrame::IDENTITY, start);
         let mut controller = Controller {
             settle: Settler::new(&def.skeleton),
             tick: 0,
@@ -204,6 +226,7 @@ impl Controller {
             pose: Pose::identity(n),
             previous: Pose::identity(n),
             scratch: [Pose::identity(n), Pose::identity(n), Pose::identity(n)],
+            members: [Pose::identity(n), Pose::identity(n)],
             source_motion: MotionState::new(n),
             target_motion: MotionState::new(n),
             events: Vec::with_capacity(EVENT_CAPACITY),
@@ -214,7 +237,8 @@ impl Controller {
             root_motion: RootFrame::IDENTITY,
             def,
         };
-        layer.write_pose(&controller.def.clips[clip], &mut controller.pose);
+        let [m0, m1] = &mut controller.members;
+        write_layer(&controller.def, &layer, (m0, m1), &mut controller.pose);
         controller.previous.clone_from(&controller.pose);
         controller.output.clone_from(&controller.pose);
         controller
@@ -226,6 +250,7 @@ impl Controller {
         let before = self.root_frame();
         std::mem::swap(&mut self.previous, &mut self.pose);
         self.update_parameters(&def, input);
+        self.follow_blend_parameter(&def);
         self.evaluate_transitions(&def);
         advance_layers(
             &def,
@@ -281,6 +306,26 @@ impl Controller {
         self.target_motion.move_rigidly(&by);
         self.settle.move_rigidly(&by);
         self.foot_locker.move_rigidly(&by);
+    }
+
+    /// The blend space the current state plays, if it plays one: the
+    /// position, phase and the two clips' frames (the top layer's).
+    #[must_use]
+    pub fn blend_playback(&self) -> Option<BlendPlayback> {
+        let top = self.top();
+        let space = self.def.states[top.state].blend.as_ref()?;
+        let w = space.weights(top.position);
+        let at = |k: usize| {
+            let m = &space.members[k];
+            (m.clip, m.sync.frame(top.phase))
+        };
+        Some(BlendPlayback {
+            position: top.position,
+            phase: top.phase,
+            low: at(w.low),
+            high: at(w.high),
+            weight: w.w,
+        })
     }
 
     /// The pose on screen: local joint transforms, with the root's world
@@ -455,7 +500,12 @@ impl Controller {
         } else {
             self.top().time.floor().min(last)
         };
-        let layer = Layer::new(state, clip, time, self.top().placement);
+        let layer = Layer::enter(
+            &def,
+            (state, clip, time),
+            self.top().placement,
+            self.blend_parameter(&def, state),
+        );
         let keep = Controller {
             tick: self.tick,
             turning: self.turning,
@@ -501,7 +551,8 @@ impl Controller {
                 &mut self.pose,
             );
         } else {
-            layer.write_pose(&def.clips[clip], &mut self.pose);
+            let [m0, m1] = &mut self.members;
+            write_layer(&def, &layer, (m0, m1), &mut self.pose);
             self.previous.copy_from(&self.pose);
             self.output.copy_from(&self.pose);
         }
@@ -614,7 +665,7 @@ impl Controller {
         let t = &def.transitions[index];
         let source = &def.clips[top.clip];
         let speed = def.states[self.state].speed;
-        let target_clip = def.states[t.to].clip;
+        let target_clip = self.target_clip(def, t.to);
         let last = source.frames() - 1;
         let first = first_frame_shown(top.time + f64::from(speed));
         // A clip that does not loop is not left from its last frame, where it
@@ -670,7 +721,8 @@ impl Controller {
     fn write_output(&mut self, def: &Definition) {
         let mut stack = std::mem::replace(&mut self.scratch[0], Pose::identity(0));
         let [_, a, b] = &mut self.scratch;
-        evaluate_stack(def, &mut self.layers[..self.layer_count], &mut stack, a, b);
+        let layers = &mut self.layers[..self.layer_count];
+        evaluate_stack(def, layers, (&mut stack, a, b), &mut self.members);
         self.settle.update(def.dt() as f32, &stack, &mut self.pose);
         self.scratch[0] = stack;
     }
@@ -684,7 +736,7 @@ impl Controller {
         let mut turning = self.turning;
         advance_layers(def, &mut layers[..count], self.stick, &mut turning);
         let [stack, a, b] = &mut self.scratch;
-        evaluate_stack(def, &mut layers[..count], stack, a, b);
+        evaluate_stack(def, &mut layers[..count], (stack, a, b), &mut self.members);
         if !self.settle.is_active() {
             return 0;
         }
@@ -701,7 +753,10 @@ impl Controller {
     /// 0, 1 and 2 (one frame late) rather than across the loop seam, which
     /// many loops do not close smoothly.
     fn fill_target_motion(&mut self, layer: &Layer) {
-        let def = &self.def;
+        let def = Arc::clone(&self.def);
+        if def.states[layer.state].blend.is_some() {
+            return self.fill_blend_target_motion(&def, layer);
+        }
         let data = &def.clips[layer.clip];
         let root_motion = def.states[layer.state].root_motion;
         let frame = layer.time as usize;
@@ -727,17 +782,88 @@ impl Controller {
         }
     }
 
+    /// [`Controller::fill_target_motion`] for a blend-space layer: the
+    /// blended pose one blended frame before, at, and one after the layer's
+    /// phase (its members' loops have no seam to avoid).
+    fn fill_blend_target_motion(&mut self, def: &Definition, layer: &Layer) {
+        let state = &def.states[layer.state];
+        let space = state.blend.as_ref().expect("a blend-space state");
+        let weights = space.weights(layer.position);
+        let mut after = *layer;
+        after.advance_blend(def, space, 1.0, state.root_motion);
+        // One frame back: the phase a frame earlier, placed so that playing
+        // that frame forward lands on the layer.
+        let mut before = *layer;
+        let (low, high) = (&space.members[weights.low], &space.members[weights.high]);
+        let seg = (layer.phase.floor() as usize).min(low.sync.segments() - 1);
+        let len = low.sync.segment_len(seg)
+            + (high.sync.segment_len(seg) - low.sync.segment_len(seg)) * f64::from(weights.w);
+        let segments = low.sync.segments() as f64;
+        before.phase = (layer.phase - 1.0 / len).rem_euclid(segments);
+        let mut probe = Layer {
+            placement: RootFrame::IDENTITY,
+            ..before
+        };
+        probe.advance_blend(def, space, 1.0, state.root_motion);
+        before.placement = layer.placement.compose(&probe.placement.inverse());
+        let dt = (def.dt() / f64::from(state.speed)) as f32;
+        let [b, c, a] = &mut self.scratch;
+        let [m0, m1] = &mut self.members;
+        write_layer(def, &before, (m0, m1), b);
+        write_layer(def, layer, (m0, m1), c);
+        write_layer(def, &after, (m0, m1), a);
+        self.target_motion.set_from_samples(b, c, a, dt);
+    }
+
+    /// The blend position a layer entering `state` starts at: its blend
+    /// parameter's value now (0 for a state without a blend space).
+    fn blend_parameter(&self, def: &Definition, state: usize) -> f32 {
+        def.states[state]
+            .blend
+            .as_ref()
+            .and_then(|s| self.parameters.get(s.parameter).copied())
+            .unwrap_or(0.0)
+    }
+
+    /// Moves the top layer's blend position towards its parameter, with the
+    /// blend space's smoothing.
+    fn follow_blend_parameter(&mut self, def: &Definition) {
+        let top = self.layer_count - 1;
+        let state = self.layers[top].state;
+        if let Some(space) = &def.states[state].blend {
+            let target = self.parameters[space.parameter];
+            let layer = &mut self.layers[top];
+            layer.position = space.follow(layer.position, target, def.dt() as f32);
+        }
+    }
+
+    /// The clip a search into `state` targets: its clip, or in a blend space
+    /// the member that would weigh most at the parameter's value now.
+    fn target_clip(&self, def: &Definition, state: usize) -> usize {
+        match &def.states[state].blend {
+            Some(space) => {
+                let w = space.weights(self.blend_parameter(def, state));
+                space.members[w.lead()].clip
+            }
+            None => def.states[state].clip,
+        }
+    }
+
     /// Starts a requested transition this tick: the output so far is the
     /// source's pose on screen.
     fn start_transition(&mut self, def: &Definition, requested: Event) {
         // The target's root frame lands on the current state's: the heading
         // the character walks along, not the sway of one step.
         let placement = self.top().placement;
-        let target = Layer::new(
-            requested.to,
-            requested.target_clip,
-            requested.target_frame as f64,
+        let target = Layer::enter(
+            def,
+            (
+                requested.to,
+                requested.target_clip,
+                requested.target_frame as f64,
+            ),
             placement,
+            self.blend_parameter(def, requested.to),
         );
         let full = self.layer_count == MAX_LAYERS;
         let blend = match requested.blend {
@@ -749,7 +875,8 @@ impl Controller {
                 self.layers[0] = target;
                 self.layer_count = 1;
                 self.settle.stop();
-                target.write_pose(&def.clips[target.clip], &mut self.pose);
+                let [m0, m1] = &mut self.members;
+                write_layer(def, &target, (m0, m1), &mut self.pose);
             }
             Some(BlendSpec::Crossfade { duration }) => {
                 let mut layer = target;

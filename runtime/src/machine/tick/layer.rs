@@ -13,7 +13,9 @@
 
 use crate::alignment::RootAlignment;
 use crate::blend::Crossfade;
-use crate::machine::definition::ClipData;
+use crate::blend::crossfade::blend_poses;
+use crate::machine::blend_space::{BlendSpace, Member, Weights};
+use crate::machine::definition::{ClipData, Definition};
 use crate::pose::Pose;
 use crate::root_frame::RootFrame;
 use crate::sampling::{Interp, Wrap, sample_frame};
@@ -33,6 +35,13 @@ pub struct Layer {
     pub fade: Option<Crossfade>,
     /// Whether the clip has reached its end (or wrapped) since it started.
     pub ended: bool,
+    /// In a blend-space state: the shared phase of its clips
+    /// ([`crate::machine::blend_space`]); `clip` and `time` then follow the
+    /// member that weighs most.
+    pub phase: f64,
+    /// In a blend-space state: the blend position on its axis (the
+    /// parameter, smoothed).
+    pub position: f32,
 }
 
 impl Layer {
@@ -46,7 +55,89 @@ impl Layer {
             placement,
             fade: None,
             ended: false,
+            phase: 0.0,
+            position: 0.0,
         }
+    }
+
+    /// A layer entering `state` at frame `time` of `clip`: in a blend-space
+    /// state at that clip's phase, blended at `position` (the parameter's
+    /// value), with `clip` and `time` moved to the member that weighs most
+    /// there; otherwise [`Layer::new`].
+    #[must_use]
+    pub fn enter(
+        def: &Definition,
+        (state, clip, time): (usize, usize, f64),
+        placement: RootFrame,
+        position: f32,
+    ) -> Layer {
+        let mut layer = Layer::new(state, clip, time, placement);
+        if let Some(space) = &def.states[state].blend {
+            let member = space.members.iter().find(|m| m.clip == clip);
+            layer.position = position;
+            layer.phase = member.unwrap_or(&space.members[0]).sync.phase(time);
+            layer.follow_lead(space, space.weights(position));
+        }
+        layer
+    }
+
+    /// Puts `clip` and `time` on the member that weighs most at the phase.
+    fn follow_lead(&mut self, space: &BlendSpace, weights: Weights) {
+        let lead = &space.members[weights.lead()];
+        self.clip = lead.clip;
+        self.time = lead.sync.frame(self.phase);
+    }
+
+    /// Plays a blend-space layer on `frames` blended frames: the phase moves
+    /// at the blended segment lengths and, with `root_motion`, the placement
+    /// by the two members' root motions over their own steps, blended.
+    pub fn advance_blend(
+        &mut self,
+        def: &Definition,
+        space: &BlendSpace,
+        frames: f64,
+        root_motion: bool,
+    ) {
+        let weights = space.weights(self.position);
+        let (phase, wrapped) = space.advance_phase(weights, self.phase, frames);
+        if root_motion {
+            let motion = |m: &Member| member_motion(&def.clips[m.clip], m, self.phase, phase);
+            let low = motion(&space.members[weights.low]);
+            let high = motion(&space.members[weights.high]);
+            let step = low.lerp(&high, f64::from(weights.w));
+            self.placement = self.placement.compose(&step);
+        }
+        self.phase = phase;
+        self.ended |= wrapped;
+        self.follow_lead(space, weights);
+    }
+
+    /// Writes a blend-space layer's pose into `out`: its two members at the
+    /// shared phase, each under the layer's placement, blended (`scratch`
+    /// holds the second). Allocation-free.
+    pub fn write_blend_pose(
+        &self,
+        def: &Definition,
+        space: &BlendSpace,
+        (scratch, second): (&mut Pose, &mut Pose),
+        out: &mut Pose,
+    ) {
+        let weights = space.weights(self.position);
+        let write = |m: &Member, to: &mut Pose| {
+            write_frame_pose(
+                &def.clips[m.clip],
+                m.sync.frame(self.phase),
+                &self.placement,
+                to,
+            );
+        };
+        if weights.w <= 0.0 || weights.low == weights.high {
+            write(&space.members[weights.low], out);
+            return;
+        }
+        write(&space.members[weights.low], scratch);
+        write(&space.members[weights.high], second);
+        blend_poses(scratch, second, weights.w, def.skeleton.hips(), out);
     }
 
     /// Plays on `frames` frames; with `root_motion`, the placement moves by
@@ -120,6 +211,16 @@ impl Layer {
     pub fn write_pose(&self, data: &ClipData, out: &mut Pose) {
         write_frame_pose(data, self.time, &self.placement, out);
     }
+}
+
+/// A member's root motion from one phase to the next, as a delta.
+fn member_motion(data: &ClipData, member: &Member, from: f64, to: f64) -> RootFrame {
+    let start = member.sync.frame(from);
+    let period = (data.frames() - 1) as f64;
+    let frames = (member.sync.frame(to) - start).rem_euclid(period);
+    let mut probe = Layer::new(0, member.clip, start, RootFrame::IDENTITY);
+    probe.step(data, frames, true);
+    probe.placement
 }
 
 /// `delta` composed with itself `times` times (rounded down; a count past

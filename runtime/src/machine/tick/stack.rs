@@ -22,11 +22,11 @@ pub(crate) fn advance_layers(
     let dt = def.dt() as f32;
     for layer in layers.iter_mut() {
         let state = &def.states[layer.state];
-        layer.advance(
-            &def.clips[layer.clip],
-            f64::from(state.speed),
-            state.root_motion,
-        );
+        let frames = f64::from(state.speed);
+        match &state.blend {
+            Some(space) => layer.advance_blend(def, space, frames, state.root_motion),
+            None => layer.advance(&def.clips[layer.clip], frames, state.root_motion),
+        }
     }
     if !def.states[layers[top].state].steer {
         *turning = 0.0;
@@ -48,17 +48,31 @@ pub(crate) fn advance_layers(
     }
 }
 
-/// Blends the layers bottom to top into `out`, advancing their fades.
+/// Writes one layer's pose into `out`: its clip, or its blend space's
+/// members blended (with `scratch` for them).
+pub(crate) fn write_layer(
+    def: &Definition,
+    layer: &Layer,
+    scratch: (&mut Pose, &mut Pose),
+    out: &mut Pose,
+) {
+    match &def.states[layer.state].blend {
+        Some(space) => layer.write_blend_pose(def, space, scratch, out),
+        None => layer.write_pose(&def.clips[layer.clip], out),
+    }
+}
+
+/// Blends the layers bottom to top into `out`, advancing their fades;
+/// `a` and `b` are scratch, and `members` hold a blend space's clips.
 pub(crate) fn evaluate_stack(
     def: &Definition,
     layers: &mut [Layer],
-    out: &mut Pose,
-    a: &mut Pose,
-    b: &mut Pose,
+    (out, a, b): (&mut Pose, &mut Pose, &mut Pose),
+    [m0, m1]: &mut [Pose; 2],
 ) {
-    layers[0].write_pose(&def.clips[layers[0].clip], out);
+    write_layer(def, &layers[0], (m0, m1), out);
     for layer in layers.iter_mut().skip(1) {
-        layer.write_pose(&def.clips[layer.clip], a);
+        write_layer(def, layer, (m0, m1), a);
         match layer.fade.as_mut() {
             Some(fade) => {
                 fade.update(def.dt() as f32, out, a, b);

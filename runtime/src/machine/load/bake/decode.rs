@@ -14,6 +14,7 @@ use crate::blend::{Crossfade, DeadBlend, Inertializer};
 use crate::bvh::MAX_MAGNITUDE;
 use crate::clip::Clip;
 use crate::machine::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource};
+use crate::machine::blend_space::{BlendSpace, Member, SyncMap};
 use crate::machine::condition::{Compare, Condition};
 use crate::machine::definition::{
     BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Parameter, ParameterSource, State,
@@ -64,9 +65,9 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
         .into_iter()
         .map(|c| clip(c, &skeleton, b.tick_rate))
         .collect::<Result<Vec<_>, _>>()?;
-    let states = states(b.states, clips.len())?;
     let bindings = bindings(b.bindings)?;
     let parameters = parameters(b.parameters, bindings.buttons.len())?;
+    let states = states(b.states, &clips, parameters.len())?;
     let transitions = b
         .transitions
         .into_iter()
@@ -230,24 +231,86 @@ fn clip(c: ClipRecord, skeleton: &Arc<Skeleton>, tick_rate: f64) -> Result<ClipD
     })
 }
 
-fn states(records: Vec<super::format::StateRecord>, clips: usize) -> Result<Vec<State>, Invalid> {
+fn states(
+    records: Vec<super::format::StateRecord>,
+    clips: &[ClipData],
+    parameters: usize,
+) -> Result<Vec<State>, Invalid> {
     ensure(!records.is_empty(), || "there are no states".into())?;
     records
         .into_iter()
         .map(|s| {
-            in_range(s.clip, clips, "a state's clip")?;
+            in_range(s.clip, clips.len(), "a state's clip")?;
+            let blend = s
+                .blend
+                .map(|b| blend_space(b, clips, parameters))
+                .transpose()?;
+            ensure(
+                blend.as_ref().is_none_or(|b| b.members[0].clip == s.clip),
+                || {
+                    format!(
+                        "state \"{}\": its clip is not its blend space's first",
+                        s.name
+                    )
+                },
+            )?;
             ensure(SPEEDS.contains(&s.speed), || {
                 format!("state \"{}\": speed {} is out of range", s.name, s.speed)
             })?;
             Ok(State {
                 name: s.name,
                 clip: s.clip,
+                blend,
                 speed: s.speed,
                 root_motion: s.root_motion,
                 steer: s.steer,
             })
         })
         .collect()
+}
+
+/// A blend space whose clips loop, ascend along the axis and have valid
+/// markers, as many each.
+fn blend_space(
+    b: super::format::BlendSpaceRecord,
+    clips: &[ClipData],
+    parameters: usize,
+) -> Result<BlendSpace, Invalid> {
+    in_range(b.parameter, parameters, "a blend space's parameter")?;
+    ensure(
+        b.smoothing.is_finite() && (0.0..=10.0).contains(&b.smoothing),
+        || format!("blend-space smoothing {} is out of range", b.smoothing),
+    )?;
+    ensure(b.members.len() >= 2, || {
+        "a blend space has fewer than two clips".into()
+    })?;
+    let mut members = Vec::with_capacity(b.members.len());
+    for m in b.members {
+        let data = &clips[in_range(m.clip, clips.len(), "a blend-space clip")?];
+        ensure(data.looping && data.frames() >= 3, || {
+            format!("blend-space clip {} does not loop", m.clip)
+        })?;
+        let sync = SyncMap::new(m.markers, (data.frames() - 1) as f64)
+            .ok_or_else(|| format!("blend-space clip {}: its sync markers are invalid", m.clip))?;
+        members.push(Member {
+            clip: m.clip,
+            position: m.position,
+            sync,
+        });
+    }
+    let ascending = members.windows(2).all(|w| w[0].position < w[1].position);
+    let finite = members.iter().all(|m| m.position.is_finite());
+    let same = members
+        .iter()
+        .all(|m| m.sync.segments() == members[0].sync.segments());
+    ensure(ascending && finite && same, || {
+        "blend-space clips are out of order or have unequal markers".into()
+    })?;
+    Ok(BlendSpace {
+        parameter: b.parameter,
+        members,
+        smoothing: b.smoothing,
+    })
 }
 
 fn bindings(b: BindingsRecord) -> Result<Bindings, Invalid> {

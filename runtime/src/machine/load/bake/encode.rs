@@ -1,17 +1,34 @@
 //! A definition taken apart into the baked payload.
 
 use super::format::{
-    Baked, BindingsRecord, BlendRecord, ButtonRecord, ClipRecord, FootLockingRecord, FootRecord,
-    MatrixRecord, Node, Packed, ParameterRecord, SkeletonData, SourceRecord, StateRecord,
-    StickRecord, TransitionRecord,
+    Baked, BindingsRecord, BlendRecord, BlendSpaceRecord, ButtonRecord, ClipRecord,
+    FootLockingRecord, FootRecord, MatrixRecord, MemberRecord, Node, Packed, ParameterRecord,
+    SkeletonData, SourceRecord, StateRecord, StickRecord, TransitionRecord,
 };
 use crate::machine::bindings::{Bindings, ButtonInput, StickSource};
+use crate::machine::blend_space::BlendSpace;
 use crate::machine::condition::{Compare, Condition};
 use crate::machine::definition::{
     BlendSpec, ClipData, Definition, FootLocking, ParameterSource, Transition,
 };
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::{Channel, Skeleton};
+
+fn blend_space(space: &BlendSpace) -> BlendSpaceRecord {
+    BlendSpaceRecord {
+        parameter: space.parameter,
+        smoothing: space.smoothing,
+        members: space
+            .members
+            .iter()
+            .map(|m| MemberRecord {
+                clip: m.clip,
+                position: m.position,
+                markers: m.sync.markers().to_vec(),
+            })
+            .collect(),
+    }
+}
 
 /// The payload of a definition.
 pub(super) fn baked(def: &Definition) -> Baked {
@@ -28,6 +45,7 @@ pub(super) fn baked(def: &Definition) -> Baked {
                 speed: s.speed,
                 root_motion: s.root_motion,
                 steer: s.steer,
+                blend: s.blend.as_ref().map(blend_space),
             })
             .collect(),
         transitions: def.transitions.iter().map(transition).collect(),

@@ -68,6 +68,23 @@ pub(super) struct StateRecord {
     pub speed: f32,
     pub root_motion: bool,
     pub steer: bool,
+    pub blend: Option<BlendSpaceRecord>,
+}
+
+/// A blend space: its parameter, smoothing and clips with their markers.
+#[derive(Debug, Serialize, Deserialize)]
+pub(super) struct BlendSpaceRecord {
+    pub parameter: usize,
+    pub smoothing: f32,
+    pub members: Vec<MemberRecord>,
+}
+
+/// One clip of a blend space.
+#[derive(Debug, Serialize, Deserialize)]
+pub(super) struct MemberRecord {
+    pub clip: usize,
+    pub position: f32,
+    pub markers: Vec<f64>,
 }
 
 /// A compiled transition; its condition in postfix order ([`Node`]).

@@ -1,0 +1,171 @@
+//! Blend spaces at load: their clips checked and placed on the axis, and
+//! each clip's sync markers found from its footfalls.
+//!
+//! A clip's markers are the frames where each foot comes down (contacts
+//! from [`crate::features`], on the feet [`contact_joints`] finds),
+//! starting from a left footfall, left and right alternating. A clip whose
+//! feet are not found, or whose footfalls do not alternate, has one marker
+//! at frame 0: its blend then syncs by normalised time.
+
+use super::NameIndex;
+use crate::body_parts::contact_joints;
+use crate::features::{FeatureConfig, compute};
+use crate::machine::blend_space::{BlendSpace, Member, SyncMap};
+use crate::machine::definition::{ClipData, Parameter};
+use crate::machine::diagnostics::Reporter;
+use crate::machine::schema::{BlendSpaceDef, ClipDef, Named};
+use crate::sampling::Wrap;
+
+/// Checks a state's blend space, reporting every problem: unknown clips or
+/// parameter, clips that do not loop, positions out of order, clips whose
+/// footfalls do not match the first clip's.
+pub fn check(
+    r: &mut Reporter<'_>,
+    def: &BlendSpaceDef,
+    (named, index): (&Named<ClipDef>, &NameIndex<'_>),
+    clips: &[Option<ClipData>],
+    parameters: &[Parameter],
+) -> Option<BlendSpace> {
+    let parameter = parameters
+        .iter()
+        .position(|p| p.name == def.parameter.value);
+    if parameter.is_none() {
+        let known = parameters.iter().map(|p| p.name.as_str());
+        let message = super::unknown("parameter", &def.parameter.value, known);
+        r.error(def.parameter.offset, message);
+    }
+    if def.clips.len() < 2 {
+        r.error(
+            def.parameter.offset,
+            format!(
+                "a blend space needs two clips or more, found {}",
+                def.clips.len()
+            ),
+        );
+    }
+    let smoothing = def.smoothing.value;
+    if !(smoothing.is_finite() && (0.0..=10.0).contains(&smoothing)) {
+        r.error(
+            def.smoothing.offset,
+            format!("smoothing must be 0 to 10 seconds, found {smoothing}"),
+        );
+    }
+    let mut members = Vec::with_capacity(def.clips.len());
+    let mut last: Option<f32> = None;
+    for m in &def.clips {
+        let at = m.at.value;
+        if !at.is_finite() || last.is_some_and(|l| at <= l) {
+            r.error(
+                m.at.offset,
+                format!(
+                    "blend-space clips must be in ascending order of `at`, found {at} after {}",
+                    last.map_or("nothing".into(), |l| l.to_string())
+                ),
+            );
+        }
+        last = Some(at);
+        let clip = super::find(r, "clip", &m.clip, (named, index));
+        let Some((clip, data)) = clip.and_then(|c| clips[c].as_ref().map(|d| (c, d))) else {
+            continue;
+        };
+        if !data.looping || data.frames() < 3 {
+            r.error(
+                m.clip.offset,
+                format!(
+                    "blend-space clip \"{}\" must loop (say `looping: true`), with 3 frames or more",
+                    m.clip.value
+                ),
+            );
+            continue;
+        }
+        members.push((
+            m,
+            Member {
+                clip,
+                position: at,
+                sync: sync_map(data),
+            },
+        ));
+    }
+    same_markers(r, &members);
+    let members: Vec<Member> = members.into_iter().map(|(_, m)| m).collect();
+    Some(BlendSpace {
+        parameter: parameter?,
+        members,
+        smoothing,
+    })
+}
+
+/// Reports members whose number of sync markers differs from the first's.
+fn same_markers(
+    r: &mut Reporter<'_>,
+    members: &[(&crate::machine::schema::BlendMemberDef, Member)],
+) {
+    let Some((first_def, first)) = members.first() else {
+        return;
+    };
+    let want = first.sync.segments();
+    for (def, m) in &members[1..] {
+        let found = m.sync.segments();
+        if found != want {
+            r.error(
+                def.clip.offset,
+                format!(
+                    "blend-space clip \"{}\" has {found} sync marker(s) per cycle but \"{}\" has {want}: \
+                     the clips must have as many footfalls per loop",
+                    def.clip.value, first_def.clip.value
+                ),
+            );
+        }
+    }
+}
+
+/// A looping clip's sync markers: its footfalls from a left one, or frame 0
+/// alone.
+#[must_use]
+pub fn sync_map(data: &ClipData) -> SyncMap {
+    let period = (data.frames() - 1) as f64;
+    let fallback = || SyncMap::new(vec![0.0], period).expect("one marker at 0 is valid");
+    footfalls(data)
+        .and_then(|markers| SyncMap::new(markers, period))
+        .unwrap_or_else(fallback)
+}
+
+/// The frames where each foot touches down over one cycle, from the first
+/// left footfall, if the two feet are found and alternate.
+fn footfalls(data: &ClipData) -> Option<Vec<f64>> {
+    let skeleton = data.clip.skeleton();
+    let feet = contact_joints(skeleton);
+    if feet.len() != 2 {
+        return None;
+    }
+    let config = FeatureConfig {
+        wrap: Wrap::Loop,
+        feet: Some(feet.iter().map(|&j| skeleton.names[j].clone()).collect()),
+        ..FeatureConfig::default()
+    };
+    let contacts = compute(&data.clip, &config).ok()?.contacts;
+    let period = data.frames() - 1;
+    let on = |f: usize, foot: usize| contacts[(f % period) * 2 + foot];
+    // (frame, foot) of every touch-down in the cycle, in frame order.
+    let mut downs: Vec<(usize, usize)> = (0..period)
+        .flat_map(|f| (0..2).map(move |foot| (f, foot)))
+        .filter(|&(f, foot)| on(f, foot) && !on(f + period - 1, foot))
+        .collect();
+    let start = downs.iter().position(|&(_, foot)| foot == 0)?;
+    downs.rotate_left(start);
+    let alternate = downs
+        .iter()
+        .enumerate()
+        .all(|(k, &(_, foot))| foot == k % 2);
+    if downs.len() < 2 || downs.len() % 2 != 0 || !alternate {
+        return None;
+    }
+    let first = downs[0].0;
+    Some(
+        downs
+            .iter()
+            .map(|&(f, _)| if f < first { f + period } else { f } as f64)
+            .collect(),
+    )
+}

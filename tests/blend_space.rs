@@ -1,0 +1,206 @@
+//! Blend spaces on the project's own clips: speed follows the stick, the
+//! clips stay in step, and the state files say what is wrong with one.
+
+use clipgraph::machine::{Controller, Definition, InputFrame, PoseHash};
+use glam::Vec2;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+fn states() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/states/blend_locomotion.ron")
+}
+
+fn definition() -> Arc<Definition> {
+    Arc::new(Definition::load(states()).expect("the test controller loads"))
+}
+
+fn forward(m: f32) -> InputFrame {
+    InputFrame {
+        stick: Vec2::new(0.0, m),
+        ..InputFrame::default()
+    }
+}
+
+/// Metres per second of the root frame over one tick.
+fn speed(c: &Controller, before: glam::DVec3) -> f64 {
+    (c.root_frame().origin - before).length() * c.definition().tick_rate()
+}
+
+/// The largest change of root speed from one frame to the next in the blend
+/// space's clips themselves, m/s.
+fn clips_speed_step(def: &Definition) -> f64 {
+    let space = def.states().iter().find_map(|s| s.blend.as_ref()).unwrap();
+    let mut worst = 0.0f64;
+    for m in &space.members {
+        let data = &def.clips()[m.clip];
+        let speeds: Vec<f64> = data
+            .deltas
+            .iter()
+            .map(|d| d.origin.length() * def.tick_rate())
+            .collect();
+        for w in speeds.windows(2) {
+            worst = worst.max((w[1] - w[0]).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn speed_follows_the_stick_monotonically_and_without_steps() {
+    let def = definition();
+    // Held magnitudes: the mean speed over two seconds rises with the stick.
+    let mut last = 0.0;
+    for m in [0.3, 0.45, 0.6, 0.7, 0.8, 0.9, 1.0] {
+        let mut c = Controller::new(Arc::clone(&def));
+        for _ in 0..120 {
+            c.tick(&forward(m));
+        }
+        let start = c.root_frame().origin;
+        for _ in 0..120 {
+            c.tick(&forward(m));
+        }
+        assert_eq!(c.state_name(), "walk");
+        let mean = (c.root_frame().origin - start).length() / 2.0;
+        assert!(
+            mean >= last - 1e-3,
+            "stick {m}: {mean:.3} m/s after {last:.3}"
+        );
+        last = mean;
+    }
+    assert!(last > 3.0, "a full stick runs: {last:.3} m/s");
+    // A sweep from 0.3 to 1.0 over seven seconds: no step in speed larger
+    // than the clips' own from one frame to the next.
+    let mut c = Controller::new(Arc::clone(&def));
+    for _ in 0..120 {
+        c.tick(&forward(0.3));
+    }
+    let (mut before, mut worst) = (c.root_frame().origin, 0.0f64);
+    let mut last_speed: Option<f64> = None;
+    for t in 0..420 {
+        c.tick(&forward(0.3 + 0.7 * t as f32 / 419.0));
+        let v = speed(&c, before);
+        before = c.root_frame().origin;
+        if let Some(l) = last_speed {
+            worst = worst.max((v - l).abs());
+        }
+        last_speed = Some(v);
+    }
+    // The sweep itself adds its ramp to the clips' own variation: the speed
+    // gained over the sweep, spread over the ticks it spends between the
+    // axis's ends (0.4 to 1.0 of the 0.18 to 1.0 the dead zone leaves).
+    let own = clips_speed_step(&def);
+    let ramp = (last - 1.4) / (419.0 * 0.6 / 0.82);
+    assert!(
+        worst <= own + 1.25 * ramp,
+        "speed stepped {worst:.4} m/s in a tick; the clips' own steps reach {own:.4}, the ramp {ramp:.4}"
+    );
+}
+
+/// Ticks at which a clip's foot touches down, as played at some frames.
+fn touch_downs(
+    locking: &clipgraph::machine::FootLocking,
+    played: &[(usize, f64)],
+    foot: usize,
+) -> Vec<usize> {
+    (1..played.len())
+        .filter(|&t| {
+            let (clip, frame) = played[t];
+            let (last_clip, last_frame) = played[t - 1];
+            clip == last_clip
+                && locking.contact(clip, frame, foot)
+                && !locking.contact(clip, last_frame, foot)
+        })
+        .collect()
+}
+
+#[test]
+fn blended_clips_keep_their_feet_in_step() {
+    let def = definition();
+    let locking = def.foot_locking().expect("the test controller locks feet");
+    let mut c = Controller::new(Arc::clone(&def));
+    let (mut low, mut high) = (Vec::new(), Vec::new());
+    // Held between walk and run (weights 0.25 to 0.75), after settling.
+    for t in 0..900 {
+        c.tick(&forward(0.7 + 0.15 * ((t as f32) / 120.0).sin()));
+        if t < 120 {
+            continue;
+        }
+        let b = c.blend_playback().expect("the walk state is a blend space");
+        assert!(b.weight > 0.0 && b.low.0 != b.high.0, "tick {t}: {b:?}");
+        low.push(b.low);
+        high.push(b.high);
+    }
+    for foot in 0..locking.feet.len() {
+        let (a, b) = (
+            touch_downs(locking, &low, foot),
+            touch_downs(locking, &high, foot),
+        );
+        assert!(a.len() >= 10, "foot {foot}: {a:?}");
+        assert_eq!(a.len(), b.len(), "foot {foot}: {a:?} against {b:?}");
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                x.abs_diff(*y) <= 1,
+                "foot {foot} lands at tick {x} in one clip, {y} in the other"
+            );
+        }
+    }
+}
+
+#[test]
+fn blend_space_replays_bit_for_bit_and_bakes() {
+    let def = definition();
+    let run = |def: Arc<Definition>| {
+        let mut c = Controller::new(def);
+        let mut hash = PoseHash::new();
+        for t in 0..900 {
+            let m = if t % 300 < 150 { 1.0 } else { 0.5 };
+            let a = t as f32 / 200.0;
+            c.tick(&InputFrame {
+                stick: Vec2::new(a.sin(), a.cos()) * m,
+                ..InputFrame::default()
+            });
+            hash.add(c.pose());
+        }
+        hash.value()
+    };
+    let first = run(Arc::clone(&def));
+    assert_eq!(first, run(Arc::clone(&def)));
+    let baked = Definition::from_baked_bytes(&def.to_baked_bytes()).expect("the bake reads back");
+    assert_eq!(first, run(Arc::new(baked)));
+}
+
+/// Loads the test controller with `from` replaced by `to`, expecting errors.
+fn errors_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(states()).unwrap();
+    assert!(text.contains(from), "{from}");
+    let changed = text.replace(from, to);
+    let dir = tempfile::tempdir().unwrap();
+    let states_dir = dir.path().join("tests/states");
+    std::fs::create_dir_all(&states_dir).unwrap();
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let path = states_dir.join("broken.ron");
+    let changed = changed.replace("../../assets", &assets.display().to_string());
+    std::fs::write(&path, changed).unwrap();
+    Definition::load(&path)
+        .expect_err("the changed file is refused")
+        .to_string()
+}
+
+#[test]
+fn broken_blend_spaces_are_reported_with_positions() {
+    let order = errors_with("(clip: \"run\", at: 1.0)", "(clip: \"run\", at: 0.2)");
+    assert!(order.contains("ascending order of `at`"), "{order}");
+    assert!(order.contains("broken.ron:"), "{order}");
+    let unknown = errors_with("parameter: \"speed\",\n", "parameter: \"sped\",\n");
+    assert!(unknown.contains("unknown parameter \"sped\""), "{unknown}");
+    let looping = errors_with(
+        "\"run\": (file: \"../../assets/run.bvh\", looping: true,",
+        "\"run\": (file: \"../../assets/run.bvh\", looping: false,",
+    );
+    assert!(looping.contains("must loop"), "{looping}");
+    let neither = errors_with("\"run\": (clip: \"run\"),", "\"run\": (),");
+    assert!(
+        neither.contains("either a `clip` or a `blend`"),
+        "{neither}"
+    );
+}
