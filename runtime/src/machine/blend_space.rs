@@ -297,13 +297,17 @@ mod tests {
         let s = space();
         let w = s.weights(0.65);
         // Walk 60 frames, run 40: half and half last 50.
-        let (phase, wrapped) = s.advance_phase(w, 0.0, 50.0);
-        assert!(wrapped && phase.abs() < 1e-9, "{phase}");
+        let (phase, _) = s.advance_phase(w, 0.0, 50.0);
+        // The weight is f32: 0.5 within its rounding.
+        let off = phase.min(2.0 - phase);
+        assert!(off < 1e-6, "{phase}");
+        let (_, wrapped) = s.advance_phase(w, 0.0, 50.1);
+        assert!(wrapped);
         let (half, _) = s.advance_phase(w, 0.0, 25.0);
-        assert!((half - 1.0).abs() < 1e-9, "{half}");
+        assert!((half - 1.0).abs() < 1e-6, "{half}");
         // Both clips reach their second marker at that phase.
-        assert_eq!(s.members[0].sync.frame(half), 40.0);
-        assert_eq!(s.members[1].sync.frame(half), 25.0);
+        assert!((s.members[0].sync.frame(half) - 40.0).abs() < 1e-4);
+        assert!((s.members[1].sync.frame(half) - 25.0).abs() < 1e-4);
     }
 
     #[test]
