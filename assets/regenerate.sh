@@ -13,3 +13,6 @@ done
 # Walking round a circle of 1.9 m radius, in 8 cycles: loops in place.
 synth --gait walk --turn 360 --cycles 8 -o assets/walk_turn_left.bvh --preview docs/walk_turn_left.png
 synth --gait walk --turn -360 --cycles 8 -o assets/walk_turn_right.bvh
+# The speed blend space's slower walk and jog (states/locomotion_blend.ron).
+synth --gait walk --speed 0.8 -o assets/walk_slow.bvh
+synth --gait run --speed 2.6 -o assets/jog.bvh

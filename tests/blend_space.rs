@@ -1,5 +1,6 @@
-//! Blend spaces on the project's own clips: speed follows the stick, the
-//! clips stay in step, and the state files say what is wrong with one.
+//! Blend spaces on the project's own clips (`states/locomotion_blend.ron`):
+//! speed follows the stick, the clips stay in step, and the state files say
+//! what is wrong with one.
 
 use clipgraph::machine::{Controller, Definition, InputFrame, PoseHash};
 use glam::Vec2;
@@ -7,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 fn states() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/states/blend_locomotion.ron")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("states/locomotion_blend.ron")
 }
 
 fn definition() -> Arc<Definition> {
@@ -24,6 +25,27 @@ fn forward(m: f32) -> InputFrame {
 /// Metres per second of the root frame over one tick.
 fn speed(c: &Controller, before: glam::DVec3) -> f64 {
     (c.root_frame().origin - before).length() * c.definition().tick_rate()
+}
+
+/// A clip's mean speed over its cycle, m/s.
+fn mean_speed(def: &Definition, clip: usize) -> f64 {
+    let data = &def.clips()[clip];
+    let travel: f64 = data.deltas.iter().map(|d| d.origin.length()).sum();
+    travel / data.deltas.len() as f64 * def.tick_rate()
+}
+
+/// The steepest rise of mean speed along the blend space's axis, m/s per
+/// unit of position.
+fn steepest_axis(def: &Definition) -> f64 {
+    let space = def.states().iter().find_map(|s| s.blend.as_ref()).unwrap();
+    space
+        .members
+        .windows(2)
+        .map(|w| {
+            let dv = mean_speed(def, w[1].clip) - mean_speed(def, w[0].clip);
+            dv / f64::from(w[1].position - w[0].position)
+        })
+        .fold(0.0, f64::max)
 }
 
 /// The largest change of root speed from one frame to the next in the blend
@@ -59,7 +81,7 @@ fn speed_follows_the_stick_monotonically_and_without_steps() {
         for _ in 0..120 {
             c.tick(&forward(m));
         }
-        assert_eq!(c.state_name(), "walk");
+        assert_eq!(c.state_name(), "move");
         let mean = (c.root_frame().origin - start).length() / 2.0;
         assert!(
             mean >= last - 1e-3,
@@ -85,13 +107,16 @@ fn speed_follows_the_stick_monotonically_and_without_steps() {
         }
         last_speed = Some(v);
     }
-    // The sweep itself adds its ramp to the clips' own variation: the speed
-    // gained over the sweep, spread over the ticks it spends between the
-    // axis's ends (0.4 to 1.0 of the 0.18 to 1.0 the dead zone leaves).
+    // The sweep itself adds its ramp to the clips' own variation: where the
+    // axis is steepest (speed per unit of position, between neighbouring
+    // clips' mean speeds) times how fast the sweep moves the position (the
+    // dead zone of 0.15 rescales the stick by 1 / 0.85). The bound is 10%
+    // above the two together.
     let own = clips_speed_step(&def);
-    let ramp = (last - 1.4) / (419.0 * 0.6 / 0.82);
+    let ramp = steepest_axis(&def) * (0.7 / 419.0) / 0.85;
+    let bound = 1.1 * (own + ramp);
     assert!(
-        worst <= own + 1.25 * ramp,
+        worst <= bound,
         "speed stepped {worst:.4} m/s in a tick; the clips' own steps reach {own:.4}, the ramp {ramp:.4}"
     );
 }
@@ -119,9 +144,10 @@ fn blended_clips_keep_their_feet_in_step() {
     let locking = def.foot_locking().expect("the test controller locks feet");
     let mut c = Controller::new(Arc::clone(&def));
     let (mut low, mut high) = (Vec::new(), Vec::new());
-    // Held between walk and run (weights 0.25 to 0.75), after settling.
+    // Held between the walk and the jog (0.55 to 0.74 on the axis, once the
+    // dead zone is taken off), after settling.
     for t in 0..900 {
-        c.tick(&forward(0.7 + 0.15 * ((t as f32) / 120.0).sin()));
+        c.tick(&forward(0.7 + 0.08 * ((t as f32) / 120.0).sin()));
         if t < 120 {
             continue;
         }
@@ -175,11 +201,11 @@ fn errors_with(from: &str, to: &str) -> String {
     assert!(text.contains(from), "{from}");
     let changed = text.replace(from, to);
     let dir = tempfile::tempdir().unwrap();
-    let states_dir = dir.path().join("tests/states");
+    let states_dir = dir.path().join("states");
     std::fs::create_dir_all(&states_dir).unwrap();
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
     let path = states_dir.join("broken.ron");
-    let changed = changed.replace("../../assets", &assets.display().to_string());
+    let changed = changed.replace("../assets", &assets.display().to_string());
     std::fs::write(&path, changed).unwrap();
     Definition::load(&path)
         .expect_err("the changed file is refused")
@@ -194,11 +220,14 @@ fn broken_blend_spaces_are_reported_with_positions() {
     let unknown = errors_with("parameter: \"speed\",\n", "parameter: \"sped\",\n");
     assert!(unknown.contains("unknown parameter \"sped\""), "{unknown}");
     let looping = errors_with(
-        "\"run\": (file: \"../../assets/run.bvh\", looping: true,",
-        "\"run\": (file: \"../../assets/run.bvh\", looping: false,",
+        "\"run\": (file: \"../assets/run.bvh\", looping: true,",
+        "\"run\": (file: \"../assets/run.bvh\", looping: false,",
     );
     assert!(looping.contains("must loop"), "{looping}");
-    let neither = errors_with("\"run\": (clip: \"run\"),", "\"run\": (),");
+    let neither = errors_with(
+        "\"idle\": (clip: \"idle\", root_motion: false),",
+        "\"idle\": (root_motion: false),",
+    );
     assert!(
         neither.contains("either a `clip` or a `blend`"),
         "{neither}"

@@ -89,7 +89,7 @@ fn ticks_never_allocate() {
 
     // A blend space (walk to run on the stick), swept up and down, turning.
     let blend =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/states/blend_locomotion.ron");
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("states/locomotion_blend.ron");
     let mut b = Controller::load(blend).unwrap();
     let sweep: Vec<InputFrame> = (0..1200)
         .map(|t| {

@@ -217,18 +217,41 @@ fn run_has_flight_and_bends_the_knee_more_than_walk() {
 }
 
 /// The assets and how `assets/regenerate.sh` makes them.
-fn asset_recipes() -> Vec<(&'static str, Gait, ClipOptions)> {
+fn asset_recipes() -> Vec<(&'static str, Gait, Option<f64>, ClipOptions)> {
     let turn = |turn: f64| ClipOptions {
         cycles: 8,
         fps: DEFAULT_FPS,
         turn: turn.to_radians(),
     };
     vec![
-        ("idle.bvh", Gait::Idle, ClipOptions::straight(Gait::Idle)),
-        ("walk.bvh", Gait::Walk, ClipOptions::straight(Gait::Walk)),
-        ("run.bvh", Gait::Run, ClipOptions::straight(Gait::Run)),
-        ("walk_turn_left.bvh", Gait::Walk, turn(360.0)),
-        ("walk_turn_right.bvh", Gait::Walk, turn(-360.0)),
+        (
+            "idle.bvh",
+            Gait::Idle,
+            None,
+            ClipOptions::straight(Gait::Idle),
+        ),
+        (
+            "walk.bvh",
+            Gait::Walk,
+            None,
+            ClipOptions::straight(Gait::Walk),
+        ),
+        ("run.bvh", Gait::Run, None, ClipOptions::straight(Gait::Run)),
+        ("walk_turn_left.bvh", Gait::Walk, None, turn(360.0)),
+        ("walk_turn_right.bvh", Gait::Walk, None, turn(-360.0)),
+        // The blend space's slower walk and its jog.
+        (
+            "walk_slow.bvh",
+            Gait::Walk,
+            Some(0.8),
+            ClipOptions::straight(Gait::Walk),
+        ),
+        (
+            "jog.bvh",
+            Gait::Run,
+            Some(2.6),
+            ClipOptions::straight(Gait::Run),
+        ),
     ]
 }
 
@@ -236,8 +259,8 @@ fn asset_recipes() -> Vec<(&'static str, Gait, ClipOptions)> {
 /// that the check does not depend on a built binary.
 #[test]
 fn committed_assets_equal_a_fresh_run() {
-    for (name, gait, options) in asset_recipes() {
-        let params = GaitParams::new(gait, None).unwrap();
+    for (name, gait, speed, options) in asset_recipes() {
+        let params = GaitParams::new(gait, speed).unwrap();
         let clip = synthesize(&params, &options).unwrap();
         let fresh = bvh::write(&clip, &bvh::WriteOptions::default());
         let committed = std::fs::read_to_string(asset(name)).unwrap();
@@ -564,11 +587,11 @@ fn stance_skating(clip: &Clip) -> f64 {
 /// at 6.5 m/s; its skating on this measure was 0.43 cm/s, the run's 0.41.
 #[test]
 fn swing_toes_clear_the_floor_and_stance_feet_stay_put() {
-    for (name, gait, options) in asset_recipes() {
+    for (name, gait, speed, options) in asset_recipes() {
         if gait == Gait::Idle {
             continue;
         }
-        let fresh = synthesize(&GaitParams::new(gait, None).unwrap(), &options).unwrap();
+        let fresh = synthesize(&GaitParams::new(gait, speed).unwrap(), &options).unwrap();
         let shipped = bvh::read_file(asset(name)).unwrap();
         for (source, clip) in [("fresh", &fresh), ("shipped", &shipped)] {
             let clearance = min_toe_clearance(clip);

@@ -1,6 +1,7 @@
 //! `clipgraph check STATES.ron`: validate a states file and print its graph.
 
 use super::CliError;
+use clipgraph::machine::blend_space::BlendSpace;
 use clipgraph::machine::{BlendSpec, Definition};
 use clipgraph::machine::{SearchWindow, min_self_jump};
 use std::fmt::Write as _;
@@ -22,6 +23,30 @@ pub fn run(args: Args) -> Result<(), CliError> {
 }
 
 /// The report `check` prints.
+/// A blend space's axis: its parameter, smoothing, and each clip's place
+/// and sync markers.
+fn describe_blend_space(out: &mut String, def: &Definition, space: &BlendSpace) {
+    let _ = writeln!(
+        out,
+        "               blend space on \"{}\" (smoothing {} s), synced on {} marker(s) per cycle:",
+        def.parameters()[space.parameter].name,
+        space.smoothing,
+        space.members[0].sync.segments()
+    );
+    for m in &space.members {
+        let clip = &def.clips()[m.clip];
+        let markers: Vec<String> = m.sync.markers().iter().map(|f| format!("{f:.0}")).collect();
+        let _ = writeln!(
+            out,
+            "                 at {:<6} {:<20} {:>4} frames, markers at frames {}",
+            m.position,
+            clip.name,
+            clip.frames(),
+            markers.join(", ")
+        );
+    }
+}
+
 fn describe(def: &Definition) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -46,6 +71,9 @@ fn describe(def: &Definition) -> String {
             on_off(s.root_motion),
             on_off(s.steer)
         );
+        if let Some(space) = &s.blend {
+            describe_blend_space(&mut out, def, space);
+        }
     }
     if let Some(f) = def.foot_locking() {
         let names: Vec<&str> = f.feet.iter().map(|k| k.name.as_str()).collect();
