@@ -8,6 +8,7 @@
 
 pub use clipgraph_runtime::*;
 
+pub mod blend_space_plot;
 pub mod foot_trail_plot;
 pub mod heatmap;
 pub mod preview;

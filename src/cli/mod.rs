@@ -4,6 +4,7 @@
 //! clip that cannot be processed), 2 for a usage error (clap reports most).
 
 mod bake;
+mod blendspace;
 mod check;
 mod clip_output;
 mod concat;
@@ -75,6 +76,8 @@ enum Command {
     Features(features::Args),
     /// Sweep the wait penalty; plot response delay against seams and skating.
     Tradeoff(tradeoff::Args),
+    /// Plot a blend space: the character's speed and the clips' weights against the stick.
+    Blendspace(blendspace::Args),
     /// Draw the toes' paths from above over some ticks, without and with foot locking.
     Trails(trails::Args),
     /// Generate a procedural idle, walk or run clip as BVH.
@@ -134,6 +137,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Features(args)) => features::run(args),
         Some(Command::Synth(args)) => synth::run(args),
         Some(Command::Tradeoff(args)) => tradeoff::run(args),
+        Some(Command::Blendspace(args)) => blendspace::run(args),
         Some(Command::Trails(args)) => trails::run(args),
         #[cfg(feature = "viewer")]
         Some(Command::Demo(args)) => demo::run(args),
