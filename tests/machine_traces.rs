@@ -239,7 +239,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "208de52e0a44a928");
+        assert_eq!(out.hash.hex(), "fd7dc3dcd233b621");
     }
 
     #[test]
@@ -248,7 +248,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "36348c5728f2a75e");
+        assert_eq!(out.hash.hex(), "ad791ca51e65133b");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -274,7 +274,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "5b1ce9a21bd7dfb4");
+        assert_eq!(out.hash.hex(), "df44a08f7e65a4f7");
         // Left a quarter turn, right two: the character ends a quarter
         // turn to the right of where it set off, and kept up with the stick.
         let (turned, error) = steering(STATES, "sharp_turns.ron", &out.hash);
@@ -287,7 +287,7 @@ mod locomotion {
     fn rapid_toggling_interrupts_blends() {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
-        assert_eq!(out.hash.hex(), "feef1ce4b52530d3");
+        assert_eq!(out.hash.hex(), "585592436c19c2e4");
     }
 
     #[test]
@@ -300,7 +300,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "e38cf00207986ee4";
+    const HOUR_LOCOMOTION: &str = "3d4434bb4711d8da";
 }
 
 mod games105 {
@@ -328,7 +328,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "aee29f6da2b08c2e");
+        assert_eq!(out.hash.hex(), "0424db0e4b02788a");
     }
 
     #[test]
@@ -339,7 +339,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) > 0);
-        assert_eq!(out.hash.hex(), "4e43c97e77bae448");
+        assert_eq!(out.hash.hex(), "b5a26369a3ae4d11");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -351,7 +351,7 @@ mod games105 {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "47431d0d134fab66");
+        assert_eq!(out.hash.hex(), "49414fb9d5becaae");
     }
 
     #[test]
@@ -366,7 +366,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "479a4d169a77960b");
+        assert_eq!(out.hash.hex(), "2f6eb9e6aedf454e");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }

@@ -147,3 +147,37 @@ fn games105_responds_within_100_ms_and_skates_no_more_than_its_clips() {
     );
     assert!(locked.skating < free.skating, "the locks must help");
 }
+
+/// No knee pops: over the toggling trace (run held and let go every few
+/// steps, so locks are let go in every phase of the stride), no knee's angle
+/// changes faster in a tick than the definition's own clips ever change
+/// one. Without the lock's knee limit the locomotion controller's knees
+/// moved 13.8°/tick here, against the clips' 12.0.
+fn assert_knees_keep_the_clips_pace(states: &str) {
+    let def = Arc::new(definition(states));
+    let f = measure_replay(
+        &mut Controller::new(Arc::clone(&def)),
+        inputs(&def, "toggling.ron"),
+    );
+    assert!(
+        f.knee.max_rate <= f.knee.clips_max_rate,
+        "{states}: knees moved {:.2}°/tick, the clips at most {:.2}",
+        f.knee.max_rate,
+        f.knee.clips_max_rate
+    );
+    assert!(
+        f.knee.min_from_straight > 0.0,
+        "{states}: a knee went straight"
+    );
+}
+
+#[test]
+fn locomotion_knees_never_move_faster_than_the_clips() {
+    assert_knees_keep_the_clips_pace("locomotion.ron");
+}
+
+#[test]
+#[ignore = "needs ../shared/mocap"]
+fn games105_knees_never_move_faster_than_the_clips() {
+    assert_knees_keep_the_clips_pace("games105.ron");
+}

@@ -276,6 +276,10 @@ pub struct FootLocking {
     pub contacts: Vec<Vec<bool>>,
     /// Per foot, its floor: the lowest its toe goes in any clip (world y).
     pub floors: Vec<f32>,
+    /// The fastest the clips themselves bend or straighten a locked leg's
+    /// knee, radians per tick: the most a lock's IK may change a knee in one
+    /// tick.
+    pub knee_rate: f32,
 }
 
 impl FootLocking {

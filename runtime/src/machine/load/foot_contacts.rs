@@ -20,6 +20,7 @@ use crate::machine::diagnostics::Reporter;
 use crate::machine::schema::FootLockingDef;
 use crate::sampling::Wrap;
 use crate::skeleton::Skeleton;
+use glam::Vec3;
 
 /// Foot locking without the contacts: what the states file says, checked.
 #[derive(Debug, Clone)]
@@ -149,6 +150,7 @@ pub fn prepare(settings: FootSettings, clips: &[ClipData]) -> FootLocking {
         .map(|foot| floor(clips, foot.toe))
         .collect();
     FootLocking {
+        knee_rate: knee_rate(clips, &settings.feet),
         floors,
         feet: settings.feet,
         release_distance: settings.release_distance,
@@ -156,6 +158,41 @@ pub fn prepare(settings: FootSettings, clips: &[ClipData]) -> FootLocking {
         blend_out: settings.blend_out,
         contacts,
     }
+}
+
+/// The largest change of a locked leg's knee angle from one frame to the
+/// next in any clip, radians (a loop's wrap from its last frame to its first
+/// is not a step: they are one pose).
+fn knee_rate(clips: &[ClipData], feet: &[LockedFoot]) -> f32 {
+    let joints = clips.first().map_or(0, |c| c.clip.joint_count());
+    let mut model = ModelPose::new(joints);
+    let mut fastest = 0.0f32;
+    for data in clips {
+        let mut last: Option<Vec<f32>> = None;
+        for f in 0..data.frames() {
+            clip_frame_to_model(&data.clip, f, &mut model);
+            let at = |j: usize| model.positions[j];
+            let knees: Vec<f32> = feet
+                .iter()
+                .map(|foot| knee_angle(at(foot.hip), at(foot.knee), at(foot.ankle)))
+                .collect();
+            if let Some(last) = &last {
+                for (a, b) in knees.iter().zip(last) {
+                    fastest = fastest.max((a - b).abs());
+                }
+            }
+            last = Some(knees);
+        }
+    }
+    fastest
+}
+
+/// The inner angle at the knee between thigh and shank, radians (π for a
+/// straight leg).
+#[must_use]
+pub fn knee_angle(hip: Vec3, knee: Vec3, ankle: Vec3) -> f32 {
+    let (thigh, shank) = (hip - knee, ankle - knee);
+    thigh.cross(shank).length().atan2(thigh.dot(shank))
 }
 
 /// The lowest a joint goes in any of the clips, in world y.

@@ -32,6 +32,7 @@
 use crate::blend::decay::{polynomial, quintic_vec};
 use crate::ik::Limb;
 use crate::machine::definition::{FootLocking, LockedFoot};
+use crate::machine::foot_contacts::knee_angle;
 use crate::pose::Pose;
 use crate::root_frame::{RootFrame, wrap_angle};
 use crate::skeleton::Skeleton;
@@ -94,6 +95,8 @@ struct FootState {
     last_toe: Option<DVec3>,
     /// The swing clearance lift applied last tick, metres.
     lift: f32,
+    /// The knee's inner angle as the last tick left it, radians.
+    knee: Option<f32>,
 }
 
 impl FootState {
@@ -127,6 +130,7 @@ impl FootState {
         step_height: 0.0,
         last_toe: None,
         lift: 0.0,
+        knee: None,
     };
 
     /// The offset the IK applies now: the held or fading offset, and during
@@ -230,9 +234,18 @@ impl FootLocker {
             let floor = f64::from(settings.floors[k]);
             let offset = state.shown_offset(settings.blend_out)
                 + Vec3::Y * state.clearance(animated_toe, floor, dt);
-            if offset != Vec3::ZERO || state.yaw != 0.0 {
-                solve_leg(settings, foot, &leg, offset, state.yaw, out);
-            }
+            let animated_knee = knee_angle(leg.hip, leg.knee, leg.ankle);
+            let last_knee = state.knee.unwrap_or(animated_knee);
+            let knee_jumps = (animated_knee - last_knee).abs() > KNEE_MARGIN * settings.knee_rate;
+            state.knee = Some(if offset != Vec3::ZERO || state.yaw != 0.0 || knee_jumps {
+                let knee = KneeLimit {
+                    last: last_knee,
+                    rate: KNEE_MARGIN * settings.knee_rate,
+                };
+                solve_leg(settings, (foot, &leg), (offset, state.yaw), knee, out)
+            } else {
+                animated_knee
+            });
         }
     }
 }
@@ -403,8 +416,13 @@ impl FootState {
         };
         let elapsed = elapsed + dt;
         if elapsed >= settings.blend_out {
+            // Free again; what it knows of the foot's motion (its last toe,
+            // its clearance lift and its knee) goes on, so nothing jumps.
             *self = FootState {
                 was_in_contact: self.was_in_contact,
+                last_toe: self.last_toe,
+                lift: self.lift,
+                knee: self.knee,
                 ..FootState::FREE
             };
             return;
@@ -498,23 +516,62 @@ fn place_leg(skeleton: &Skeleton, pose: &Pose, foot: &LockedFoot) -> Leg {
     leg
 }
 
+/// The share of the clips' fastest knee change a lock's IK may use: a
+/// margin under it for the IK's rounding (the solved knee lands within a
+/// few hundredths of a degree of the angle asked for).
+const KNEE_MARGIN: f32 = 0.99;
+
+/// How far a knee may move this tick: from its angle last tick by at most
+/// the clips' own fastest change.
+#[derive(Debug, Clone, Copy)]
+struct KneeLimit {
+    /// The knee's inner angle last tick, radians.
+    last: f32,
+    /// The most it may change in a tick, radians.
+    rate: f32,
+}
+
+/// The inner knee angle of a leg of thigh `l1` and shank `l2` whose ankle
+/// lies `d` from the hip (law of cosines), radians.
+fn knee_for_distance(l1: f32, l2: f32, d: f32) -> f32 {
+    let cos = (l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2);
+    cos.clamp(-1.0, 1.0).acos()
+}
+
+/// The hip–ankle distance at which the knee's inner angle is `angle`.
+fn distance_for_knee(l1: f32, l2: f32, angle: f32) -> f32 {
+    (l1 * l1 + l2 * l2 - 2.0 * l1 * l2 * angle.cos())
+        .max(0.0)
+        .sqrt()
+}
+
 /// Solves one leg so that its toe lies `offset` from the animated toe and
 /// the foot is turned by `turn` about the vertical: two-bone IK on
 /// hip–knee–ankle (bending towards the animated knee), the ankle kept
-/// within [`allowed_reach`], then the ankle's rotation turned.
+/// within [`allowed_reach`] and the knee's change kept within `knee` (the
+/// ankle then stops short on the line from the hip), then the ankle's
+/// rotation turned. Returns the knee angle it left.
 fn solve_leg(
     settings: &FootLocking,
-    foot: &LockedFoot,
-    leg: &Leg,
-    offset: Vec3,
-    turn: f32,
+    (foot, leg): (&LockedFoot, &Leg),
+    (offset, turn): (Vec3, f32),
+    knee: KneeLimit,
     out: &mut Pose,
-) {
+) -> f32 {
     let allowed = allowed_reach(settings, leg);
     let mut target = ankle_target(leg, offset, turn);
     let reach = target - leg.hip;
     if reach.length() > allowed {
         target = leg.hip + reach * (allowed / reach.length());
+    }
+    let (l1, l2) = (leg.hip.distance(leg.knee), leg.knee.distance(leg.ankle));
+    let d = target.distance(leg.hip).clamp((l1 - l2).abs(), l1 + l2);
+    let wanted = knee_for_distance(l1, l2, d);
+    let angle = wanted.clamp(knee.last - knee.rate, knee.last + knee.rate);
+    if angle != wanted
+        && let Some(direction) = (target - leg.hip).try_normalize()
+    {
+        target = leg.hip + direction * distance_for_knee(l1, l2, angle);
     }
     // The pole: the animated knee pushed out from the hip–ankle line, so
     // the knee keeps the plane the animation bends it in.
@@ -532,6 +589,7 @@ fn solve_leg(
     out.rotations[foot.knee] = solved.middle_local;
     let ankle_world = Quat::from_rotation_y(turn) * leg.ankle_world;
     out.rotations[foot.ankle] = (solved.middle_world.inverse() * ankle_world).normalize();
+    angle
 }
 
 #[cfg(test)]
@@ -575,6 +633,7 @@ mod tests {
             contacts: vec![],
             // The toe's height in `pose` at ground level: on the floor.
             floors: vec![toe(&leg_skeleton(), &pose(&leg_skeleton(), 0.0)).y as f32],
+            knee_rate: 0.2,
         }
     }
 

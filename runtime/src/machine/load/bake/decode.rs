@@ -600,6 +600,10 @@ fn foot_locking(
                 .all(|v| v.is_finite() && f64::from(v.abs()) <= MAX_MAGNITUDE),
         || "the feet's floors disagree with the feet".into(),
     )?;
+    ensure(
+        f.knee_rate.is_finite() && (0.0..=std::f32::consts::PI).contains(&f.knee_rate),
+        || format!("the knee rate {} is not 0 to π", f.knee_rate),
+    )?;
     ensure(f.contacts.len() == clips.len(), || {
         "the contacts disagree with the clips".into()
     })?;
@@ -618,6 +622,7 @@ fn foot_locking(
         blend_out: f.blend_out,
         contacts: f.contacts,
         floors: f.floors,
+        knee_rate: f.knee_rate,
     })
 }
 

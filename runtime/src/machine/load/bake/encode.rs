@@ -238,5 +238,6 @@ fn foot_locking(f: &FootLocking) -> FootLockingRecord {
         blend_out: f.blend_out,
         contacts: f.contacts.clone(),
         floors: f.floors.clone(),
+        knee_rate: f.knee_rate,
     }
 }

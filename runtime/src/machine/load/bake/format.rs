@@ -182,6 +182,7 @@ pub(super) struct FootLockingRecord {
     pub blend_out: f32,
     pub contacts: Vec<Vec<bool>>,
     pub floors: Vec<f32>,
+    pub knee_rate: f32,
 }
 
 /// A locked foot.

@@ -196,6 +196,7 @@ fn locked_feet_must_be_legs_with_contacts_for_every_frame() {
         blend_out: 0.2,
         contacts: vec![vec![false; 61]; 2],
         floors: vec![0.0],
+        knee_rate: 0.2,
     };
     refused("has no feet", |b| b.foot_locking = Some(locking(vec![])));
     refused("not a toe → ankle → knee → hip chain", |b| {
