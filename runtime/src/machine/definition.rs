@@ -37,6 +37,22 @@ pub struct ClipData {
     /// next cycle (period `n − 1`, as [`crate::sampling`] plays loops), so
     /// these steps carry root motion through the seam without a snap.
     pub deltas: Vec<RootFrame>,
+    /// Its markers, by frame (ties in the file's order, footsteps after the
+    /// written ones): what the controller fires as notifies when playback
+    /// passes them ([`crate::machine::Notify`]).
+    pub markers: Vec<Marker>,
+}
+
+/// A named point in a clip's time: written in the states file (a clip's
+/// `events`) or made from its foot contacts (`footstep_left`,
+/// `footstep_right`). It fires once each time playback passes it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Marker {
+    /// Its name, as the timeline writes it.
+    pub name: String,
+    /// The frame it sits on, at the tick rate. A looping clip's markers lie
+    /// in `0..n−1`: its last frame is its first of the next cycle.
+    pub frame: usize,
 }
 
 impl ClipData {

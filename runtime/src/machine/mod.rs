@@ -39,6 +39,9 @@
 //!   motion and steering move it ([`RootFrame`](crate::root_frame::RootFrame)).
 //! * **Event** — requested, started, finished or interrupted, with frames
 //!   and costs (`events`).
+//! * **Marker** — a named frame of a clip, written in the states file or
+//!   made from its foot contacts (`footstep_left`, `footstep_right`);
+//!   playback passing it fires a **notify** (`markers`, `notify`).
 //! * **Foot lock** — a planted foot held where it landed by leg IK while
 //!   the animation under it moves on (`foot_lock`, contacts from
 //!   `foot_contacts`).
@@ -70,9 +73,11 @@ mod tick;
 pub mod trace;
 
 pub use load::paths;
-use load::{bake, clip_source, clips, diagnostics, foot_contacts, matrices, schema, source};
+use load::{
+    bake, clip_source, clips, diagnostics, foot_contacts, markers, matrices, schema, source,
+};
 use tick::{
-    condition, controller, events, foot_lock, hash, layer, search, settle, stack, steering,
+    condition, controller, events, foot_lock, hash, layer, notify, search, settle, stack, steering,
 };
 
 pub use bake::{BakeError, BakeErrorKind, EXTENSION as BAKED_EXTENSION, FORMAT_VERSION, is_baked};
@@ -81,13 +86,15 @@ pub use builder::{DefinitionBuilder, When};
 pub use clip_source::{ClipSource, FileClips};
 pub use controller::{Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, TransitionInFlight};
 pub use definition::{
-    BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Parameter, ParameterSource, State,
-    Transition,
+    BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Marker, Parameter, ParameterSource,
+    State, Transition,
 };
 pub use diagnostics::{Diagnostic, LoadErrors};
 pub use events::{Event, EventKind};
 pub use foot_lock::FootChange;
 pub use hash::PoseHash;
 pub use input::{Buttons, InputFrame};
+pub use markers::{FOOTSTEP_LEFT, FOOTSTEP_RIGHT};
+pub use notify::Notify;
 pub use search::{Choice, SearchWindow, min_self_jump};
 pub use trace::{Trace, TraceError, TracePlayer, TraceRecorder};

@@ -23,6 +23,7 @@ use super::events::{Event, EventKind};
 use super::foot_lock::FootChange;
 use super::hash::PoseHash;
 use super::input::InputFrame;
+use super::notify::Notify;
 use crate::clip::Clip;
 use crate::pose::Pose;
 use crate::quality::{SeamFigures, seam_figures, seam_raw, source_percentiles};
@@ -44,7 +45,7 @@ pub struct ReplayOptions {
     /// Measure seam figures of finished transitions (which keeps the
     /// timeline too).
     pub seams: bool,
-    /// Keep the timeline of transition and foot events. Off (and without
+    /// Keep the timeline of transition, foot and notify events. Off (and without
     /// seams), a replay of any length runs in flat memory.
     pub timeline: bool,
 }
@@ -106,6 +107,24 @@ pub struct FootEntry {
     pub foot: String,
 }
 
+/// One marker fired, in the JSON timeline:
+/// `{"tick", "event": "notify", "name", "state", "clip", "frame"}`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NotifyEntry {
+    /// The tick it fired in.
+    pub tick: u64,
+    /// Always `notify`.
+    pub event: &'static str,
+    /// The marker's name (`footstep_left`, or one the states file wrote).
+    pub name: String,
+    /// The state whose clip passed it.
+    pub state: String,
+    /// The clip.
+    pub clip: String,
+    /// The marker's frame in the clip.
+    pub frame: usize,
+}
+
 /// What a replay produced.
 #[derive(Debug, Clone)]
 pub struct ReplayOutput {
@@ -115,13 +134,16 @@ pub struct ReplayOutput {
     pub timeline: Vec<TimelineEntry>,
     /// Every foot lock and release, in order.
     pub foot_timeline: Vec<FootEntry>,
+    /// Every marker fired (footsteps and written events), in order.
+    pub notify_timeline: Vec<NotifyEntry>,
     /// Every pose, if asked for.
     pub poses: Vec<Pose>,
 }
 
 impl ReplayOutput {
-    /// The timeline as JSON: transition and foot events in one list, in
-    /// tick order (transition events first within a tick).
+    /// The timeline as JSON: transition, foot and notify events in one
+    /// list, in tick order (within a tick, transitions, then feet, then
+    /// notifies).
     #[must_use]
     pub fn timeline_json(&self) -> serde_json::Value {
         let mut entries: Vec<(u64, serde_json::Value)> = self
@@ -130,6 +152,11 @@ impl ReplayOutput {
             .map(|e| (e.tick, serde_json::to_value(e).expect("plain data")))
             .chain(
                 self.foot_timeline
+                    .iter()
+                    .map(|e| (e.tick, serde_json::to_value(e).expect("plain data"))),
+            )
+            .chain(
+                self.notify_timeline
                     .iter()
                     .map(|e| (e.tick, serde_json::to_value(e).expect("plain data"))),
             )
@@ -160,6 +187,7 @@ pub fn replay(
     let keep_timeline = options.timeline || options.seams;
     let mut timeline = Vec::new();
     let mut foot_timeline = Vec::new();
+    let mut notify_timeline = Vec::new();
     let mut poses = Vec::new();
     let mut ring: Vec<Pose> = if options.seams {
         vec![Pose::identity(joints); RING]
@@ -213,6 +241,12 @@ pub fn replay(
                     .iter()
                     .map(|e| foot_entry(controller, e)),
             );
+            notify_timeline.extend(
+                controller
+                    .notifies()
+                    .iter()
+                    .map(|n| notify_entry(controller, n)),
+            );
         }
         controller.clear_events();
         let done = tick;
@@ -239,7 +273,21 @@ pub fn replay(
         hash,
         timeline,
         foot_timeline,
+        notify_timeline,
         poses,
+    }
+}
+
+/// A timeline entry for a marker fired.
+fn notify_entry(controller: &Controller, n: &Notify) -> NotifyEntry {
+    let def = controller.definition();
+    NotifyEntry {
+        tick: n.tick,
+        event: "notify",
+        name: n.name(def).to_string(),
+        state: def.states[n.state].name.clone(),
+        clip: def.clips[n.clip].name.clone(),
+        frame: n.frame,
     }
 }
 

@@ -236,6 +236,7 @@ pub fn clip_data(name: &str, file: &Path, clip: Clip, looping: bool) -> ClipData
         looping,
         root_frames,
         deltas,
+        markers: Vec::new(),
     }
 }
 

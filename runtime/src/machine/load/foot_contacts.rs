@@ -173,16 +173,24 @@ fn floor(clips: &[ClipData], joint: usize) -> f32 {
 }
 
 /// One clip's contacts, frame-major, one per foot (the feature code keeps
-/// the order of the names it is given). A clip it cannot measure counts as
-/// never in contact, so its feet are never locked.
+/// the order of the names it is given).
 fn clip_contacts(data: &ClipData, feet: &[LockedFoot]) -> Vec<bool> {
+    let names: Vec<String> = feet.iter().map(|f| f.name.clone()).collect();
+    contacts(data, &names)
+}
+
+/// A clip's contacts for the feet (contact joints) named, frame-major, one
+/// per foot in the order given. A clip it cannot measure counts as never in
+/// contact, so its feet are never locked and it has no footsteps.
+#[must_use]
+pub fn contacts(data: &ClipData, feet: &[String]) -> Vec<bool> {
     let config = FeatureConfig {
         wrap: if data.looping {
             Wrap::Loop
         } else {
             Wrap::Clamp
         },
-        feet: Some(feet.iter().map(|f| f.name.clone()).collect()),
+        feet: Some(feet.to_vec()),
         ..FeatureConfig::default()
     };
     compute(&data.clip, &config)

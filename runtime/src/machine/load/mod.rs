@@ -13,13 +13,16 @@
 //!   dead zone, turn rate, foot-locking distances;
 //! * foot locking: each foot is a joint with a toe → ankle → knee → hip
 //!   chain above it;
+//! * clip events: named, inside their clip, not named like the footsteps
+//!   the clip's contacts make;
 //! * states that no chain of transitions reaches from the initial state.
 
 //!
 //! The load-time half of the state machine lives here: the file's `schema`,
 //! its text positions (`source`), `diagnostics`, [`paths`], clip
 //! preparation (`clips`, from a `clip_source`), the similarity `matrices`,
-//! `foot_contacts`, and `bake`d definitions. The per-tick half is in
+//! `foot_contacts`, clip `markers` (written events and footsteps), and
+//! `bake`d definitions. The per-tick half is in
 //! `machine::tick`.
 
 pub(super) mod bake;
@@ -27,6 +30,7 @@ pub(super) mod clip_source;
 pub(super) mod clips;
 pub(super) mod diagnostics;
 pub(super) mod foot_contacts;
+pub(super) mod markers;
 pub(super) mod matrices;
 pub mod paths;
 pub(super) mod schema;
@@ -43,6 +47,7 @@ use crate::machine::definition::{
     BlendSpec, ClipData, Definition, Parameter, ParameterSource, State, Transition,
 };
 use crate::machine::diagnostics::{Diagnostic, LoadErrors, Reporter, unknown_name};
+use crate::machine::markers::written;
 use crate::machine::schema::{
     BlendDef, ButtonSource, ClipDef, ConditionDef, ControllerFile, Named, ParameterDef,
     StickBinding, TransitionDef,
@@ -245,9 +250,16 @@ pub fn load_source_from(
         .map(|(f, s)| crate::machine::foot_contacts::check(&mut r, f, s));
     r.finish()?;
     let skeleton = skeleton.expect("no errors means the clips loaded");
-    let clips: Vec<ClipData> = clips.into_iter().map(|c| c.expect("no errors")).collect();
+    let mut clips: Vec<ClipData> = clips.into_iter().map(|c| c.expect("no errors")).collect();
     let foot_locking =
         feet.map(|settings| crate::machine::foot_contacts::prepare(settings, &clips));
+    let footsteps: Vec<bool> = file.clips.0.iter().map(|(_, c)| c.footsteps).collect();
+    crate::machine::markers::add_footsteps(
+        &mut clips,
+        &footsteps,
+        &skeleton,
+        foot_locking.as_ref(),
+    );
     let mut transitions: Vec<Transition> = transitions.into_iter().flatten().collect();
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
@@ -527,9 +539,13 @@ fn load_clips(
             r.error(p.offset, p.message);
         }
         match prepared {
-            Ok(data) => out.push(Some(data)),
+            Ok(mut data) => {
+                data.markers = written(r, (&name.value, def), Some(&data), tick_rate);
+                out.push(Some(data));
+            }
             Err(p) => {
                 r.error(p.offset, p.message);
+                written(r, (&name.value, def), None, tick_rate);
                 out.push(None);
             }
         }

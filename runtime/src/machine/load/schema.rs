@@ -113,6 +113,26 @@ pub struct ClipDef {
     /// matching them by name to the controller's skeleton.
     #[serde(default)]
     pub joint_map: Named<Spanned<String>>,
+    /// Named markers the controller fires as notifies when playback passes
+    /// them: `[(name: "swing", time: 0.4)]`.
+    #[serde(default)]
+    pub events: Vec<MarkerDef>,
+    /// Whether `footstep_left` and `footstep_right` markers are made from the
+    /// clip's foot contacts (default true), wherever its feet are found: the
+    /// `foot_locking` feet, or else the toes found by name.
+    #[serde(default = "yes")]
+    pub footsteps: bool,
+}
+
+/// One marker on a clip, as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarkerDef {
+    /// Its name, as notifies and the timeline report it.
+    pub name: Spanned<String>,
+    /// Seconds from the clip's start as it plays (after `trim`), rounded to
+    /// the nearest tick's frame; from 0 to the clip's duration.
+    pub time: Spanned<f64>,
 }
 
 fn y_up() -> Axis {

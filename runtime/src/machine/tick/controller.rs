@@ -52,6 +52,7 @@ use crate::machine::events::{Event, EventKind};
 use crate::machine::foot_lock::{FootChange, FootLocker};
 use crate::machine::input::{InputFrame, apply_dead_zone};
 use crate::machine::layer::{Layer, write_neighbour_pose};
+use crate::machine::notify::{Notify, covered, crossings, leading_layer};
 use crate::machine::search::{SearchWindow, min_self_jump};
 use crate::machine::settle::Settler;
 use crate::machine::stack::{advance_layers, evaluate_stack};
@@ -67,7 +68,7 @@ use std::sync::Arc;
 /// The most layers a controller blends at once.
 pub const MAX_LAYERS: usize = 4;
 
-/// The most events each log (transitions, feet) holds between clears. Later
+/// The most events each log (transitions, feet, notifies) holds between clears. Later
 /// ones are counted, not stored, so that a tick never allocates. One tick
 /// makes at most five transition events (cancelled, requested,
 /// interrupted, started, finished) and two per locked foot, so a host that
@@ -158,6 +159,8 @@ pub struct Controller {
     output: Pose,
     /// Foot locks and releases since the last clear.
     foot_events: Vec<FootEvent>,
+    /// Markers fired since the last clear.
+    notifies: Vec<Notify>,
     /// The root frame's motion over the last tick, in the frame it left.
     root_motion: RootFrame,
 }
@@ -211,6 +214,7 @@ impl Controller {
             foot_locker: FootLocker::new(def.foot_locking.as_ref().map_or(0, |f| f.feet.len())),
             output: Pose::identity(n),
             foot_events: Vec::with_capacity(EVENT_CAPACITY),
+            notifies: Vec::with_capacity(EVENT_CAPACITY),
             root_motion: RootFrame::IDENTITY,
             def,
         };
@@ -227,6 +231,7 @@ impl Controller {
         std::mem::swap(&mut self.previous, &mut self.pose);
         self.update_parameters(&def, input);
         self.evaluate_transitions(&def);
+        let played_from = self.layers;
         advance_layers(
             &def,
             &mut self.layers[..self.layer_count],
@@ -234,6 +239,7 @@ impl Controller {
             &mut self.turning,
         );
         self.write_output(&def);
+        self.fire_notifies(&def, &played_from);
         let starts = self.pending.as_mut().is_some_and(|p| {
             let speed = f64::from(def.states[p.event.from].speed);
             p.remaining -= speed;
@@ -403,17 +409,28 @@ impl Controller {
         &self.events
     }
 
-    /// How many events since the last clear were not stored because the log
-    /// already held [`EVENT_CAPACITY`] (a caller that never clears it).
+    /// How many events (transition, foot and notify) since the last clear
+    /// were not stored because their log already held [`EVENT_CAPACITY`] (a
+    /// caller that never clears it).
     #[must_use]
     pub fn dropped_events(&self) -> usize {
         self.dropped_events
+    }
+
+    /// The clip markers fired since the last [`Controller::clear_events`]
+    /// (the first [`EVENT_CAPACITY`]), in the order playback passed them:
+    /// footsteps and the events the states file writes on its clips. One
+    /// layer fires, the one that shows most; see [`Notify`] for the rules.
+    #[must_use]
+    pub fn notifies(&self) -> &[Notify] {
+        &self.notifies
     }
 
     /// Empties the event logs, keeping their room.
     pub fn clear_events(&mut self) {
         self.events.clear();
         self.foot_events.clear();
+        self.notifies.clear();
         self.dropped_events = 0;
     }
 
@@ -469,6 +486,7 @@ impl Controller {
         );
         let events = std::mem::take(&mut self.events);
         let foot_events = std::mem::take(&mut self.foot_events);
+        let notifies = std::mem::take(&mut self.notifies);
         let same_feet = same_skeleton
             && old.foot_locking.as_ref().map(|f| &f.feet)
                 == def.foot_locking.as_ref().map(|f| &f.feet);
@@ -481,6 +499,7 @@ impl Controller {
         *self = keep;
         self.events = events;
         self.foot_events = foot_events;
+        self.notifies = notifies;
         if let Some((locker, output)) = locks {
             // The same feet on the same skeleton: planted feet stay planted
             // through the reload.
@@ -538,6 +557,32 @@ impl Controller {
                 self.dropped_events += 1;
             }
         }
+    }
+
+    /// Fires the markers that the leading layer (the one that shows most)
+    /// passed this tick, from its frame position `before` it played: from
+    /// after its entry frame, or on the controller's first tick from its
+    /// initial frame on.
+    fn fire_notifies(&mut self, def: &Definition, before: &[Layer; MAX_LAYERS]) {
+        let k = leading_layer(&self.layers[..self.layer_count]);
+        let layer = self.layers[k];
+        let data = &def.clips[layer.clip];
+        let speed = f64::from(def.states[layer.state].speed);
+        let span = covered(data, (before[k].time, layer.time), speed, self.tick == 0);
+        let (log, dropped, tick) = (&mut self.notifies, &mut self.dropped_events, self.tick);
+        crossings(&data.markers, span, |marker| {
+            if log.len() < EVENT_CAPACITY {
+                log.push(Notify {
+                    tick,
+                    state: layer.state,
+                    clip: layer.clip,
+                    marker,
+                    frame: data.markers[marker].frame,
+                });
+            } else {
+                *dropped += 1;
+            }
+        });
     }
 
     /// Parameters from input: the stick after the dead zone, its angle from

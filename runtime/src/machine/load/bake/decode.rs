@@ -16,8 +16,8 @@ use crate::clip::Clip;
 use crate::machine::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource};
 use crate::machine::condition::{Compare, Condition};
 use crate::machine::definition::{
-    BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Parameter, ParameterSource, State,
-    Transition,
+    BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Marker, Parameter, ParameterSource,
+    State, Transition,
 };
 use crate::machine::input::Buttons;
 use crate::machine::load::{MAX_CLIP_FRAMES, SPEEDS, TICK_RATES};
@@ -212,6 +212,16 @@ fn clip(c: ClipRecord, skeleton: &Arc<Skeleton>, tick_rate: f64) -> Result<ClipD
         root_frames_finite(&c.root_frames.0) && root_frames_finite(&c.deltas.0),
         || bad("a root frame is not finite within ±1e9"),
     )?;
+    // The tick reads markers in frame order and within the clip (a loop's
+    // within its period).
+    let period = if c.looping { frames - 1 } else { frames };
+    ensure(c.markers.iter().all(|m| m.frame < period), || {
+        bad("a marker is outside the clip")
+    })?;
+    ensure(
+        c.markers.windows(2).all(|w| w[0].frame <= w[1].frame),
+        || bad("its markers are not in frame order"),
+    )?;
     let clip = Clip::new(
         Arc::clone(skeleton),
         c.frame_time,
@@ -227,6 +237,14 @@ fn clip(c: ClipRecord, skeleton: &Arc<Skeleton>, tick_rate: f64) -> Result<ClipD
         looping: c.looping,
         root_frames: c.root_frames.0,
         deltas: c.deltas.0,
+        markers: c
+            .markers
+            .into_iter()
+            .map(|m| Marker {
+                name: m.name,
+                frame: m.frame,
+            })
+            .collect(),
     })
 }
 

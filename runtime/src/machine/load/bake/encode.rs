@@ -2,8 +2,8 @@
 
 use super::format::{
     Baked, BindingsRecord, BlendRecord, ButtonRecord, ClipRecord, FootLockingRecord, FootRecord,
-    MatrixRecord, Node, Packed, ParameterRecord, SkeletonData, SourceRecord, StateRecord,
-    StickRecord, TransitionRecord,
+    MarkerRecord, MatrixRecord, Node, Packed, ParameterRecord, SkeletonData, SourceRecord,
+    StateRecord, StickRecord, TransitionRecord,
 };
 use crate::machine::bindings::{Bindings, ButtonInput, StickSource};
 use crate::machine::condition::{Compare, Condition};
@@ -98,6 +98,14 @@ fn clip(c: &ClipData) -> ClipRecord {
         }),
         root_frames: Packed(c.root_frames.clone()),
         deltas: Packed(c.deltas.clone()),
+        markers: c
+            .markers
+            .iter()
+            .map(|m| MarkerRecord {
+                name: m.name.clone(),
+                frame: m.frame,
+            })
+            .collect(),
     }
 }
 

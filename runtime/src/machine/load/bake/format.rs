@@ -58,6 +58,14 @@ pub(super) struct ClipRecord {
     pub translations: Option<Packed<Vec3>>,
     pub root_frames: Packed<RootFrame>,
     pub deltas: Packed<RootFrame>,
+    pub markers: Vec<MarkerRecord>,
+}
+
+/// A clip's marker: its name and frame.
+#[derive(Debug, Serialize, Deserialize)]
+pub(super) struct MarkerRecord {
+    pub name: String,
+    pub frame: usize,
 }
 
 /// A state.

@@ -3,13 +3,13 @@
 
 use super::decode::{MAX_CONDITION_DEPTH, definition};
 use super::encode::baked;
-use super::format::{Baked, FootLockingRecord, FootRecord, Node};
+use super::format::{Baked, FootLockingRecord, FootRecord, MarkerRecord, Node};
 use crate::machine::definition::Definition;
 use glam::Quat;
 use std::path::Path;
 
 const STATES: &str = r#"Controller(
-    clips: { "a": (file: "a", looping: true), "b": (file: "b", looping: true) },
+    clips: { "a": (file: "a", looping: true, events: [(name: "swing", time: 0.5)]), "b": (file: "b", looping: true) },
     parameters: { "go": Button("go"), "speed": StickMagnitude },
     states: { "a": (clip: "a"), "b": (clip: "b") },
     transitions: [
@@ -203,5 +203,24 @@ fn locked_feet_must_be_legs_with_contacts_for_every_frame() {
     });
     refused("a locked foot's toe 99", |b| {
         b.foot_locking = Some(locking(vec![foot(99, 1, 0, 0)]));
+    });
+}
+
+#[test]
+fn markers_travel_and_must_lie_in_their_clips_in_order() {
+    let def = loaded();
+    let again = decoded(|_| {}).unwrap();
+    let markers = &def.clips()[0].markers;
+    assert!(markers.iter().any(|m| m.name == "swing"), "{markers:?}");
+    assert_eq!(&again.clips()[0].markers, markers);
+    // Clip "a" loops with 61 frames: its markers lie in 0..60.
+    refused("a marker is outside the clip", |b| {
+        b.clips[0].markers[0].frame = 60;
+    });
+    refused("its markers are not in frame order", |b| {
+        b.clips[0].markers.push(MarkerRecord {
+            name: "late".into(),
+            frame: 0,
+        });
     });
 }
