@@ -34,6 +34,16 @@ fn check_prints_states_transitions_and_best_costs() {
         "{out}"
     );
     assert!(out.contains("* -> idle priority 2"), "{out}");
+    // Each clip's events: the footsteps its contacts make, at frame and
+    // second; the idle stands and has none.
+    assert!(out.contains("clip events (notifies"), "{out}");
+    assert!(out.contains("  idle                 none"), "{out}");
+    assert!(
+        out.contains(
+            "  walk                 footstep_right@16 (0.267 s), footstep_left@48 (0.800 s)"
+        ),
+        "{out}"
+    );
     let costs = out.matches(" best cost ").count();
     // One line per (source state, transition): 4 for "*" → idle (walk, run
     // and the two turns), 7 others.
@@ -90,9 +100,26 @@ fn replay_writes_motion_timeline_and_hash() {
     for e in &feet {
         assert!(e["tick"].is_u64() && e["foot"].is_string(), "{e}");
     }
+    // Notifies: the footsteps, with their clip and frame.
+    let notifies: Vec<&serde_json::Value> = all.iter().filter(|e| e["event"] == "notify").collect();
+    assert!(notifies.len() >= 10, "the character steps as it walks");
+    for e in &notifies {
+        assert_eq!(e.as_object().unwrap().len(), 6, "{e}");
+        assert!(e["tick"].is_u64() && e["frame"].is_u64(), "{e}");
+        assert!(e["name"].as_str().unwrap().starts_with("footstep_"), "{e}");
+        assert!(e["state"].is_string() && e["clip"].is_string(), "{e}");
+    }
+    assert!(
+        notifies
+            .iter()
+            .any(|e| e["name"] == "footstep_left" && e["clip"] == "walk")
+    );
     let ticks: Vec<u64> = all.iter().map(|e| e["tick"].as_u64().unwrap()).collect();
     assert!(ticks.windows(2).all(|w| w[0] <= w[1]), "in tick order");
-    let entries: Vec<&serde_json::Value> = all.iter().filter(|e| !feet.contains(e)).collect();
+    let entries: Vec<&serde_json::Value> = all
+        .iter()
+        .filter(|e| !feet.contains(e) && !notifies.contains(e))
+        .collect();
     assert!(entries.len() >= 12);
     for e in &entries {
         for key in [

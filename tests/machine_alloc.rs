@@ -1,7 +1,7 @@
 //! `Controller::tick` does not allocate: a counting global allocator sees no
 //! allocation over thousands of ticks with crossfades, inertialization, cuts,
-//! interruptions, loops through the matrix and steering, nor once the event
-//! log is full.
+//! interruptions, loops through the matrix and steering, notifies (clip
+//! markers and footsteps) fired, nor once the event logs are full.
 
 mod common;
 
@@ -42,9 +42,11 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 /// Ticks through `frames`, counting allocations inside `tick` only, and in
-/// the root-motion read and `teleport` a game calls between ticks.
-fn allocations_in_ticks(c: &mut Controller, frames: &[InputFrame]) -> (usize, usize) {
+/// the root-motion read and `teleport` a game calls between ticks; returns
+/// them with the transition events and the notifies seen.
+fn allocations_in_ticks(c: &mut Controller, frames: &[InputFrame]) -> (usize, usize, usize) {
     let mut transitions = 0;
+    let mut notifies = 0;
     for input in frames {
         COUNTING.store(true, Ordering::SeqCst);
         c.tick(input);
@@ -52,9 +54,10 @@ fn allocations_in_ticks(c: &mut Controller, frames: &[InputFrame]) -> (usize, us
         c.teleport(body);
         COUNTING.store(false, Ordering::SeqCst);
         transitions += c.events().len();
+        notifies += c.notifies().len();
         c.clear_events();
     }
-    (ALLOCATIONS.load(Ordering::SeqCst), transitions)
+    (ALLOCATIONS.load(Ordering::SeqCst), transitions, notifies)
 }
 
 #[test]
@@ -68,7 +71,7 @@ fn ticks_never_allocate() {
         .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect();
-    let (count, events) = allocations_in_ticks(&mut c, &frames);
+    let (count, events, _) = allocations_in_ticks(&mut c, &frames);
     assert!(events > 10, "only {events} events");
     assert_eq!(count, 0, "tick allocated {count} times");
 
@@ -83,14 +86,18 @@ fn ticks_never_allocate() {
         .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect();
-    let (count, events) = allocations_in_ticks(&mut c, &frames);
+    // Footsteps fire on every clip that steps.
+    let (count, events, notifies) = allocations_in_ticks(&mut c, &frames);
     assert!(events > 50, "only {events} events");
+    assert!(notifies > 20, "only {notifies} notifies");
     assert_eq!(count, 0, "tick allocated {count} times");
 
-    // A caller that never clears the log: it fills, then counts what it drops.
+    // A caller that never clears the logs: they fill, then it counts what
+    // they drop.
     let mut ticks = 0;
     COUNTING.store(true, Ordering::SeqCst);
-    while c.dropped_events() == 0 && ticks < 10_000_000 {
+    let full = |c: &Controller| c.dropped_events() > 0 && c.notifies().len() == EVENT_CAPACITY;
+    while !full(&c) && ticks < 10_000_000 {
         for input in &frames {
             c.tick(input);
         }
@@ -98,6 +105,7 @@ fn ticks_never_allocate() {
     }
     COUNTING.store(false, Ordering::SeqCst);
     assert_eq!(c.events().len(), EVENT_CAPACITY);
+    assert_eq!(c.notifies().len(), EVENT_CAPACITY);
     assert!(c.dropped_events() > 0, "{ticks} ticks never filled the log");
     let count = ALLOCATIONS.load(Ordering::SeqCst);
     assert_eq!(count, 0, "a full log allocated {count} times");

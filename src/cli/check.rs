@@ -14,7 +14,8 @@ pub struct Args {
 }
 
 /// Loads the file (reporting every problem with its position) and prints
-/// the states, the transitions and the best cost each can reach.
+/// the states, each clip's events, the transitions and the best cost each
+/// can reach.
 pub fn run(args: Args) -> Result<(), CliError> {
     let def = Definition::open(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
     print!("{}", describe(&def));
@@ -46,6 +47,27 @@ fn describe(def: &Definition) -> String {
             on_off(s.root_motion),
             on_off(s.steer)
         );
+    }
+    let _ = writeln!(out, "clip events (notifies, at frame and second):");
+    for clip in def.clips() {
+        let markers: Vec<String> = clip
+            .markers
+            .iter()
+            .map(|m| {
+                format!(
+                    "{}@{} ({:.3} s)",
+                    m.name,
+                    m.frame,
+                    m.frame as f64 * def.dt()
+                )
+            })
+            .collect();
+        let listed = if markers.is_empty() {
+            "none".to_string()
+        } else {
+            markers.join(", ")
+        };
+        let _ = writeln!(out, "  {:<20} {listed}", clip.name);
     }
     if let Some(f) = def.foot_locking() {
         let names: Vec<&str> = f.feet.iter().map(|k| k.name.as_str()).collect();
