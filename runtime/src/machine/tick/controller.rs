@@ -10,6 +10,8 @@
 //!        ─▶ every layer plays one step; root motion moves its placement;
 //!           the top layer turns toward the stick
 //!        ─▶ output = inertializer( crossfade stack of layers )
+//!        ─▶ the layer that shows most fires the clip markers it passed
+//!           (notifies: footsteps and written events, `notify`)
 //!        ─▶ pending transition reached its source frame? start it
 //!           ("started"): align the target under the displayed root, then
 //!           cut, push a crossfade layer, or restart the settling blend

@@ -1,30 +1,38 @@
 //! Notifies: a clip's markers fired as playback passes them.
 //!
 //! ```text
-//!   clip frames   0 ····· m ········· n−1≡0 ····· m ········· n−1≡0
-//!   tick k          (t₀ ····· t₁]                      each tick covers (t₀, t₁] of
-//!   tick k+1                  (t₁ ·········· t₂]       the clip time, unwrapped across
-//!   tick k+2                                 (t₂ ·· t₃] the loop point; a marker fires
-//!                                                      once for each time it lies in one
+//!   clip frames  0 ···· m ········ n−1≡0 ···· m ········ n−1≡0
+//!   tick k         (t₀ ···· t₁]                    m fires
+//!   tick k+1                (t₁ ········ t₂]       the loop point passes
+//!   tick k+2                             (t₂ ···· t₃]   m fires again
 //! ```
 //!
-//! One tick's interval starts where the last one ended, so a marker fires
-//! exactly once per pass, whatever the speed and however the frame
-//! positions round. Which layer fires, on entry and during blends:
-//! * **One layer fires**: the one that shows most (the heaviest on screen,
-//!   as Unreal's "highest weighted animation" trigger mode). An
-//!   inertialized, dead-blended or cut transition replaces the stack with
-//!   the target alone, which fires at once; in a crossfade the source fires
-//!   until the target's weight reaches one half, then the target does.
-//! * **Entry**: a layer entered at frame `e` fires from after `e` on: the
-//!   entry frame stands for the source's leaving frame, whose markers have
-//!   fired, and markers before it are skipped. The very first tick of a
-//!   controller also fires a marker at its initial frame.
+//! Each tick covers `(t₀, t₁]` of the clip time, unwrapped across the loop
+//! point, and a marker fires once for each time it lies in one. Each tick's
+//! interval starts where the last one ended, so a marker fires exactly once
+//! per pass, whatever the speed and however the frame positions round.
+//! Which layer fires, on entry and during blends, is [`Notify`]'s to say.
 
 use crate::machine::definition::{ClipData, Definition, Marker};
 use crate::machine::layer::Layer;
 
 /// A marker fired: which clip's, in which state, on which tick.
+///
+/// * **Once per pass.** Each tick the firing layer covers the clip time
+///   `(t₀, t₁]` from where it was to where it is, unwrapped across the loop
+///   point (a loop's last frame is its first), and every marker in it fires
+///   once, in playback order; the next tick starts at `t₁`.
+/// * **One layer fires**: the one that shows most (Unreal's "highest
+///   weighted animation" trigger mode), so two walks crossfading do not
+///   step twice. An inertialized, dead-blended or cut transition leaves the
+///   target alone in the stack, and it fires at once, during the
+///   inertialization too; in a crossfade the source fires until the
+///   target's weight reaches one half, then the target does.
+/// * **Entry**: a layer entered at frame `e` fires from after `e` on. The
+///   entry frame stands for the source's leaving frame, whose markers have
+///   fired (the search matched the two poses); markers before it are
+///   skipped until playback comes round. The controller's very first tick
+///   also fires a marker at its initial frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Notify {
     /// The tick it fired in.
@@ -41,6 +49,9 @@ pub struct Notify {
 
 impl Notify {
     /// The marker's name (`footstep_left`, or a name the states file wrote).
+    ///
+    /// # Panics
+    /// If `def` is not the definition of the controller that fired it.
     #[must_use]
     pub fn name<'d>(&self, def: &'d Definition) -> &'d str {
         &def.clips[self.clip].markers[self.marker].name
