@@ -360,29 +360,43 @@ fn the_same_trace_fires_the_same_notifies_and_the_same_poses() {
 fn games105_footsteps_alternate_once_per_contact() {
     let mut c = Controller::load(root().join("states/games105.ron")).unwrap();
     let def = Arc::clone(c.definition());
-    for state in ["walk", "run"] {
-        let clip = &def.clips()[def.states()[def.state_index(state).unwrap()].clip];
-        let steps: Vec<(usize, &str)> = clip
+    let walk = def.state_index("walk").unwrap();
+    let clip = &def.clips()[def.states()[walk].clip];
+    // The capture's own stride: from each touchdown of a foot to its next,
+    // round the loop.
+    let period = clip.frames() - 1;
+    let mut strides = Vec::new();
+    for side in [FOOTSTEP_LEFT, FOOTSTEP_RIGHT] {
+        let at: Vec<usize> = clip
             .markers
             .iter()
-            .map(|m| (m.frame, m.name.as_str()))
+            .filter(|m| m.name == side)
+            .map(|m| m.frame)
             .collect();
-        println!("{state}: {steps:?}");
+        assert!(at.len() >= 2, "{:?}", clip.markers);
+        for (k, &f) in at.iter().enumerate() {
+            strides.push((at[(k + 1) % at.len()] + period - f - 1) % period + 1);
+        }
     }
+    // Walking straight on: once the walk has played a while, every step.
     let ticks = record(&mut c, &forward(), 1200);
-    let walk = def.state_index("walk").unwrap();
     let entered = ticks.iter().position(|t| t.state == walk).unwrap();
+    assert!(ticks[entered..].iter().all(|t| t.state == walk));
     let steps: Vec<(usize, &str)> = fired(&def, &ticks)
         .into_iter()
-        .filter(|(t, n)| *t > entered + 30 && n.starts_with("footstep"))
+        .filter(|(t, n)| *t > entered && n.starts_with("footstep"))
         .collect();
-    println!("{steps:?}");
     let gaps = assert_alternating(&steps);
-    // A stride of real walking, one foot to its next step: about a second.
-    assert!(steps.len() >= 25, "{} steps", steps.len());
+    let walked = ticks.len() - entered;
+    let per_cycle = clip.markers.len();
     assert!(
-        gaps.iter().all(|&g| (45..=90).contains(&g)),
-        "gaps {gaps:?}"
+        steps.len().abs_diff(per_cycle * walked / period) <= per_cycle,
+        "{} steps in {walked} ticks",
+        steps.len()
+    );
+    assert!(
+        gaps.iter().all(|g| strides.contains(g)),
+        "gaps {gaps:?}, strides {strides:?}"
     );
 }
 
@@ -439,4 +453,50 @@ fn games105_footsteps_alternate_through_every_trace() {
         assert!(steps >= 18, "{trace}: {steps} steps");
         assert!(repeated.is_empty(), "{trace}: {repeated:?}");
     }
+}
+
+#[test]
+fn footsteps_need_no_foot_locking() {
+    // Without foot locking the toes are found by name and their contacts
+    // computed the same way: the same footsteps.
+    let locking = "    foot_locking: (\n        feet: [\"LeftToeBase\", \"RightToeBase\"],\n        release_distance: 0.25,\n        reach: 0.97,\n        blend_out: 0.2,\n    ),\n";
+    let free = variant(&[(locking, "")]);
+    assert!(free.definition().foot_locking().is_none());
+    let locked = Controller::load(locomotion_path()).unwrap();
+    for (a, b) in free
+        .definition()
+        .clips()
+        .iter()
+        .zip(locked.definition().clips())
+    {
+        assert_eq!(a.markers, b.markers, "{}", a.name);
+    }
+    let walk = &free.definition().clips()[1];
+    assert_eq!(walk.markers.len(), 2);
+}
+
+#[test]
+fn a_new_definition_drops_the_notifies_of_the_old() {
+    let mut c = Controller::load(locomotion_path()).unwrap();
+    let mut seen = false;
+    for _ in 0..200 {
+        c.tick(&forward());
+        seen |= !c.notifies().is_empty();
+    }
+    assert!(
+        seen && !c.notifies().is_empty(),
+        "no footsteps kept to drop"
+    );
+    let def = Definition::load(locomotion_path()).unwrap();
+    c.swap_definition(Arc::new(def));
+    assert!(c.notifies().is_empty());
+    // And it fires on with the new one.
+    for _ in 0..120 {
+        c.tick(&forward());
+    }
+    assert!(
+        c.notifies()
+            .iter()
+            .any(|n| n.name(c.definition()) == FOOTSTEP_LEFT)
+    );
 }

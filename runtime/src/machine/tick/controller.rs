@@ -451,6 +451,8 @@ impl Controller {
     /// clamped) or goes to the new initial state, placed under the root frame
     /// on screen, and the change is hidden by a short inertialization. A
     /// definition on another skeleton cannot be blended into, so it cuts.
+    /// Notifies not yet cleared are dropped: they name the old clips'
+    /// markers.
     pub fn swap_definition(&mut self, def: Arc<Definition>) {
         let old = Arc::clone(&self.def);
         let same_skeleton = old.skeleton.names == def.skeleton.names;
@@ -488,7 +490,9 @@ impl Controller {
         );
         let events = std::mem::take(&mut self.events);
         let foot_events = std::mem::take(&mut self.foot_events);
-        let notifies = std::mem::take(&mut self.notifies);
+        // Notifies name markers by their index in the old clips: they go.
+        let mut notifies = std::mem::take(&mut self.notifies);
+        notifies.clear();
         let same_feet = same_skeleton
             && old.foot_locking.as_ref().map(|f| &f.feet)
                 == def.foot_locking.as_ref().map(|f| &f.feet);
