@@ -500,3 +500,20 @@ fn a_new_definition_drops_the_notifies_of_the_old() {
             .any(|n| n.name(c.definition()) == FOOTSTEP_LEFT)
     );
 }
+
+#[test]
+fn a_definition_built_in_code_carries_its_events() {
+    let walk = std::fs::read_to_string(root().join("assets/walk.bvh")).unwrap();
+    let def = clipgraph::machine::DefinitionBuilder::new("walk")
+        .clip_with_events("walk", "walk.bvh", true, &[("swing", 0.5), ("land", 0.25)])
+        .state("walk", "walk")
+        .build(|_: &str| clipgraph::bvh::parse(&walk, "walk.bvh").map_err(|e| e.to_string()))
+        .unwrap();
+    let written: Vec<(&str, usize)> = def.clips()[0]
+        .markers
+        .iter()
+        .filter(|m| !m.name.starts_with("footstep"))
+        .map(|m| (m.name.as_str(), m.frame))
+        .collect();
+    assert_eq!(written, [("land", 15), ("swing", 30)]);
+}

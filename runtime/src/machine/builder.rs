@@ -95,6 +95,29 @@ impl DefinitionBuilder {
         self
     }
 
+    /// A clip with named markers at `(name, seconds)`, fired as notifies
+    /// when playback passes them (the states file's `events`).
+    #[must_use]
+    pub fn clip_with_events(
+        mut self,
+        name: &str,
+        file: &str,
+        looping: bool,
+        events: &[(&str, f64)],
+    ) -> DefinitionBuilder {
+        let events: Vec<String> = events
+            .iter()
+            .map(|(marker, time)| format!("(name: {}, time: {time:?})", quote(marker)))
+            .collect();
+        self.clips.push(format!(
+            "{}: (file: {}, looping: {looping}, events: [{}])",
+            quote(name),
+            quote(file),
+            events.join(", ")
+        ));
+        self
+    }
+
     /// A parameter holding the stick's deflection, 0 to 1.
     #[must_use]
     pub fn stick_magnitude(mut self, name: &str) -> DefinitionBuilder {
