@@ -233,3 +233,35 @@ fn broken_blend_spaces_are_reported_with_positions() {
         "{neither}"
     );
 }
+
+#[test]
+fn footsteps_alternate_through_a_blend_space_sweep() {
+    // The lead clip fires its footfalls as the shared phase passes them,
+    // whichever clip leads: the steps alternate and come once per stride.
+    let def = definition();
+    let mut c = Controller::new(Arc::clone(&def));
+    let mut steps = Vec::new();
+    for t in 0..1200 {
+        let m = 0.4 + 0.6 * ((t as f32) / 200.0).sin().abs();
+        c.tick(&forward(m));
+        for n in c.notifies() {
+            if c.state_name() == "move" {
+                steps.push((n.tick, n.name(&def).to_string()));
+            }
+        }
+        c.clear_events();
+    }
+    assert!(steps.len() > 30, "only {} footsteps", steps.len());
+    for w in steps.windows(2) {
+        assert_ne!(
+            w[0].1, w[1].1,
+            "two {} in a row at ticks {} and {}",
+            w[0].1, w[0].0, w[1].0
+        );
+        assert!(
+            w[1].0 - w[0].0 >= 10,
+            "steps {} ticks apart",
+            w[1].0 - w[0].0
+        );
+    }
+}

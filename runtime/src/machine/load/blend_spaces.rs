@@ -9,12 +9,12 @@
 
 use super::NameIndex;
 use crate::body_parts::contact_joints;
-use crate::features::{FeatureConfig, compute};
 use crate::machine::blend_space::{BlendSpace, Member, SyncMap};
 use crate::machine::definition::{ClipData, Parameter};
 use crate::machine::diagnostics::Reporter;
+use crate::machine::foot_contacts::contacts;
+use crate::machine::markers::onsets;
 use crate::machine::schema::{BlendSpaceDef, ClipDef, Named};
-use crate::sampling::Wrap;
 
 /// Checks a state's blend space, reporting every problem: unknown clips or
 /// parameter, clips that do not loop, positions out of order, clips whose
@@ -139,29 +139,27 @@ fn footfalls(data: &ClipData) -> Option<Vec<f64>> {
     if feet.len() != 2 {
         return None;
     }
-    let config = FeatureConfig {
-        wrap: Wrap::Loop,
-        feet: Some(feet.iter().map(|&j| skeleton.names[j].clone()).collect()),
-        ..FeatureConfig::default()
-    };
-    let contacts = compute(&data.clip, &config).ok()?.contacts;
-    let period = data.frames() - 1;
-    let on = |f: usize, foot: usize| contacts[(f % period) * 2 + foot];
+    let names: Vec<String> = feet.iter().map(|&j| skeleton.names[j].clone()).collect();
+    let contacts = contacts(data, &names);
     // (frame, foot) of every touch-down in the cycle, in frame order.
-    let mut downs: Vec<(usize, usize)> = (0..period)
-        .flat_map(|f| (0..2).map(move |foot| (f, foot)))
-        .filter(|&(f, foot)| on(f, foot) && !on(f + period - 1, foot))
+    let mut downs: Vec<(usize, usize)> = (0..2)
+        .flat_map(|foot| {
+            onsets(&contacts, 2, foot, true)
+                .into_iter()
+                .map(move |f| (f, foot))
+        })
         .collect();
+    downs.sort_unstable();
     let start = downs.iter().position(|&(_, foot)| foot == 0)?;
     downs.rotate_left(start);
     let alternate = downs
         .iter()
         .enumerate()
         .all(|(k, &(_, foot))| foot == k % 2);
-    if downs.len() < 2 || downs.len() % 2 != 0 || !alternate {
+    if downs.len() < 2 || !downs.len().is_multiple_of(2) || !alternate {
         return None;
     }
-    let first = downs[0].0;
+    let (first, period) = (downs[0].0, data.frames() - 1);
     Some(
         downs
             .iter()

@@ -10,6 +10,8 @@
 //!        ─▶ every layer plays one step; root motion moves its placement;
 //!           the top layer turns toward the stick
 //!        ─▶ output = inertializer( crossfade stack of layers )
+//!        ─▶ the layer that shows most fires the clip markers it passed
+//!           (notifies: footsteps and written events, `notify`)
 //!        ─▶ pending transition reached its source frame? start it
 //!           ("started"): align the target under the displayed root, then
 //!           cut, push a crossfade layer, or restart the settling blend
@@ -52,6 +54,7 @@ use crate::machine::events::{Event, EventKind};
 use crate::machine::foot_lock::{FootChange, FootLocker};
 use crate::machine::input::{InputFrame, apply_dead_zone};
 use crate::machine::layer::{Layer, write_neighbour_pose};
+use crate::machine::notify::{Notify, covered, crossings, leading_layer};
 use crate::machine::search::{SearchWindow, min_self_jump};
 use crate::machine::settle::Settler;
 use crate::machine::stack::{advance_layers, evaluate_stack, write_layer};
@@ -67,7 +70,7 @@ use std::sync::Arc;
 /// The most layers a controller blends at once.
 pub const MAX_LAYERS: usize = 4;
 
-/// The most events each log (transitions, feet) holds between clears. Later
+/// The most events each log (transitions, feet, notifies) holds between clears. Later
 /// ones are counted, not stored, so that a tick never allocates. One tick
 /// makes at most five transition events (cancelled, requested,
 /// interrupted, started, finished) and two per locked foot, so a host that
@@ -160,6 +163,8 @@ pub struct Controller {
     output: Pose,
     /// Foot locks and releases since the last clear.
     foot_events: Vec<FootEvent>,
+    /// Markers fired since the last clear.
+    notifies: Vec<Notify>,
     /// The root frame's motion over the last tick, in the frame it left.
     root_motion: RootFrame,
 }
@@ -234,6 +239,7 @@ impl Controller {
             foot_locker: FootLocker::new(def.foot_locking.as_ref().map_or(0, |f| f.feet.len())),
             output: Pose::identity(n),
             foot_events: Vec::with_capacity(EVENT_CAPACITY),
+            notifies: Vec::with_capacity(EVENT_CAPACITY),
             root_motion: RootFrame::IDENTITY,
             def,
         };
@@ -252,6 +258,7 @@ impl Controller {
         self.update_parameters(&def, input);
         self.follow_blend_parameter(&def);
         self.evaluate_transitions(&def);
+        let played_from = self.layers;
         advance_layers(
             &def,
             &mut self.layers[..self.layer_count],
@@ -259,6 +266,7 @@ impl Controller {
             &mut self.turning,
         );
         self.write_output(&def);
+        self.fire_notifies(&def, &played_from);
         let starts = self.pending.as_mut().is_some_and(|p| {
             let speed = f64::from(def.states[p.event.from].speed);
             p.remaining -= speed;
@@ -448,17 +456,28 @@ impl Controller {
         &self.events
     }
 
-    /// How many events since the last clear were not stored because the log
-    /// already held [`EVENT_CAPACITY`] (a caller that never clears it).
+    /// How many events (transition, foot and notify) since the last clear
+    /// were not stored because their log already held [`EVENT_CAPACITY`] (a
+    /// caller that never clears it).
     #[must_use]
     pub fn dropped_events(&self) -> usize {
         self.dropped_events
+    }
+
+    /// The clip markers fired since the last [`Controller::clear_events`]
+    /// (the first [`EVENT_CAPACITY`]), in the order playback passed them:
+    /// footsteps and the events the states file writes on its clips. One
+    /// layer fires, the one that shows most; see [`Notify`] for the rules.
+    #[must_use]
+    pub fn notifies(&self) -> &[Notify] {
+        &self.notifies
     }
 
     /// Empties the event logs, keeping their room.
     pub fn clear_events(&mut self) {
         self.events.clear();
         self.foot_events.clear();
+        self.notifies.clear();
         self.dropped_events = 0;
     }
 
@@ -477,6 +496,8 @@ impl Controller {
     /// clamped) or goes to the new initial state, placed under the root frame
     /// on screen, and the change is hidden by a short inertialization. A
     /// definition on another skeleton cannot be blended into, so it cuts.
+    /// Notifies not yet cleared are dropped: they name the old clips'
+    /// markers.
     pub fn swap_definition(&mut self, def: Arc<Definition>) {
         let old = Arc::clone(&self.def);
         let same_skeleton = old.skeleton.names == def.skeleton.names;
@@ -519,6 +540,9 @@ impl Controller {
         );
         let events = std::mem::take(&mut self.events);
         let foot_events = std::mem::take(&mut self.foot_events);
+        // Notifies name markers by their index in the old clips: they go.
+        let mut notifies = std::mem::take(&mut self.notifies);
+        notifies.clear();
         let same_feet = same_skeleton
             && old.foot_locking.as_ref().map(|f| &f.feet)
                 == def.foot_locking.as_ref().map(|f| &f.feet);
@@ -531,6 +555,7 @@ impl Controller {
         *self = keep;
         self.events = events;
         self.foot_events = foot_events;
+        self.notifies = notifies;
         if let Some((locker, output)) = locks {
             // The same feet on the same skeleton: planted feet stay planted
             // through the reload.
@@ -589,6 +614,43 @@ impl Controller {
                 self.dropped_events += 1;
             }
         }
+    }
+
+    /// Fires the markers that the leading layer (the one that shows most)
+    /// passed this tick, from its frame position `before` it played: from
+    /// after its entry frame, or on the controller's first tick from its
+    /// initial frame on.
+    fn fire_notifies(&mut self, def: &Definition, before: &[Layer; MAX_LAYERS]) {
+        let k = leading_layer(&self.layers[..self.layer_count]);
+        let layer = self.layers[k];
+        let data = &def.clips[layer.clip];
+        // A blend space fires its lead clip's markers, over the stretch of
+        // that clip the shared phase moved through (the lead may have
+        // changed this tick: both ends are its frames).
+        let (from, frames) = match &def.states[layer.state].blend {
+            Some(space) => {
+                let lead = space.members.iter().find(|m| m.clip == layer.clip);
+                let from = lead.map_or(layer.time, |m| m.sync.frame(before[k].phase));
+                let period = (data.frames() - 1) as f64;
+                (from, (layer.time - from).rem_euclid(period))
+            }
+            None => (before[k].time, f64::from(def.states[layer.state].speed)),
+        };
+        let span = covered(data, (from, layer.time), frames, self.tick == 0);
+        let (log, dropped, tick) = (&mut self.notifies, &mut self.dropped_events, self.tick);
+        crossings(&data.markers, span, |marker| {
+            if log.len() < EVENT_CAPACITY {
+                log.push(Notify {
+                    tick,
+                    state: layer.state,
+                    clip: layer.clip,
+                    marker,
+                    frame: data.markers[marker].frame,
+                });
+            } else {
+                *dropped += 1;
+            }
+        });
     }
 
     /// Parameters from input: the stick after the dead zone, its angle from

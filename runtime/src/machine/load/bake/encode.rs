@@ -2,8 +2,8 @@
 
 use super::format::{
     Baked, BindingsRecord, BlendRecord, BlendSpaceRecord, ButtonRecord, ClipRecord,
-    FootLockingRecord, FootRecord, MatrixRecord, MemberRecord, Node, Packed, ParameterRecord,
-    SkeletonData, SourceRecord, StateRecord, StickRecord, TransitionRecord,
+    FootLockingRecord, FootRecord, MarkerRecord, MatrixRecord, MemberRecord, Node, Packed,
+    ParameterRecord, SkeletonData, SourceRecord, StateRecord, StickRecord, TransitionRecord,
 };
 use crate::machine::bindings::{Bindings, ButtonInput, StickSource};
 use crate::machine::blend_space::BlendSpace;
@@ -116,6 +116,14 @@ fn clip(c: &ClipData) -> ClipRecord {
         }),
         root_frames: Packed(c.root_frames.clone()),
         deltas: Packed(c.deltas.clone()),
+        markers: c
+            .markers
+            .iter()
+            .map(|m| MarkerRecord {
+                name: m.name.clone(),
+                frame: m.frame,
+            })
+            .collect(),
     }
 }
 
