@@ -98,12 +98,26 @@ fn suggestion_text(s: &Option<String>) -> String {
 
 /// How far apart two bones that should be mirror images may be, as a
 /// fraction of the longer one (plus [`ABSOLUTE_TOLERANCE`] of the skeleton's
-/// size): 2%, about 1 cm on a thigh.
-pub const RELATIVE_TOLERANCE: f32 = 0.02;
+/// size): 10%. Captured skeletons are measured side by side (the CMU subject
+/// 131's right forearm is 5% longer than the left, its right collar bone
+/// 7% shorter), so a tighter bound refuses real data; a wrong pair (an arm
+/// with a leg, a thigh with a shin, a bone with its neighbour's) is off by
+/// far more. Where bones differ, the mirror keeps each bone's own length, so
+/// its joints are the reflection to within that difference.
+pub const RELATIVE_TOLERANCE: f32 = 0.1;
 
 /// The part of the tolerance that does not scale with the bone, as a
-/// fraction of the skeleton's size (so zero-length bones compare too).
-pub const ABSOLUTE_TOLERANCE: f32 = 1e-3;
+/// fraction of the skeleton's size: 0.5%, 8 mm on a 1.7 m body, so that
+/// short bones compare too (the Edinburgh rig's index fingers are 4.0 and
+/// 3.5 cm long).
+pub const ABSOLUTE_TOLERANCE: f32 = 0.005;
+
+/// The largest angle, in degrees, between a bone and its partner's
+/// reflected in the rest pose for the rest pose to count as symmetric
+/// ([`reference_for`]): captured rigs are a few degrees off (CMU's
+/// shoulders by 4°), while a rig whose rest pose is folded is off by right
+/// angles.
+pub const REST_ANGLE_TOLERANCE: f32 = 20.0;
 
 /// The partner of every joint: itself for a centre joint.
 pub type Partners = Vec<usize>;
@@ -566,9 +580,10 @@ fn reference_normal(partners: &[usize], reference: &Reference) -> Result<Vec3, M
 }
 
 /// The reference pose for mirroring a clip: the rest pose if the rest pose
-/// is symmetric as it stands (every bone a mirror image of its partner's
-/// with the rest frames, as in the games105 and CMU files), else the clip's
-/// first frame (as for the Bandai rig, whose rest pose lies folded).
+/// is symmetric as it stands (every bone within [`REST_ANGLE_TOLERANCE`] of
+/// the reflection of its partner's, as in the games105, CMU and Edinburgh
+/// files), else the clip's first frame (as for the Bandai rig, whose rest
+/// pose lies folded).
 ///
 /// # Errors
 /// As [`MirrorMap::new`], for the hierarchy.
@@ -577,12 +592,11 @@ pub fn reference_for(clip: &Clip, partners: &[usize]) -> Result<Reference, Mirro
     check_hierarchy(skeleton, partners)?;
     let rest = Reference::rest(skeleton);
     let normal = reference_normal(partners, &rest)?;
-    let size = skeleton_size(skeleton);
     let children = Children::of(skeleton, partners);
     let symmetric = children.of.iter().flatten().all(|b| {
         let reflected = b.partner_offset - 2.0 * b.partner_offset.dot(normal) * normal;
-        let longer = b.offset.length().max(b.partner_offset.length());
-        reflected.distance(b.offset) <= RELATIVE_TOLERANCE * longer + ABSOLUTE_TOLERANCE * size
+        let short = b.offset.length().min(reflected.length()) < 1e-6;
+        short || reflected.angle_between(b.offset) <= REST_ANGLE_TOLERANCE.to_radians()
     });
     Ok(if symmetric {
         rest
@@ -604,29 +618,25 @@ fn skeleton_size(skeleton: &Skeleton) -> f32 {
 
 /// The plane a clip is mirrored through: a point on it and its unit normal,
 /// in world space. Upright through the hips at the first frame, its normal
-/// the horizontal line across the body there (see the module docs).
+/// the hips' own axis across the body there (the normal of their plane of
+/// symmetry, levelled), so that the mirror's plane is the same one and
+/// mirroring twice is exact even on a rig whose two sides differ in length.
 #[must_use]
 pub fn sagittal_plane(clip: &Clip, map: &MirrorMap) -> (DVec3, Vec3) {
-    let skeleton = clip.skeleton();
     let mut pose = ModelPose::new(clip.joint_count());
     clip_frame_to_model(clip, 0, &mut pose);
-    // Bones hanging from centre joints (hips, clavicles) move with the
-    // trunk, not the limbs, so the line between them is across the body.
-    let mut across = Vec3::ZERO;
-    for (j, k) in map.pairs() {
-        let trunk = skeleton.parents[j].is_some_and(|p| map.partners[p] == p);
-        let weight = if trunk { 1.0 } else { 1e-3 };
-        let mut d = (pose.positions[j] - pose.positions[k]) * weight;
-        d.y = 0.0;
-        across += if d.dot(across) < 0.0 { -d } else { d };
-    }
-    let normal = if across.length() > 1e-9 {
+    let hips = clip.hips();
+    let hips = if map.partners[hips] == hips { hips } else { 0 };
+    let axis = map.frames[hips].xyz();
+    let mut across = pose.rotations[hips] * axis;
+    across.y = 0.0;
+    let normal = if across.length() > 1e-6 {
         across.normalize()
     } else {
         Vec3::X
     };
-    let hips = pose.world_position(clip.hips());
-    (DVec3::new(hips.x, 0.0, hips.z), normal)
+    let at = pose.world_position(hips);
+    (DVec3::new(at.x, 0.0, at.z), normal)
 }
 
 /// The mirror image of a clip: left and right swapped, reflected through

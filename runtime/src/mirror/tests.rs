@@ -261,7 +261,7 @@ fn joint_frames_that_are_not_the_worlds_mirror_exactly() {
 fn bones_that_are_not_mirror_images_are_reported() {
     let clip = synthetic::walk(10, 1.0, 0.0, 0.0, 0.5);
     let mut skeleton = (**clip.skeleton()).clone();
-    skeleton.offsets[3] = Vec3::new(-0.1, -0.9, 0.0); // the right leg is 10 cm longer
+    skeleton.offsets[3] = Vec3::new(-0.1, -1.0, 0.0); // the right leg is 20 cm longer
     let e = MirrorMap::new(
         &skeleton,
         pair_by_name(&skeleton),
@@ -271,7 +271,7 @@ fn bones_that_are_not_mirror_images_are_reported() {
     let text = e.to_string();
     assert!(matches!(e, MirrorError::Mismatch(_)));
     eprintln!("{text}");
-    assert!(text.contains("mirror pair lAnkle/rAnkle does not match: their offsets (0.1000 -0.8000 0.0000) from RootJoint and (-0.1000 -0.9000 0.0000) from RootJoint are not mirror images (0.1000 apart once mirrored)"), "{text}");
+    assert!(text.contains("mirror pair lAnkle/rAnkle does not match: their offsets (0.1000 -0.8000 0.0000) from RootJoint and (-0.1000 -1.0000 0.0000) from RootJoint are not mirror images (0.2000 apart once mirrored)"), "{text}");
 }
 
 #[test]
