@@ -257,9 +257,9 @@ pub struct Reference {
     /// Position per joint (any origin).
     pub positions: Vec<Vec3>,
     /// Whether this is the rest pose, whose plane of symmetry is taken to
-    /// be a plane of the axes (the nearest, within 30°): rest poses are
-    /// built square to the axes, and a bone a few centimetres off should
-    /// be reported, not tilt the plane.
+    /// be the nearest plane of the axes: rest poses are built square to the
+    /// axes, and a bone a few centimetres off should be reported, not tilt
+    /// the plane.
     pub rest: bool,
 }
 
@@ -557,8 +557,8 @@ fn check_hierarchy(skeleton: &Skeleton, partners: &[usize]) -> Result<(), Mirror
 }
 
 /// The normal of the reference pose's plane of symmetry: the mean of the
-/// lines from each joint to its partner, snapped to an axis within 30° for
-/// the rest pose, 1° for others.
+/// lines from each joint to its partner, snapped to the nearest axis for
+/// the rest pose and to one within 1° for others.
 fn reference_normal(partners: &[usize], reference: &Reference) -> Result<Vec3, MirrorError> {
     let mut across = Vec3::ZERO;
     for (j, &k) in partners.iter().enumerate().filter(|(j, k)| j < *k) {
@@ -571,7 +571,8 @@ fn reference_normal(partners: &[usize], reference: &Reference) -> Result<Vec3, M
         ]));
     }
     let n = across.normalize();
-    let snap: f32 = if reference.rest { 30.0 } else { 1.0 };
+    // Every direction is within 54.7° of an axis.
+    let snap: f32 = if reference.rest { 55.0 } else { 1.0 };
     let snapped = [Vec3::X, Vec3::Y, Vec3::Z]
         .into_iter()
         .map(|a| if n.dot(a) < 0.0 { -a } else { a })
