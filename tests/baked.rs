@@ -164,7 +164,7 @@ fn another_version_a_truncated_file_a_bad_magic_and_a_bad_checksum_are_named() {
         .to_string();
     assert!(
         message
-            .starts_with("<memory>: baked with format version 7, but this build reads version 1"),
+            .starts_with("<memory>: baked with format version 7, but this build reads version 2"),
         "{message}"
     );
     assert!(matches!(

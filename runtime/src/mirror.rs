@@ -86,9 +86,26 @@ pub enum MirrorError {
         /// The partner's parent.
         partner_parent: String,
     },
+    /// Every mirror pair sits in the same place in the reference pose.
+    #[error(
+        "every mirror pair sits in one place in the reference pose, which so has no plane of symmetry"
+    )]
+    NoPlane,
     /// Bones that are not mirror images of each other.
-    #[error("{}", .0.join("; "))]
-    Mismatch(Vec<String>),
+    #[error("{}", .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("; "))]
+    Mismatch(Vec<Mismatch>),
+}
+
+/// A pair of joints whose bones are not mirror images of each other.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("mirror pair {joint}/{partner} does not match: {detail}")]
+pub struct Mismatch {
+    /// One joint (or end site) of the pair.
+    pub joint: String,
+    /// Its partner.
+    pub partner: String,
+    /// How they differ.
+    pub detail: String,
 }
 
 fn suggestion_text(s: &Option<String>) -> String {
@@ -398,15 +415,17 @@ impl MirrorMap {
                 let off = made.distance(bone.offset);
                 let longer = bone.offset.length().max(bone.partner_offset.length());
                 if off > RELATIVE_TOLERANCE * longer + ABSOLUTE_TOLERANCE * size {
-                    problems.push(format!(
-                        "mirror pair {}/{} does not match: their offsets ({}) from {} and ({}) from {} are not mirror images ({off:.4} apart once mirrored)",
-                        bone.name,
-                        bone.partner_name,
-                        show(bone.offset),
-                        skeleton.names[j],
-                        show(bone.partner_offset),
-                        skeleton.names[k],
-                    ));
+                    problems.push(Mismatch {
+                        joint: bone.name.clone(),
+                        partner: bone.partner_name.clone(),
+                        detail: format!(
+                            "their offsets ({}) from {} and ({}) from {} are not mirror images ({off:.4} apart once mirrored)",
+                            show(bone.offset),
+                            skeleton.names[j],
+                            show(bone.partner_offset),
+                            skeleton.names[k],
+                        ),
+                    });
                 }
             }
         }
@@ -566,9 +585,7 @@ fn reference_normal(partners: &[usize], reference: &Reference) -> Result<Vec3, M
         across += if d.dot(across) < 0.0 { -d } else { d };
     }
     if across.length() < 1e-9 {
-        return Err(MirrorError::Mismatch(vec![
-            "every mirror pair sits in the same place in the reference pose, so it has no plane of symmetry".into(),
-        ]));
+        return Err(MirrorError::NoPlane);
     }
     let n = across.normalize();
     // Every direction is within 54.7° of an axis.

@@ -37,6 +37,8 @@ pub struct ClipData {
     /// next cycle (period `n − 1`, as [`crate::sampling`] plays loops), so
     /// these steps carry root motion through the seam without a snap.
     pub deltas: Vec<RootFrame>,
+    /// The clip this one is the mirror image of (`mirror_of`), by name.
+    pub mirror_of: Option<String>,
 }
 
 impl ClipData {

@@ -26,6 +26,17 @@ pub struct ClipProblem {
     pub message: String,
 }
 
+impl ClipProblem {
+    /// The problem, placed at `offset` if it has no place of its own.
+    #[must_use]
+    pub fn or_at(self, offset: Option<usize>) -> ClipProblem {
+        ClipProblem {
+            offset: self.offset.or(offset),
+            ..self
+        }
+    }
+}
+
 /// Reads the clip file at `file` (the resolved form of `written`, the path
 /// as the states file wrote it) as it is on disk.
 pub fn read_clip_file(written: &str, file: &Path) -> Result<Clip, String> {
@@ -41,7 +52,7 @@ pub fn read_clip_file(written: &str, file: &Path) -> Result<Clip, String> {
 pub fn prepare_read(clip: Clip, def: &ClipDef, named: &str) -> Result<Clip, ClipProblem> {
     if clip.frame_count() < 2 {
         return Err(ClipProblem {
-            offset: def.file.offset,
+            offset: def.at(),
             message: format!("clip {named} has fewer than 2 frames"),
         });
     }
@@ -111,7 +122,7 @@ pub fn onto(
     def: &ClipDef,
 ) -> Result<Clip, ClipProblem> {
     remap(clip, target, table).map_err(|e| ClipProblem {
-        offset: def.file.offset,
+        offset: def.at(),
         message: format!("clip skeleton does not match the controller's (the first clip's) after the joint map: {e}"),
     })
 }
@@ -185,12 +196,12 @@ pub fn at_tick_rate(clip: Clip, tick_rate: f64, def: &ClipDef) -> Result<Clip, C
         return Ok(clip);
     }
     let at_rate = resample(&clip, tick_rate, Interp::Slerp).map_err(|e| ClipProblem {
-        offset: def.file.offset,
+        offset: def.at(),
         message: format!("cannot resample to {tick_rate} fps: {e}"),
     })?;
     if at_rate.frame_count() < 2 {
         return Err(ClipProblem {
-            offset: def.file.offset,
+            offset: def.at(),
             message: format!("clip is shorter than one tick at {tick_rate} per second"),
         });
     }
@@ -236,6 +247,7 @@ pub fn clip_data(name: &str, file: &Path, clip: Clip, looping: bool) -> ClipData
         looping,
         root_frames,
         deltas,
+        mirror_of: None,
     }
 }
 

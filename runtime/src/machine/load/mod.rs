@@ -487,8 +487,9 @@ fn suggestion<'c>(name: &str, candidates: impl IntoIterator<Item = &'c str>) -> 
     crate::machine::diagnostics::did_you_mean(name, candidates)
 }
 
-/// Reads, converts, maps and resamples every clip. The first clip that
-/// loads sets the controller's skeleton.
+/// Reads, converts, maps and resamples every clip with a file, then makes
+/// the mirrors of them ([`mirrors`]). The first clip that loads sets the
+/// controller's skeleton.
 fn load_clips(
     r: &mut Reporter<'_>,
     source: &mut dyn ClipSource,
@@ -499,6 +500,10 @@ fn load_clips(
     let mut skeleton: Option<Arc<Skeleton>> = None;
     let mut out = Vec::with_capacity(file.clips.0.len());
     for (name, def) in &file.clips.0 {
+        if def.mirror_of.is_some() {
+            out.push(None);
+            continue;
+        }
         let mut problems = Vec::new();
         let scale = def.scale.value;
         if !SCALES.contains(&scale) {
@@ -511,6 +516,12 @@ fn load_clips(
                 ),
             });
         }
+        if let Some((first, _)) = def.mirror_pairs.0.first() {
+            problems.push(ClipProblem {
+                offset: first.offset,
+                message: "mirror_pairs belong to a clip with mirror_of".into(),
+            });
+        }
         let prepared = if problems.is_empty() {
             let at = (&name.value[..], def);
             prepare_clip(
@@ -520,6 +531,7 @@ fn load_clips(
                 tick_rate,
                 budget,
             )
+            .map_err(|p| p.or_at(name.offset))
         } else {
             Err(problems.remove(0))
         };
@@ -537,7 +549,145 @@ fn load_clips(
     if file.clips.0.is_empty() {
         r.error(Some(0), "the controller has no clips");
     }
+    mirrors(r, file, &mut out, tick_rate, budget);
     (skeleton, out)
+}
+
+/// Makes every `mirror_of` clip from its source, once the sources are
+/// loaded. A mirror of a mirror is refused (it would be the clip itself),
+/// as are fields that belong to the source (`file`, `scale`, `trim`,
+/// `joint_map`), unknown joints in `mirror_pairs`, and pairs whose bones
+/// are not mirror images.
+fn mirrors(
+    r: &mut Reporter<'_>,
+    file: &ControllerFile,
+    out: &mut [Option<ClipData>],
+    tick_rate: f64,
+    budget: &mut Budget,
+) {
+    let index = NameIndex::of(&file.clips);
+    for (i, (name, def)) in file.clips.0.iter().enumerate() {
+        let Some(of) = &def.mirror_of else { continue };
+        for (offset, field) in [
+            (def.file.as_ref().and_then(|f| f.offset), "file"),
+            (def.scale.offset, "scale"),
+            (def.trim.as_ref().and_then(|t| t.0.offset), "trim"),
+            (
+                def.joint_map.0.first().and_then(|(k, _)| k.offset),
+                "joint_map",
+            ),
+        ] {
+            if offset.is_some() {
+                r.error(
+                    offset,
+                    format!(
+                        "clip {} is a mirror: its {field} is its source's ({}); write it there",
+                        name.value, of.value
+                    ),
+                );
+            }
+        }
+        let Some(s) = find(r, "clip", of, (&file.clips, &index)) else {
+            continue;
+        };
+        if let Some(chain) = &file.clips.0[s].1.mirror_of {
+            r.error(
+                of.offset,
+                format!(
+                    "clip {} is itself a mirror (of {}), and a mirror of a mirror is the clip itself: use {} instead",
+                    of.value, chain.value, chain.value
+                ),
+            );
+            continue;
+        }
+        let Some(source) = out[s].as_ref() else {
+            continue; // its own errors are reported
+        };
+        match mirrored(def, of, source) {
+            Ok(mut data) => {
+                data.name.clone_from(&name.value);
+                data.looping = def.looping.unwrap_or(source.looping);
+                if let Err(p) = check_clip_size(&data.clip, tick_rate, budget, def) {
+                    r.error(p.offset, p.message);
+                }
+                out[i] = Some(data);
+            }
+            Err(problems) => {
+                for p in problems {
+                    r.error(p.offset, p.message);
+                }
+            }
+        }
+    }
+}
+
+/// The mirror image of a loaded clip, with the pairs of `def`'s
+/// `mirror_pairs` on top of those paired by name. Problems point at the
+/// pair table's entries where they name one, else at `mirror_of`.
+fn mirrored(
+    def: &ClipDef,
+    of: &Spanned<String>,
+    source: &ClipData,
+) -> Result<ClipData, Vec<ClipProblem>> {
+    use crate::mirror::{MirrorError, MirrorMap, mirror_clip};
+    let skeleton = source.clip.skeleton();
+    let mut problems = Vec::new();
+    for name in def.mirror_pairs.0.iter().flat_map(|(a, b)| [a, b]) {
+        if skeleton.find(&name.value).is_none() {
+            problems.push(ClipProblem {
+                offset: name.offset,
+                message: unknown_name(
+                    "joint",
+                    &name.value,
+                    skeleton.names.iter().map(String::as_str),
+                ),
+            });
+        }
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let table: Vec<(String, String)> = def
+        .mirror_pairs
+        .0
+        .iter()
+        .map(|(a, b)| (a.value.clone(), b.value.clone()))
+        .collect();
+    // The table entry that names a joint, for positions.
+    let entry = |joint: &str| {
+        def.mirror_pairs
+            .0
+            .iter()
+            .find(|(a, b)| joint.starts_with(&a.value) || joint.starts_with(&b.value))
+            .and_then(|(a, _)| a.offset)
+            .or(of.offset)
+    };
+    let at_source = |message: String| ClipProblem {
+        offset: of.offset,
+        message: format!("cannot mirror clip {}: {message}", of.value),
+    };
+    let map = MirrorMap::for_clip(&source.clip, &table).map_err(|e| match e {
+        MirrorError::Mismatch(pairs) => pairs
+            .iter()
+            .map(|m| ClipProblem {
+                offset: entry(&m.joint),
+                message: m.to_string(),
+            })
+            .collect(),
+        MirrorError::Hierarchy { ref joint, .. } => vec![ClipProblem {
+            offset: entry(joint),
+            message: e.to_string(),
+        }],
+        other => vec![at_source(other.to_string())],
+    })?;
+    let mut data = clip_data(
+        &of.value,
+        &source.file,
+        mirror_clip(&source.clip, &map),
+        source.looping,
+    );
+    data.mirror_of = Some(of.value.clone());
+    Ok(data)
 }
 
 /// Takes one clip from the source and prepares it: converted, mapped onto
@@ -550,9 +700,15 @@ fn prepare_clip(
     tick_rate: f64,
     budget: &mut Budget,
 ) -> Result<ClipData, ClipProblem> {
-    let written = &def.file.value;
+    let Some(written) = &def.file else {
+        return Err(ClipProblem {
+            offset: None,
+            message: "the clip has no file (or mirror_of)".into(),
+        });
+    };
+    let written = &written.value;
     let at_file = |message| ClipProblem {
-        offset: def.file.offset,
+        offset: def.at(),
         message,
     };
     let clip = source.clip(written).map_err(at_file)?;
@@ -566,7 +722,7 @@ fn prepare_clip(
     let clip = trim(&clip, def)?;
     check_clip_size(&clip, tick_rate, budget, def)?;
     let clip = at_tick_rate(clip, tick_rate, def)?;
-    Ok(clip_data(name, &file, clip, def.looping))
+    Ok(clip_data(name, &file, clip, def.looping.unwrap_or(false)))
 }
 
 /// Checks, before resampling, that a clip at the tick rate has at most
@@ -578,7 +734,7 @@ fn check_clip_size(
     def: &crate::machine::schema::ClipDef,
 ) -> Result<(), ClipProblem> {
     let problem = |message| ClipProblem {
-        offset: def.file.offset,
+        offset: def.at(),
         message,
     };
     let frames = ((clip.frame_count() - 1) as f64 * clip.frame_time() * tick_rate).floor() + 1.0;

@@ -90,16 +90,18 @@ fn default_tick_rate() -> Spanned<f64> {
     Spanned::bare(60.0)
 }
 
-/// One clip: a BVH file and how to read it.
+/// One clip: a BVH file and how to read it, or the mirror of another clip.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClipDef {
     /// The BVH file, relative to the states file; `${VAR}` expands from the
-    /// environment.
-    pub file: Spanned<String>,
-    /// Whether the clip loops (wraps to its start) or holds its last frame.
+    /// environment. Every clip but a mirror has one.
     #[serde(default)]
-    pub looping: bool,
+    pub file: Option<Spanned<String>>,
+    /// Whether the clip loops (wraps to its start) or holds its last frame;
+    /// left out, no (a mirror: as its source).
+    #[serde(default)]
+    pub looping: Option<bool>,
     /// Factor from the file's units to metres (default 1).
     #[serde(default = "one")]
     pub scale: Spanned<f64>,
@@ -113,6 +115,28 @@ pub struct ClipDef {
     /// matching them by name to the controller's skeleton.
     #[serde(default)]
     pub joint_map: Named<Spanned<String>>,
+    /// This clip is the mirror image of the named clip (a clip with a
+    /// `file`): left and right swapped, reflected across the character's
+    /// sagittal plane (see [`crate::mirror`]). It takes its frames, file and
+    /// looping from that clip.
+    #[serde(default)]
+    pub mirror_of: Option<Spanned<String>>,
+    /// Left/right joint pairs for `mirror_of` that the names do not say
+    /// (`"left joint": "right joint"`), on top of those paired by name.
+    #[serde(default)]
+    pub mirror_pairs: Named<Spanned<String>>,
+}
+
+impl ClipDef {
+    /// Where problems with the clip as a whole are reported: its `file`, or
+    /// its `mirror_of`.
+    #[must_use]
+    pub fn at(&self) -> Option<usize> {
+        self.file
+            .as_ref()
+            .or(self.mirror_of.as_ref())
+            .and_then(|s| s.offset)
+    }
 }
 
 fn y_up() -> Axis {

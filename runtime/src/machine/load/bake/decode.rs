@@ -64,6 +64,7 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
         .into_iter()
         .map(|c| clip(c, &skeleton, b.tick_rate))
         .collect::<Result<Vec<_>, _>>()?;
+    mirrors_name_clips(&clips)?;
     let states = states(b.states, clips.len())?;
     let bindings = bindings(b.bindings)?;
     let parameters = parameters(b.parameters, bindings.buttons.len())?;
@@ -227,7 +228,24 @@ fn clip(c: ClipRecord, skeleton: &Arc<Skeleton>, tick_rate: f64) -> Result<ClipD
         looping: c.looping,
         root_frames: c.root_frames.0,
         deltas: c.deltas.0,
+        mirror_of: c.mirror_of,
     })
+}
+
+/// A clip's `mirror_of` names another clip, which mirrors none.
+fn mirrors_name_clips(clips: &[ClipData]) -> Result<(), Invalid> {
+    for c in clips {
+        if let Some(source) = &c.mirror_of {
+            let found = clips.iter().find(|s| &s.name == source);
+            ensure(found.is_some_and(|s| s.mirror_of.is_none()), || {
+                format!(
+                    "clip {} mirrors {source}, which is not a clip that mirrors none",
+                    c.name
+                )
+            })?;
+        }
+    }
+    Ok(())
 }
 
 fn states(records: Vec<super::format::StateRecord>, clips: usize) -> Result<Vec<State>, Invalid> {

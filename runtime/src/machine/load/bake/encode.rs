@@ -98,6 +98,7 @@ fn clip(c: &ClipData) -> ClipRecord {
         }),
         root_frames: Packed(c.root_frames.clone()),
         deltas: Packed(c.deltas.clone()),
+        mirror_of: c.mirror_of.clone(),
     }
 }
 

@@ -58,6 +58,7 @@ pub(super) struct ClipRecord {
     pub translations: Option<Packed<Vec3>>,
     pub root_frames: Packed<RootFrame>,
     pub deltas: Packed<RootFrame>,
+    pub mirror_of: Option<String>,
 }
 
 /// A state.

@@ -29,8 +29,9 @@ use std::path::{Path, PathBuf};
 /// The first bytes of every baked file.
 pub const MAGIC: [u8; 8] = [0x89, b'C', b'G', b'B', b'\r', b'\n', 0x1a, b'\n'];
 
-/// The payload layout this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// The payload layout this build writes and reads: 2 since clips record
+/// the clip they mirror.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The file extension of baked definitions.
 pub const EXTENSION: &str = "cgb";
