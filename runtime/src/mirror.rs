@@ -39,9 +39,11 @@
 //! are not symmetric, is a [`MirrorError::Mismatch`].
 //!
 //! The plane goes through the hips at the clip's first frame, upright, with
-//! its normal along the line from the right hip to the left one: the
-//! character's own sagittal plane at the start. A mirrored clip therefore
-//! starts where and facing where its source starts.
+//! its normal along the hips' own axis across the body there
+//! ([`sagittal_plane`]): the character's sagittal plane at the start. A
+//! mirrored clip therefore starts where its source starts, facing the same
+//! way. Where the plane lies changes only where the mirror is on the floor,
+//! not its motion, which is what a controller plays.
 
 use crate::clip::Clip;
 use crate::fk::{ModelPose, clip_frame_to_model};

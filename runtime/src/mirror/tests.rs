@@ -155,6 +155,10 @@ fn the_mirror_is_the_reflection_of_the_clip() {
     // The plane is the character's own: the mirror starts where the clip
     // starts and heads the way it heads (a straight walk stays straight).
     assert!(mirrored.root_position(0).distance(clip.root_position(0)) < 1e-6);
+    let facing = |c: &Clip| {
+        crate::root_frame::RootFrame::from_hips(c.root_position(0), c.rotations(0)[0], Vec3::Z).yaw
+    };
+    assert!((facing(&mirrored) - facing(&clip)).abs() < 1e-5);
     let last = clip.frame_count() - 1;
     let travel = |c: &Clip| c.root_position(last).distance(c.root_position(0));
     assert!((travel(&mirrored) - travel(&clip)).abs() < 1e-6);
