@@ -52,7 +52,7 @@ fn a_baked_locomotion_replays_to_the_ron_hash() {
     assert_bake_matches(
         &root().join("states/locomotion.ron"),
         &["walk_run.ron", "circles.ron", "toggling.ron"],
-        "208de52e0a44a928",
+        "ead726616681fa61",
     );
 }
 
@@ -297,7 +297,7 @@ fn cli_bake_then_replay_prints_the_ron_hash() {
         out
     };
     assert_eq!(replay_hash(&baked), replay_hash(&states));
-    assert_eq!(replay_hash(&baked).trim(), "hash: 208de52e0a44a928");
+    assert_eq!(replay_hash(&baked).trim(), "hash: ead726616681fa61");
     let (code, out, err) = common::run_cli(&["check".as_ref(), baked.as_os_str()]);
     assert_eq!(code, 0, "{err}");
     assert!(

@@ -239,7 +239,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "208de52e0a44a928");
+        assert_eq!(out.hash.hex(), "ead726616681fa61");
     }
 
     #[test]
@@ -248,7 +248,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "36348c5728f2a75e");
+        assert_eq!(out.hash.hex(), "d35b0d722df9a15f");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -274,7 +274,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "5b1ce9a21bd7dfb4");
+        assert_eq!(out.hash.hex(), "6524dcae281f3f89");
         // Left a quarter turn, right two: the character ends a quarter
         // turn to the right of where it set off, and kept up with the stick.
         let (turned, error) = steering(STATES, "sharp_turns.ron", &out.hash);
@@ -287,7 +287,7 @@ mod locomotion {
     fn rapid_toggling_interrupts_blends() {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
-        assert_eq!(out.hash.hex(), "feef1ce4b52530d3");
+        assert_eq!(out.hash.hex(), "835fd668cf5a2aaf");
     }
 
     #[test]
@@ -300,7 +300,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "e38cf00207986ee4";
+    const HOUR_LOCOMOTION: &str = "e4e3428959b471e1";
 }
 
 mod games105 {

@@ -14,7 +14,8 @@ pub struct Args {
 }
 
 /// Loads the file (reporting every problem with its position) and prints
-/// the states, the transitions and the best cost each can reach.
+/// the states, the clips that are mirrors of others, the transitions and
+/// the best cost each can reach.
 pub fn run(args: Args) -> Result<(), CliError> {
     let def = Definition::open(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
     print!("{}", describe(&def));
@@ -46,6 +47,14 @@ fn describe(def: &Definition) -> String {
             on_off(s.root_motion),
             on_off(s.steer)
         );
+    }
+    let mirrors: Vec<String> = def
+        .clips()
+        .iter()
+        .filter_map(|c| Some(format!("{} (of {})", c.name, c.mirror_of.as_ref()?)))
+        .collect();
+    if !mirrors.is_empty() {
+        let _ = writeln!(out, "mirrored clips: {}", mirrors.join(", "));
     }
     if let Some(f) = def.foot_locking() {
         let names: Vec<&str> = f.feet.iter().map(|k| k.name.as_str()).collect();

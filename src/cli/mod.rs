@@ -13,6 +13,7 @@ mod figures;
 mod fk;
 mod inspect;
 mod keyframe;
+mod mirror;
 mod remap;
 mod replay;
 mod resample;
@@ -69,6 +70,8 @@ enum Command {
     Resample(resample::Args),
     /// Play a clip's poses faster or slower.
     Retime(retime::Args),
+    /// Mirror a clip: left and right swapped, reflected across the body.
+    Mirror(mirror::Args),
     /// Rebuild a clip from every K-th frame, optionally reporting the error.
     Keyframe(keyframe::Args),
     /// Print a clip's motion features (velocities, root motion, contacts).
@@ -130,6 +133,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Replay(args)) => replay::run(args),
         Some(Command::Resample(args)) => resample::run(args),
         Some(Command::Retime(args)) => retime::run(args),
+        Some(Command::Mirror(args)) => mirror::run(args),
         Some(Command::Keyframe(args)) => keyframe::run(args),
         Some(Command::Features(args)) => features::run(args),
         Some(Command::Synth(args)) => synth::run(args),
