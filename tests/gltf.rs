@@ -388,11 +388,14 @@ fn states_files_read_glb_clips_and_replay_writes_glb() {
     )
     .unwrap();
     let text = std::fs::read_to_string(root().join("states/locomotion.ron")).unwrap();
+    // Every clip file (the right curve is a mirror, with none).
+    let files = text.matches("file: \"../assets/").count();
     let mut text = text;
     for n in names {
         text = text.replace(&format!("../assets/{n}.bvh\""), &format!("clips.glb#{n}\""));
     }
-    assert_eq!(text.matches("clips.glb#").count(), names.len());
+    assert_eq!(text.matches("clips.glb#").count(), files);
+    assert!(files >= 4);
     let states = dir.path().join("states.ron");
     std::fs::write(&states, text).unwrap();
 

@@ -188,3 +188,23 @@ fn bones_that_are_not_mirror_images_are_reported_at_the_mirror() {
         "mirror pair lKnee/rKnee does not match: their offsets (0.0000 -0.4000 0.0000) from lHip and (0.0000 -0.5200 0.0000) from rHip are not mirror images",
     );
 }
+
+/// The README's example of mirrored clips loads from `states/` and turns
+/// both ways.
+#[test]
+fn the_readme_example_loads() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let section = &readme[readme.find("### Mirrored clips").unwrap()..];
+    let start = section.find("```ron\n").unwrap() + "```ron\n".len();
+    let text = &section[start..start + section[start..].find("```").unwrap()];
+    let def =
+        load_source(&root.join("states/readme_mirror.ron"), text).unwrap_or_else(|e| panic!("{e}"));
+    let right = def.clips().iter().find(|c| c.name == "turn_right").unwrap();
+    let left = def.clips().iter().find(|c| c.name == "turn_left").unwrap();
+    assert_eq!(right.mirror_of.as_deref(), Some("turn_left"));
+    assert!(right.looping);
+    let turn = |c: &clipgraph::machine::ClipData| c.deltas.iter().map(|d| d.yaw).sum::<f32>();
+    assert!(turn(left) > 6.0, "{}", turn(left));
+    assert!((turn(left) + turn(right)).abs() < 1e-3);
+}
