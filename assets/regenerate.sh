@@ -12,4 +12,7 @@ for gait in idle walk run; do
 done
 # Walking round a circle of 1.9 m radius, in 8 cycles: loops in place.
 synth --gait walk --turn 360 --cycles 8 -o assets/walk_turn_left.bvh --preview docs/walk_turn_left.png
+# The right curve: states/locomotion.ron plays the left one mirrored instead
+# (mirror_of), but synth's own stays as a fixture of its turn direction
+# (tests/synth.rs), the glTF and bake tests and the fuzz seeds.
 synth --gait walk --turn -360 --cycles 8 -o assets/walk_turn_right.bvh

@@ -208,3 +208,36 @@ fn the_readme_example_loads() {
     assert!(turn(left) > 6.0, "{}", turn(left));
     assert!((turn(left) + turn(right)).abs() < 1e-3);
 }
+
+/// A definition built in code can mirror a clip too.
+#[test]
+fn a_builder_mirrors_a_clip() {
+    use clipgraph::machine::{BlendSpec, DefinitionBuilder, When};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let asset = |name: &str| {
+        clipgraph::bvh::read_file(root.join("assets").join(name)).map_err(|e| e.to_string())
+    };
+    let def = DefinitionBuilder::new("left")
+        .clip("left", "walk_turn_left.bvh", true)
+        .mirrored_clip("right", "left")
+        .button("switch")
+        .state("left", "left")
+        .state("right", "right")
+        .transition(
+            Some("left"),
+            "right",
+            When::Held("switch".into()),
+            BlendSpec::Cut,
+        )
+        .transition(
+            Some("right"),
+            "left",
+            When::Held("switch".into()),
+            BlendSpec::Cut,
+        )
+        .build(asset)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let right = &def.clips()[1];
+    assert_eq!(right.mirror_of.as_deref(), Some("left"));
+    assert!(right.looping);
+}

@@ -95,6 +95,15 @@ impl DefinitionBuilder {
         self
     }
 
+    /// A clip named `name` that is the mirror image of the clip `of`
+    /// (`mirror_of`), looping as it does; joints pair by name.
+    #[must_use]
+    pub fn mirrored_clip(mut self, name: &str, of: &str) -> DefinitionBuilder {
+        self.clips
+            .push(format!("{}: (mirror_of: {})", quote(name), quote(of)));
+        self
+    }
+
     /// A parameter holding the stick's deflection, 0 to 1.
     #[must_use]
     pub fn stick_magnitude(mut self, name: &str) -> DefinitionBuilder {

@@ -7,6 +7,9 @@
 //! * clips: the file exists (and, if it sits under `${CLIPGRAPH_MOCAP_DIR}`,
 //!   whether that folder does), reads as BVH, and maps onto the controller's
 //!   skeleton after its joint map; trims inside the clip;
+//! * mirrors (`mirror_of`): the source is a clip with a file, no field of
+//!   the source is written on the mirror, the joints of `mirror_pairs`
+//!   exist, and each pair's parents and bones match;
 //! * parameters used by conditions but never declared, buttons used by
 //!   parameters but never bound, keys that do not exist;
 //! * numbers: tick rate, speeds, durations, halflives, windows, penalties,
