@@ -606,10 +606,8 @@ fn mirrors(
         let Some(source) = out[s].as_ref() else {
             continue; // its own errors are reported
         };
-        match mirrored(def, of, source) {
-            Ok(mut data) => {
-                data.name.clone_from(&name.value);
-                data.looping = def.looping.unwrap_or(source.looping);
+        match mirrored((&name.value, def), of, source) {
+            Ok(data) => {
                 if let Err(p) = check_clip_size(&data.clip, tick_rate, budget, def) {
                     r.error(p.offset, p.message);
                 }
@@ -624,11 +622,12 @@ fn mirrors(
     }
 }
 
-/// The mirror image of a loaded clip, with the pairs of `def`'s
-/// `mirror_pairs` on top of those paired by name. Problems point at the
-/// pair table's entries where they name one, else at `mirror_of`.
+/// The clip `name`, the mirror image of a loaded clip, with the pairs of
+/// `def`'s `mirror_pairs` on top of those paired by name; it loops as its
+/// source does unless `def` says. Problems point at the pair table's
+/// entries where they name one, else at `mirror_of`.
 fn mirrored(
-    def: &ClipDef,
+    (name, def): (&str, &ClipDef),
     of: &Spanned<String>,
     source: &ClipData,
 ) -> Result<ClipData, Vec<ClipProblem>> {
@@ -684,10 +683,10 @@ fn mirrored(
         other => vec![at_source(other.to_string())],
     })?;
     let mut data = clip_data(
-        &of.value,
+        name,
         &source.file,
         mirror_clip(&source.clip, &map),
-        source.looping,
+        def.looping.unwrap_or(source.looping),
     );
     data.mirror_of = Some(of.value.clone());
     Ok(data)
