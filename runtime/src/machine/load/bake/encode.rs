@@ -124,6 +124,7 @@ fn clip(c: &ClipData) -> ClipRecord {
                 frame: m.frame,
             })
             .collect(),
+        mirror_of: c.mirror_of.clone(),
     }
 }
 

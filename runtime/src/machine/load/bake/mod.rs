@@ -29,7 +29,9 @@ use std::path::{Path, PathBuf};
 /// The first bytes of every baked file.
 pub const MAGIC: [u8; 8] = [0x89, b'C', b'G', b'B', b'\r', b'\n', 0x1a, b'\n'];
 
-/// The payload layout this build writes and reads.
+/// The payload layout this build writes and reads: 2 since states may play
+/// blend spaces, clips carry markers and may mirror another, and foot
+/// locking records its knee rate.
 pub const FORMAT_VERSION: u32 = 2;
 
 /// The file extension of baked definitions.
