@@ -41,6 +41,40 @@ const EDINBURGH: &str = r#"Controller(
 )
 "#;
 
+/// A 1D blend space of the Edinburgh walk and run (31 joints) on stick
+/// magnitude. The clips are made to loop over a stretch of each (their
+/// seams do not matter for timing).
+const EDINBURGH_BLEND: &str = r#"Controller(
+    clips: {
+        "walk": (file: "${CLIPGRAPH_MOCAP_DIR}/edinburgh/locomotion_walk_001_000.bvh", scale: 0.056444,
+                 looping: true, trim: (1.0, 3.0)),
+        "run": (file: "${CLIPGRAPH_MOCAP_DIR}/edinburgh/locomotion_run_000_000.bvh", scale: 0.056444,
+                looping: true, trim: (1.0, 2.5)),
+    },
+    parameters: { "speed": StickMagnitude },
+    states: {
+        "move": (blend: (parameter: "speed", clips: [(clip: "walk", at: 0.0), (clip: "run", at: 1.0)])),
+    },
+    transitions: [],
+    initial: "move",
+)
+"#;
+
+/// Ticks `iters` times with the stick's magnitude sweeping 0 to 1 and back
+/// every 4 s; returns the time spent in `tick`.
+fn tick_sweeping(c: &mut Controller, iters: u64) -> Duration {
+    let mut total = Duration::ZERO;
+    for k in 0..iters {
+        let m = ((k % 480) as f32 / 240.0 - 1.0).abs();
+        let input = InputFrame::new(Vec2::new(0.0, m), Buttons::NONE);
+        let start = Instant::now();
+        c.tick(black_box(&input));
+        total += start.elapsed();
+        c.clear_events();
+    }
+    total
+}
+
 /// Ticks `iters` times, flipping the run button whenever no blend is on
 /// screen; returns the time spent in `tick`.
 fn tick_during_blends(c: &mut Controller, iters: u64) -> Duration {
@@ -81,6 +115,13 @@ fn bench_tick(c: &mut Criterion) {
     assert!(edinburgh_locked.definition().foot_locking().is_some());
     group.bench_function("31_joints_edinburgh_foot_locking", |b| {
         b.iter_custom(|iters| tick_during_blends(&mut edinburgh_locked, iters));
+    });
+    let blend = dir.path().join("edinburgh_blend.ron");
+    std::fs::write(&blend, EDINBURGH_BLEND).unwrap();
+    let mut edinburgh_blend = Controller::load(&blend).unwrap();
+    assert!(edinburgh_blend.blend_playback().is_some());
+    group.bench_function("31_joints_edinburgh_blend_space_2_clips", |b| {
+        b.iter_custom(|iters| tick_sweeping(&mut edinburgh_blend, iters));
     });
     let mut games105 = Controller::load(root().join("states/games105.ron")).unwrap();
     group.bench_function("20_joints_games105_walk_run", |b| {

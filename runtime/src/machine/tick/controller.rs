@@ -748,7 +748,11 @@ impl Controller {
             look_ahead: t.max_wait_frames.min(last.max(1)),
             source_frames: last.max(1),
             source_looping: source.looping,
-            entry: t.entry,
+            // A blend space is entered anywhere in its lead clip's cycle.
+            entry: match def.states[t.to].blend {
+                Some(_) => (0, def.clips[target_clip].frames()),
+                None => t.entry,
+            },
             seconds_per_frame: def.dt() / f64::from(speed),
             wait_penalty: t.wait_penalty * def.matrix_spreads[matrix],
             min_jump: if target_clip == top.clip {
