@@ -21,6 +21,7 @@ pub mod ik;
 pub mod interp;
 pub mod machine;
 pub mod matching;
+pub mod motion_db;
 pub mod pose;
 pub mod quality;
 pub mod remap;

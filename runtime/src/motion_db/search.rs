@@ -1,0 +1,328 @@
+//! The search: the brute-force reference and the exact accelerated search
+//! over Holden's two levels of bounding boxes.
+//!
+//! ```text
+//!  frames  0 ······· 15 16 ······ 31 32 ····· 47 48 ····· 63 64 ···
+//!          └ small box ┘└ small box ┘└ small box ┘└ small box ┘
+//!          └─────────────────── large box ────────────────────┘
+//! ```
+//!
+//! Each box holds, per dimension, the least and greatest value over its
+//! searchable frames. The distance from the query to the box,
+//! `Σ_d (q_d − clamp(q_d, lo_d, hi_d))²`, is a lower bound of the cost of
+//! every frame in it, so a box whose bound is above the best cost so far
+//! cannot hold the answer and is skipped.
+//!
+//! **Why the answer is bit for bit brute force's.** Both paths visit
+//! frames in increasing order, compute each cost with the one function
+//! [`squared_distance`], and keep a frame only if it is strictly cheaper
+//! than the best so far, so ties go to the lowest frame. The bound is
+//! summed in the same lanes and order as the cost, and each of its terms is
+//! at most the matching cost term even after rounding: for `q < lo ≤ x`,
+//! `fl(q − lo)` and `fl(q − x)` are both ≤ 0 and rounding is monotone, so
+//! `|fl(q − lo)| ≤ |fl(q − x)|` and the squares keep that order; inside the
+//! box the term is 0. Rounded addition of non-negative terms is monotone
+//! too, so the rounded bound is never above any rounded cost in its box. A
+//! box is skipped only when its bound is *strictly* above the best cost,
+//! so every skipped frame costs strictly more than a frame already found:
+//! never the answer, and never a tie.
+
+use super::{FeatureRow, STRIDE};
+use std::ops::Range;
+
+/// Frames per small box.
+pub const SMALL_BOX: usize = 16;
+
+/// Frames per large box (four small ones).
+pub const LARGE_BOX: usize = 64;
+
+/// Lanes the cost is summed in: four partial sums over dimensions
+/// `d ≡ lane (mod 4)`, added `(s₀ + s₁) + (s₂ + s₃)` at the end.
+const LANES: usize = 4;
+
+/// A search result: a database frame and what it costs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Match {
+    /// The database frame.
+    pub frame: usize,
+    /// Its squared distance to the query.
+    pub cost: f32,
+}
+
+/// What a search with a margin ([`super::Database::decide`]) says to do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Decision {
+    /// Play on: nothing beats the current frame by the margin.
+    Stay {
+        /// The current frame's cost.
+        cost: f32,
+    },
+    /// Jump to this frame.
+    Jump(Match),
+}
+
+/// `Σ_d (a_d − b_d)²` over a whole row: the cost of a frame. Summed in
+/// four lanes, so the compiler keeps it in vector registers.
+#[inline]
+#[must_use]
+pub fn squared_distance(a: &FeatureRow, b: &FeatureRow) -> f32 {
+    sum_of_squares(|d| a[d] - b[d])
+}
+
+/// The distance from `q` to the box `lo..=hi`, summed exactly as
+/// [`squared_distance`] sums, so it never exceeds the cost of a row inside
+/// the box (see the module docs).
+#[inline]
+fn box_distance(q: &FeatureRow, lo: &FeatureRow, hi: &FeatureRow) -> f32 {
+    sum_of_squares(|d| q[d] - q[d].max(lo[d]).min(hi[d]))
+}
+
+/// `Σ diff(d)²` for `d` in `0..STRIDE`, in a fixed order of lanes.
+#[inline(always)]
+fn sum_of_squares(diff: impl Fn(usize) -> f32) -> f32 {
+    let mut acc = [0.0f32; LANES];
+    for chunk in 0..STRIDE / LANES {
+        for (lane, sum) in acc.iter_mut().enumerate() {
+            let d = diff(chunk * LANES + lane);
+            *sum += d * d;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// The reference search over runs of searchable frames: the least cost
+/// strictly below `limit`, ties to the lowest frame.
+pub(super) fn brute_force(
+    rows: &[FeatureRow],
+    runs: &[Range<usize>],
+    query: &FeatureRow,
+    limit: f32,
+) -> Option<Match> {
+    let mut best = Best::new(limit);
+    for run in runs {
+        for (k, row) in rows[run.clone()].iter().enumerate() {
+            best.offer(run.start + k, squared_distance(query, row));
+        }
+    }
+    best.found()
+}
+
+/// The best frame so far.
+struct Best {
+    cost: f32,
+    frame: Option<usize>,
+}
+
+impl Best {
+    fn new(limit: f32) -> Best {
+        Best {
+            cost: limit,
+            frame: None,
+        }
+    }
+
+    #[inline(always)]
+    fn offer(&mut self, frame: usize, cost: f32) {
+        if cost < self.cost {
+            self.cost = cost;
+            self.frame = Some(frame);
+        }
+    }
+
+    fn found(&self) -> Option<Match> {
+        self.frame.map(|frame| Match {
+            frame,
+            cost: self.cost,
+        })
+    }
+}
+
+/// Per-dimension bounds of the searchable frames of one run of frames.
+#[derive(Debug, Clone, PartialEq)]
+struct Bounds {
+    lo: FeatureRow,
+    hi: FeatureRow,
+    /// Whether any frame of the run is searchable (else lo > hi).
+    any: bool,
+}
+
+impl Bounds {
+    fn of(rows: &[FeatureRow], searchable: &[bool]) -> Bounds {
+        let mut b = Bounds {
+            lo: [f32::INFINITY; STRIDE],
+            hi: [f32::NEG_INFINITY; STRIDE],
+            any: false,
+        };
+        for (row, _) in rows.iter().zip(searchable).filter(|(_, s)| **s) {
+            for d in 0..STRIDE {
+                b.lo[d] = b.lo[d].min(row[d]);
+                b.hi[d] = b.hi[d].max(row[d]);
+            }
+            b.any = true;
+        }
+        b
+    }
+
+    /// Whether every frame in the box costs strictly more than `best`.
+    #[inline]
+    fn beyond(&self, query: &FeatureRow, best: f32) -> bool {
+        !self.any || box_distance(query, &self.lo, &self.hi) > best
+    }
+}
+
+/// Holden's two levels of bounding boxes over the database's rows, built
+/// at load from the searchable frames only.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchIndex {
+    small: Vec<Bounds>,
+    large: Vec<Bounds>,
+}
+
+impl SearchIndex {
+    /// The boxes of `rows` (frames `16k..16k+16` and `64k..64k+64`),
+    /// bounding only the frames flagged in `searchable`.
+    #[must_use]
+    pub fn build(rows: &[FeatureRow], searchable: &[bool]) -> SearchIndex {
+        let boxes = |size: usize| {
+            rows.chunks(size)
+                .zip(searchable.chunks(size))
+                .map(|(r, s)| Bounds::of(r, s))
+                .collect()
+        };
+        SearchIndex {
+            small: boxes(SMALL_BOX),
+            large: boxes(LARGE_BOX),
+        }
+    }
+
+    /// The number of small and large boxes.
+    #[must_use]
+    pub fn box_counts(&self) -> (usize, usize) {
+        (self.small.len(), self.large.len())
+    }
+
+    /// The least cost strictly below `limit` over the searchable frames,
+    /// ties to the lowest frame: the same result as the brute force, bit
+    /// for bit, skipping every box whose bound is above the best so far.
+    pub(super) fn search(
+        &self,
+        rows: &[FeatureRow],
+        searchable: &[bool],
+        query: &FeatureRow,
+        limit: f32,
+    ) -> Option<Match> {
+        let mut best = Best::new(limit);
+        let per_large = LARGE_BOX / SMALL_BOX;
+        for (l, large) in self.large.iter().enumerate() {
+            if large.beyond(query, best.cost) {
+                continue;
+            }
+            let smalls = l * per_large..((l + 1) * per_large).min(self.small.len());
+            for s in smalls {
+                if self.small[s].beyond(query, best.cost) {
+                    continue;
+                }
+                let frames = s * SMALL_BOX..((s + 1) * SMALL_BOX).min(rows.len());
+                let start = frames.start;
+                for (k, (row, _)) in rows[frames.clone()]
+                    .iter()
+                    .zip(&searchable[frames])
+                    .enumerate()
+                    .filter(|(_, (_, s))| **s)
+                {
+                    best.offer(start + k, squared_distance(query, row));
+                }
+            }
+        }
+        best.found()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (xorshift), for test data.
+    fn noise(state: &mut u64) -> f32 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        ((*state >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+    }
+
+    fn rows(n: usize, seed: u64) -> Vec<FeatureRow> {
+        let mut s = seed;
+        let mut walk = [0.0f32; STRIDE];
+        (0..n)
+            .map(|_| {
+                for v in walk.iter_mut().take(super::super::DIMS) {
+                    *v += 0.1 * noise(&mut s);
+                }
+                walk
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_box_bound_never_exceeds_a_cost_inside_it() {
+        let data = rows(64, 3);
+        let all = vec![true; 64];
+        let b = Bounds::of(&data, &all);
+        let mut s = 11;
+        for _ in 0..2000 {
+            let mut q = [0.0; STRIDE];
+            for v in q.iter_mut().take(super::super::DIMS) {
+                *v = 3.0 * noise(&mut s);
+            }
+            let bound = box_distance(&q, &b.lo, &b.hi);
+            for r in &data {
+                assert!(bound <= squared_distance(&q, r));
+            }
+        }
+    }
+
+    #[test]
+    fn boxes_agree_with_brute_force_and_ties_go_low() {
+        let mut data = rows(1000, 5);
+        // Frames 700..716 repeat 100..116 exactly: ties.
+        let copy: Vec<FeatureRow> = data[100..116].to_vec();
+        data[700..716].copy_from_slice(&copy);
+        let mut searchable = vec![true; data.len()];
+        searchable[300..340].fill(false);
+        searchable[990..].fill(false);
+        let runs = vec![0..300, 340..990];
+        let index = SearchIndex::build(&data, &searchable);
+        assert_eq!(index.box_counts(), (63, 16));
+        let mut s = 99;
+        for i in 0..3000 {
+            let q = if i % 3 == 0 {
+                data[(i * 7) % 1000]
+            } else {
+                let mut q = data[(i * 13) % 1000];
+                for v in q.iter_mut().take(super::super::DIMS) {
+                    *v += 0.2 * noise(&mut s);
+                }
+                q
+            };
+            let brute = brute_force(&data, &runs, &q, f32::INFINITY);
+            let fast = index.search(&data, &searchable, &q, f32::INFINITY);
+            let (b, f) = (brute.unwrap(), fast.unwrap());
+            assert_eq!((b.frame, b.cost.to_bits()), (f.frame, f.cost.to_bits()));
+            assert!(searchable[b.frame]);
+        }
+        // A copied frame is found at its first occurrence.
+        let found = index
+            .search(&data, &searchable, &data[705], f32::INFINITY)
+            .unwrap();
+        assert_eq!((found.frame, found.cost), (105, 0.0));
+        // An excluded frame is never returned, even for its own row.
+        let found = index
+            .search(&data, &searchable, &data[320], f32::INFINITY)
+            .unwrap();
+        assert!(!(300..340).contains(&found.frame) && found.cost > 0.0);
+        // A limit below every cost finds nothing, in both.
+        let limit = found.cost;
+        assert_eq!(index.search(&data, &searchable, &data[320], limit), None);
+        assert_eq!(brute_force(&data, &runs, &data[320], limit), None);
+    }
+}
