@@ -60,3 +60,39 @@ pub fn all_mocap_files() -> Vec<PathBuf> {
     assert!(!files.is_empty(), "no BVH files under {}", dir.display());
     files
 }
+
+/// The games105 locomotion files: idle, the two walks, the run and the two
+/// walking turns.
+pub const GAMES105_LOCOMOTION: [&str; 6] = [
+    "games105/idle.bvh",
+    "games105/motion_walking.bvh",
+    "games105/walk_forward.bvh",
+    "games105/motion_running.bvh",
+    "games105/walk_and_turn_left.bvh",
+    "games105/walk_and_turn_right.bvh",
+];
+
+/// The [`GAMES105_LOCOMOTION`] clips on one skeleton (the first file's
+/// joint order; the files list their joints in different orders) and
+/// resampled to `fps`, as a state machine loads them.
+///
+/// # Panics
+/// If a file is missing or does not read, with its path.
+#[must_use]
+pub fn games105_locomotion(fps: f64) -> Vec<crate::Clip> {
+    let mut clips: Vec<crate::Clip> = Vec::new();
+    for file in GAMES105_LOCOMOTION {
+        let path = mocap_file(file);
+        let clip =
+            crate::bvh::read_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let clip = match clips.first() {
+            Some(first) => crate::remap::remap(&clip, first.skeleton(), &Default::default())
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display())),
+            None => clip,
+        };
+        let clip = crate::editing::resample(&clip, fps, crate::sampling::Interp::Slerp)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        clips.push(clip);
+    }
+    clips
+}

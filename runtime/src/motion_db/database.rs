@@ -545,7 +545,8 @@ fn check_clip(index: usize, entry: &DatabaseClip, first: &Clip) -> Result<(), Mo
         return Err(MotionDbError::Skeleton { clip: index });
     }
     let (expected, found) = (first.frame_time(), clip.frame_time());
-    if (expected - found).abs() > 1e-9 * expected {
+    // Within 0.1%, as resampling snaps: BVH headers round 1/60 to 0.016667.
+    if (expected - found).abs() > 1e-3 * expected {
         return Err(MotionDbError::FrameTime {
             clip: index,
             expected,
