@@ -14,7 +14,7 @@ use clipgraph::motion_db::{
     DIMS, Database, DatabaseClip, DatabaseConfig, Decision, Halflives, PoseFeatures, Query, STRIDE,
     TrajectoryFeatures, TrajectoryGoal, TrajectoryPoint, TrajectoryState,
 };
-use clipgraph::sampling::Wrap;
+use clipgraph::sampling::{Wrap, cycle_displacement, frame_ref};
 use clipgraph::synth::{ClipOptions, Gait, GaitParams, synthesize};
 use glam::{DVec3, Vec2, Vec3};
 use std::f64::consts::PI;
@@ -262,28 +262,31 @@ fn the_margin_decides_between_playing_on_and_jumping() {
 }
 
 /// The games105 locomotion clips at 60 fps; the loopable walk loops.
-fn games105() -> (Vec<Clip>, Database) {
+fn games105() -> (Vec<Clip>, Vec<Wrap>, Database) {
     let clips = clipgraph::testdata::games105_locomotion(60.0);
+    let wraps: Vec<Wrap> = (0..clips.len())
+        .map(|k| if k == 1 { Wrap::Loop } else { Wrap::Clamp })
+        .collect();
     let entries: Vec<DatabaseClip> = clips
         .iter()
-        .enumerate()
-        .map(|(k, c)| DatabaseClip::new(c, if k == 1 { Wrap::Loop } else { Wrap::Clamp }))
+        .zip(&wraps)
+        .map(|(c, &w)| DatabaseClip::new(c, w))
         .collect();
     let db = Database::build(&entries, &DatabaseConfig::default()).unwrap();
-    (clips, db)
+    (clips, wraps, db)
 }
 
 #[test]
 #[ignore = "needs ../shared/mocap"]
 fn a_games105_frame_finds_itself() {
-    let (clips, db) = games105();
+    let (clips, wraps, db) = games105();
     eprintln!(
         "games105: {} frames, {} searchable",
         db.frames(),
         db.searchable_count()
     );
     assert_eq!(db.clip_count(), 6);
-    let mut near = 0;
+    let mut found_near = 0;
     let mut tried = 0;
     for frame in (0..db.frames()).filter(|&f| db.is_searchable(f)).step_by(7) {
         // Its own row: found at cost 0, and the boxes agree.
@@ -293,11 +296,11 @@ fn a_games105_frame_finds_itself() {
         assert_eq!(db.search_brute(&own), Some(found));
         // The runtime path: the pose from forward kinematics (velocities by
         // a backward difference) and the clip's own future root.
-        let (clip, f) = db.locate(frame);
+        let (clip_index, f) = db.locate(frame);
         if f == 0 {
             continue;
         }
-        let clip = &clips[clip];
+        let clip = &clips[clip_index];
         let (mut previous, mut current) = (
             ModelPose::new(clip.joint_count()),
             ModelPose::new(clip.joint_count()),
@@ -308,10 +311,13 @@ fn a_games105_frame_finds_itself() {
         let dt = db.frame_time() as f32;
         let pose = PoseFeatures::from_model_poses(db.joints(), &root, &previous, &current, dt);
         let ticks = db.config().trajectory_ticks;
+        let wrap = wraps[clip_index];
+        let cycle = cycle_displacement(clip);
         let points = ticks.map(|t| {
-            let then = clip_root_frame(clip, (f + t as usize).min(clip.frame_count() - 1));
+            let r = frame_ref(clip, (f + t as usize) as isize, wrap, cycle);
+            let then = clip_root_frame(clip, r.index);
             TrajectoryPoint {
-                position: then.origin,
+                position: then.origin + r.root_offset,
                 yaw: then.yaw,
             }
         });
@@ -319,10 +325,28 @@ fn a_games105_frame_finds_itself() {
         let best = db.search(&query).unwrap();
         assert_eq!(db.search_brute(&query), Some(best));
         tried += 1;
-        if best.frame.abs_diff(frame) <= 3 {
-            near += 1;
+        // The looping walk repeats a 72-frame cycle: a frame a whole
+        // number of cycles away is the same pose.
+        let offset = best.frame.abs_diff(frame);
+        let near = if clip_index == 1 {
+            (offset % 72).min(72 - offset % 72) <= 3
+        } else {
+            offset <= 3
+        };
+        if db.locate(best.frame).0 == clip_index && near {
+            found_near += 1;
+        } else {
+            eprintln!(
+                "frame {frame} {:?} finds {:?} at {} (its own cost {})",
+                db.locate(frame),
+                db.locate(best.frame),
+                best.cost,
+                db.cost(&query, frame)
+            );
         }
     }
-    eprintln!("{near} of {tried} poses found within 3 frames of themselves");
-    assert!(near * 10 >= tried * 9, "{near} of {tried}");
+    eprintln!(
+        "{found_near} of {tried} poses found within 3 frames of themselves (or of a whole walk cycle away)"
+    );
+    assert!(found_near * 20 >= tried * 19, "{found_near} of {tried}");
 }
