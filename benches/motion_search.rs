@@ -1,0 +1,177 @@
+//! Motion-matching search benchmarks: one query on one thread against
+//! databases of 10k, 100k and 1M frames, by brute force and by the
+//! bounding boxes, and the boxes seeded by the frame being played (the
+//! margin check a controller makes).
+//!
+//! `cargo bench --no-default-features --bench motion_search -- --warm-up-time 1 --measurement-time 4`
+//!
+//! The databases stack the games105 walk, run, turns and idle (from
+//! `CLIPGRAPH_MOCAP_DIR`, else the project's own `assets/*.bvh`), mirrored
+//! and retimed to speeds from 0.75 to 1.3 so that no two copies are alike.
+//! The queries keep a random database frame's pose and ask for a
+//! trajectory predicted from a random stick, as a controller would.
+
+use clipgraph::editing::{resample, retime, trim};
+use clipgraph::motion_db::{
+    Database, DatabaseClip, DatabaseConfig, Halflives, Query, TrajectoryFeatures, TrajectoryGoal,
+    TrajectoryState,
+};
+use clipgraph::root_frame::RootFrame;
+use clipgraph::sampling::{Interp, Wrap};
+use clipgraph::{Clip, Skeleton};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use glam::{DVec3, Quat, Vec3};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+const FPS: f64 = 60.0;
+
+/// The clips to stack: games105's locomotion where the shared mocap is,
+/// else the project's own clips.
+fn base_clips() -> (Vec<Clip>, &'static str) {
+    let games105 = clipgraph::testdata::mocap_dir().join("games105");
+    if games105.join("motion_walking.bvh").exists() {
+        return (clipgraph::testdata::games105_locomotion(FPS), "games105");
+    }
+    let assets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let clips = ["idle", "walk", "run", "walk_turn_left", "walk_turn_right"]
+        .iter()
+        .map(|n| clipgraph::bvh::read_file(assets.join(format!("{n}.bvh"))).unwrap())
+        .collect();
+    (clips, "assets")
+}
+
+/// A simple mirror through the YZ plane: x negated on the root path and the
+/// offsets, rotations reflected (`(x, y, z, w) → (x, −y, −z, w)`). The
+/// joints keep their names, so "left" is on the right: a different motion,
+/// which is all a benchmark needs.
+fn mirror(clip: &Clip) -> Clip {
+    let (skeleton, frame_time, roots, rotations, translations) = clip.clone().into_parts();
+    let flip = |v: Vec3| Vec3::new(-v.x, v.y, v.z);
+    let skeleton = Arc::new(Skeleton {
+        offsets: skeleton.offsets.iter().map(|&o| flip(o)).collect(),
+        ..(*skeleton).clone()
+    });
+    Clip::new(
+        skeleton,
+        frame_time,
+        roots.iter().map(|r| DVec3::new(-r.x, r.y, r.z)).collect(),
+        rotations
+            .iter()
+            .map(|q| Quat::from_xyzw(q.x, -q.y, -q.z, q.w))
+            .collect(),
+        translations.map(|t| t.into_iter().map(flip).collect()),
+    )
+    .unwrap()
+}
+
+/// `frames` frames of the base clips, mirrored every other copy and retimed
+/// by a different speed each copy; the last clip trimmed to fit.
+fn stacked(base: &[Clip], frames: usize) -> Vec<Clip> {
+    let mut out: Vec<Clip> = Vec::new();
+    let mut total = 0;
+    for copy in 0usize.. {
+        // Speeds spread by the golden ratio over 0.75..1.3, never 1 exactly.
+        let speed = 0.75 + 0.55 * ((copy as f64 * 0.618_033_988_75 + 0.1) % 1.0);
+        for clip in base {
+            let retimed = resample(&retime(clip, speed).unwrap(), FPS, Interp::Slerp).unwrap();
+            let clip = if copy.is_multiple_of(2) {
+                retimed
+            } else {
+                mirror(&retimed)
+            };
+            let take = clip.frame_count().min(frames - total);
+            total += take;
+            out.push(if take < clip.frame_count() {
+                trim(&clip, 0..take).unwrap()
+            } else {
+                clip
+            });
+            if total == frames {
+                return out;
+            }
+        }
+    }
+    unreachable!("the loop returns once the frames are reached")
+}
+
+/// A small deterministic generator (xorshift64*).
+struct Rng(u64);
+
+impl Rng {
+    fn signed(&mut self) -> f32 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 23) as f32 - 1.0
+    }
+}
+
+/// `count` controller-like queries: a random frame's pose (also the frame
+/// being played) and a trajectory from a random stick.
+fn queries(db: &Database, count: usize) -> Vec<(usize, Query)> {
+    let mut rng = Rng(0xB0B);
+    let ticks = db.config().trajectory_ticks;
+    (0..count)
+        .map(|_| {
+            let frame = ((rng.signed() * 0.5 + 0.5) * (db.frames() - 1) as f32) as usize;
+            let state = TrajectoryState {
+                velocity: Vec3::new(0.5 * rng.signed(), 0.0, 1.5 + rng.signed()),
+                ..TrajectoryState::default()
+            };
+            let goal = TrajectoryGoal {
+                velocity: Vec3::new(2.0 * rng.signed(), 0.0, 2.0 * rng.signed()),
+                yaw: 2.0 * rng.signed(),
+            };
+            let points = state.predict(&goal, &Halflives::default(), &ticks, (1.0 / FPS) as f32);
+            let trajectory = TrajectoryFeatures::relative_to(&RootFrame::IDENTITY, &points);
+            (frame, db.query_from_frame(frame, &trajectory))
+        })
+        .collect()
+}
+
+fn search(c: &mut Criterion) {
+    let (base, source) = base_clips();
+    let mut group = c.benchmark_group(format!("motion_search_{source}"));
+    for frames in [10_000usize, 100_000, 1_000_000] {
+        let clips = stacked(&base, frames);
+        let entries: Vec<DatabaseClip> = clips
+            .iter()
+            .map(|c| DatabaseClip::new(c, Wrap::Clamp))
+            .collect();
+        let db = Database::build(&entries, &DatabaseConfig::default()).unwrap();
+        drop(entries);
+        drop(clips);
+        let queries = queries(&db, 512);
+        eprintln!(
+            "{frames} frames ({} searchable, {} clips), boxes {:?}",
+            db.searchable_count(),
+            db.clip_count(),
+            db.index().box_counts()
+        );
+        group.throughput(Throughput::Elements(frames as u64));
+        group.sample_size(if frames >= 1_000_000 { 10 } else { 30 });
+        let mut k = 0;
+        let mut next = move || {
+            k = (k + 1) % 512;
+            k
+        };
+        group.bench_function(BenchmarkId::new("brute_force", frames), |b| {
+            b.iter(|| db.search_brute(black_box(&queries[next()].1)));
+        });
+        group.bench_function(BenchmarkId::new("boxes", frames), |b| {
+            b.iter(|| db.search(black_box(&queries[next()].1)));
+        });
+        group.bench_function(BenchmarkId::new("boxes_from_current", frames), |b| {
+            b.iter(|| {
+                let (current, query) = &queries[next()];
+                db.decide(black_box(query), *current, 0.0)
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, search);
+criterion_main!(benches);
