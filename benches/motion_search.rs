@@ -14,7 +14,7 @@
 use clipgraph::editing::{resample, retime, trim};
 use clipgraph::motion_db::{
     Database, DatabaseClip, DatabaseConfig, Halflives, Query, TrajectoryFeatures, TrajectoryGoal,
-    TrajectoryState,
+    TrajectoryState, Visits,
 };
 use clipgraph::root_frame::RootFrame;
 use clipgraph::sampling::{Interp, Wrap};
@@ -108,27 +108,57 @@ impl Rng {
     }
 }
 
-/// `count` controller-like queries: a random frame's pose (also the frame
-/// being played) and a trajectory from a random stick.
+/// `count` controller-like queries: a random searchable frame's pose (also
+/// the frame being played), and the trajectory a stick asks for from
+/// there: the simulated root moving at that frame's hips velocity, asked to
+/// stand, walk (1.2 m/s) or run (2.6 m/s), ±20%, in any direction, facing
+/// where it goes.
 fn queries(db: &Database, count: usize) -> Vec<(usize, Query)> {
     let mut rng = Rng(0xB0B);
     let ticks = db.config().trajectory_ticks;
-    (0..count)
-        .map(|_| {
-            let frame = ((rng.signed() * 0.5 + 0.5) * (db.frames() - 1) as f32) as usize;
-            let state = TrajectoryState {
-                velocity: Vec3::new(0.5 * rng.signed(), 0.0, 1.5 + rng.signed()),
-                ..TrajectoryState::default()
-            };
-            let goal = TrajectoryGoal {
-                velocity: Vec3::new(2.0 * rng.signed(), 0.0, 2.0 * rng.signed()),
-                yaw: 2.0 * rng.signed(),
-            };
-            let points = state.predict(&goal, &Halflives::default(), &ticks, (1.0 / FPS) as f32);
-            let trajectory = TrajectoryFeatures::relative_to(&RootFrame::IDENTITY, &points);
-            (frame, db.query_from_frame(frame, &trajectory))
-        })
-        .collect()
+    let mut out = Vec::with_capacity(count);
+    while out.len() < count {
+        let frame = ((rng.signed() * 0.5 + 0.5) * (db.frames() - 1) as f32) as usize;
+        if !db.is_searchable(frame) {
+            continue;
+        }
+        let raw = |d: usize| db.row(frame)[d] / db.scales()[d] + db.means()[d];
+        let state = TrajectoryState {
+            velocity: Vec3::new(raw(12), 0.0, raw(14)),
+            ..TrajectoryState::default()
+        };
+        let speed = [0.0, 1.2, 2.6][((rng.signed() * 0.5 + 0.5) * 2.999) as usize];
+        let direction = std::f32::consts::PI * rng.signed();
+        let goal = TrajectoryGoal {
+            velocity: speed
+                * (1.0 + 0.2 * rng.signed())
+                * Vec3::new(direction.sin(), 0.0, direction.cos()),
+            yaw: if speed > 0.0 { direction } else { 0.0 },
+        };
+        let points = state.predict(&goal, &Halflives::default(), &ticks, (1.0 / FPS) as f32);
+        let trajectory = TrajectoryFeatures::relative_to(&RootFrame::IDENTITY, &points);
+        out.push((frame, db.query_from_frame(frame, &trajectory)));
+    }
+    out
+}
+
+/// The mean boxes and frames a search visits, from scratch and from the
+/// current frame's cost.
+fn report_visits(db: &Database, queries: &[(usize, Query)]) {
+    let (mut fresh, mut seeded) = (Visits::default(), Visits::default());
+    for (current, query) in queries {
+        let _ = db.search_counting(query, f32::INFINITY, &mut fresh);
+        let _ = db.search_counting(query, db.cost(query, *current), &mut seeded);
+    }
+    let n = queries.len();
+    for (name, v) in [("from scratch", fresh), ("from the current frame", seeded)] {
+        eprintln!(
+            "  boxes {:?}, {name}: {} boxes tested, {} frames costed",
+            db.index().sizes(),
+            v.boxes / n,
+            v.frames / n
+        );
+    }
 }
 
 fn search(c: &mut Criterion) {
@@ -140,35 +170,44 @@ fn search(c: &mut Criterion) {
             .iter()
             .map(|c| DatabaseClip::new(c, Wrap::Clamp))
             .collect();
-        let db = Database::build(&entries, &DatabaseConfig::default()).unwrap();
+        let mut db = Database::build(&entries, &DatabaseConfig::default()).unwrap();
         drop(entries);
         drop(clips);
         let queries = queries(&db, 512);
         eprintln!(
-            "{frames} frames ({} searchable, {} clips), boxes {:?}",
+            "{frames} frames ({} searchable, {} clips)",
             db.searchable_count(),
             db.clip_count(),
-            db.index().box_counts()
         );
         group.throughput(Throughput::Elements(frames as u64));
         group.sample_size(if frames >= 1_000_000 { 10 } else { 30 });
         let mut k = 0;
         let mut next = move || {
-            k = (k + 1) % 512;
+            k = (k + 1) % queries.len();
             k
         };
         group.bench_function(BenchmarkId::new("brute_force", frames), |b| {
             b.iter(|| db.search_brute(black_box(&queries[next()].1)));
         });
-        group.bench_function(BenchmarkId::new("boxes", frames), |b| {
-            b.iter(|| db.search(black_box(&queries[next()].1)));
-        });
-        group.bench_function(BenchmarkId::new("boxes_from_current", frames), |b| {
-            b.iter(|| {
-                let (current, query) = &queries[next()];
-                db.decide(black_box(query), *current, 0.0)
+        for (name, sizes) in [
+            ("boxes_256_64_16", &[256, 64, 16][..]),
+            ("boxes_64_16", &[64, 16]),
+        ] {
+            db.set_box_sizes(sizes).unwrap();
+            report_visits(&db, &queries);
+            group.bench_function(BenchmarkId::new(name, frames), |b| {
+                b.iter(|| db.search(black_box(&queries[next()].1)));
             });
-        });
+            group.bench_function(
+                BenchmarkId::new(format!("{name}_from_current"), frames),
+                |b| {
+                    b.iter(|| {
+                        let (current, query) = &queries[next()];
+                        db.decide(black_box(query), *current, 0.0)
+                    });
+                },
+            );
+        }
     }
     group.finish();
 }

@@ -1,7 +1,7 @@
 //! The database: clips laid end to end, one normalised feature row per
 //! frame, which frames may be searched, and the search boxes.
 
-use super::search::{self, Decision, Match, SearchIndex};
+use super::search::{self, Decision, Match, SearchIndex, Visits};
 use super::{
     DIMS, FeatureGroup, FeatureRow, MotionDbError, STRIDE, TRAJECTORY_SAMPLES, TrajectoryPoint,
 };
@@ -71,16 +71,21 @@ pub struct DatabaseConfig {
     /// Frames this close to the end of a clip that does not loop are not
     /// searched: there is too little left to play.
     pub end_margin: usize,
+    /// Frames per search box at each level, largest first, each a multiple
+    /// of the next ([`search::BOX_SIZES`]; Holden's are `[64, 16]`).
+    pub box_sizes: Vec<usize>,
 }
 
 impl Default for DatabaseConfig {
     /// Holden's: the trajectory 20, 40 and 60 ticks ahead, and the last 20
-    /// frames of each clip left out of the search.
+    /// frames of each clip left out of the search; boxes of 256, 64 and 16
+    /// frames.
     fn default() -> DatabaseConfig {
         DatabaseConfig {
             weights: GroupWeights::default(),
             trajectory_ticks: [20, 40, 60],
             end_margin: 20,
+            box_sizes: search::BOX_SIZES.to_vec(),
         }
     }
 }
@@ -345,7 +350,7 @@ impl Database {
             normalise(row, &means, &scales);
         }
         let runs = runs_of(&searchable);
-        let index = SearchIndex::build(&raw, &searchable);
+        let index = SearchIndex::build(&raw, &searchable, &config.box_sizes)?;
         Ok(Database {
             config: config.clone(),
             frame_time: first.frame_time(),
@@ -456,6 +461,17 @@ impl Database {
         &self.index
     }
 
+    /// Rebuilds the search boxes at other sizes (largest first, each a
+    /// multiple of the next), keeping everything else.
+    ///
+    /// # Errors
+    /// [`MotionDbError::Parameter`] for sizes that do not nest.
+    pub fn set_box_sizes(&mut self, sizes: &[usize]) -> Result<(), MotionDbError> {
+        self.index = SearchIndex::build(&self.rows, &self.searchable, sizes)?;
+        self.config.box_sizes = sizes.to_vec();
+        Ok(())
+    }
+
     /// The query for a raw pose and trajectory, normalised as the rows are
     /// (the same arithmetic, so a frame's own raw features give its row
     /// bit for bit).
@@ -501,8 +517,15 @@ impl Database {
     /// than `limit`.
     #[must_use]
     pub fn search_below(&self, query: &Query, limit: f32) -> Option<Match> {
+        self.search_counting(query, limit, &mut Visits::default())
+    }
+
+    /// [`Database::search_below`], counting into `visits` the boxes and
+    /// frames it looked at.
+    #[must_use]
+    pub fn search_counting(&self, query: &Query, limit: f32, visits: &mut Visits) -> Option<Match> {
         self.index
-            .search(&self.rows, &self.searchable, &query.row, limit)
+            .search(&self.rows, &self.searchable, &query.row, limit, visits)
     }
 
     /// The reference search: every searchable frame in order.

@@ -42,7 +42,7 @@ pub use database::{
     Database, DatabaseClip, DatabaseConfig, FeatureJoints, GroupWeights, PoseFeatures, Query,
     TrajectoryFeatures,
 };
-pub use search::{Decision, Match, SearchIndex};
+pub use search::{Decision, Match, SearchIndex, Visits};
 pub use trajectory::{Halflives, TrajectoryGoal, TrajectoryPoint, TrajectoryState};
 
 use std::ops::Range;

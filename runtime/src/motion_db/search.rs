@@ -1,17 +1,18 @@
 //! The search: the brute-force reference and the exact accelerated search
-//! over Holden's two levels of bounding boxes.
+//! over nested bounding boxes of runs of frames (Holden's two levels, 64
+//! and 16 frames, with by default a third of 256 on top).
 //!
 //! ```text
 //!  frames  0 ······· 15 16 ······ 31 32 ····· 47 48 ····· 63 64 ···
-//!          └ small box ┘└ small box ┘└ small box ┘└ small box ┘
-//!          └─────────────────── large box ────────────────────┘
+//!          └  16 box  ┘└  16 box   ┘└  16 box  ┘└  16 box  ┘
+//!          └──────────────────── 64 box ─────────────────────┘
 //! ```
 //!
 //! Each box holds, per dimension, the least and greatest value over its
 //! searchable frames. The distance from the query to the box,
-//! `Σ_d (q_d − clamp(q_d, lo_d, hi_d))²`, is a lower bound of the cost of
-//! every frame in it, so a box whose bound is above the best cost so far
-//! cannot hold the answer and is skipped.
+//! `Σ_d (max(lo_d − q_d, 0) + max(q_d − hi_d, 0))²`, is a lower bound of
+//! the cost of every frame in it, so a box whose bound is above the best
+//! cost so far cannot hold the answer and is skipped with all it holds.
 //!
 //! **Why the answer is bit for bit brute force's.** Both paths visit
 //! frames in increasing order, compute each cost with the one function
@@ -27,14 +28,12 @@
 //! so every skipped frame costs strictly more than a frame already found:
 //! never the answer, and never a tie.
 
-use super::{FeatureRow, STRIDE};
+use super::{FeatureRow, MotionDbError, STRIDE};
 use std::ops::Range;
 
-/// Frames per small box.
-pub const SMALL_BOX: usize = 16;
-
-/// Frames per large box (four small ones).
-pub const LARGE_BOX: usize = 64;
+/// The default box sizes, largest first: Holden's 64 and 16 frames under
+/// boxes of 256, which halve the boxes a search tests at 100k frames.
+pub const BOX_SIZES: [usize; 3] = [256, 64, 16];
 
 /// Lanes the cost is summed in: four partial sums over dimensions
 /// `d ≡ lane (mod 4)`, added `(s₀ + s₁) + (s₂ + s₃)` at the end.
@@ -74,7 +73,14 @@ pub fn squared_distance(a: &FeatureRow, b: &FeatureRow) -> f32 {
 /// the box (see the module docs).
 #[inline]
 fn box_distance(q: &FeatureRow, lo: &FeatureRow, hi: &FeatureRow) -> f32 {
-    sum_of_squares(|d| q[d] - q[d].max(lo[d]).min(hi[d]))
+    sum_of_squares(|d| positive(lo[d] - q[d]) + positive(q[d] - hi[d]))
+}
+
+/// `max(x, 0)` as one `maxps` (a NaN gives 0: a query with a NaN costs NaN
+/// at every frame, so no frame is ever found, boxes or not).
+#[inline(always)]
+fn positive(x: f32) -> f32 {
+    if x > 0.0 { x } else { 0.0 }
 }
 
 /// `Σ diff(d)²` for `d` in `0..STRIDE`, in a fixed order of lanes.
@@ -170,72 +176,144 @@ impl Bounds {
     }
 }
 
-/// Holden's two levels of bounding boxes over the database's rows, built
-/// at load from the searchable frames only.
+/// Nested bounding boxes over the database's rows (see the module docs),
+/// built at load from the searchable frames only.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchIndex {
-    small: Vec<Bounds>,
-    large: Vec<Bounds>,
+    /// Frames per box at each level, largest first; each a multiple of
+    /// the next.
+    sizes: Vec<usize>,
+    /// The boxes of each level, in frame order.
+    levels: Vec<Vec<Bounds>>,
 }
 
 impl SearchIndex {
-    /// The boxes of `rows` (frames `16k..16k+16` and `64k..64k+64`),
-    /// bounding only the frames flagged in `searchable`.
-    #[must_use]
-    pub fn build(rows: &[FeatureRow], searchable: &[bool]) -> SearchIndex {
-        let boxes = |size: usize| {
-            rows.chunks(size)
-                .zip(searchable.chunks(size))
-                .map(|(r, s)| Bounds::of(r, s))
-                .collect()
-        };
-        SearchIndex {
-            small: boxes(SMALL_BOX),
-            large: boxes(LARGE_BOX),
+    /// The boxes of `rows` at each size of `sizes` (largest first, each a
+    /// multiple of the next; frames `k·size..(k+1)·size`), bounding only
+    /// the frames flagged in `searchable`.
+    ///
+    /// # Errors
+    /// [`MotionDbError::Parameter`] if `sizes` is empty, holds a 0, or a
+    /// size is not a multiple of the next.
+    pub fn build(
+        rows: &[FeatureRow],
+        searchable: &[bool],
+        sizes: &[usize],
+    ) -> Result<SearchIndex, MotionDbError> {
+        let nested = sizes
+            .windows(2)
+            .all(|w| w[1] > 0 && w[0] > w[1] && w[0] % w[1] == 0);
+        if sizes.is_empty() || sizes.contains(&0) || !nested {
+            return Err(MotionDbError::Parameter(format!(
+                "search box sizes must be decreasing multiples of each other, found {sizes:?}"
+            )));
         }
+        let levels = sizes
+            .iter()
+            .map(|&size| {
+                rows.chunks(size)
+                    .zip(searchable.chunks(size))
+                    .map(|(r, s)| Bounds::of(r, s))
+                    .collect()
+            })
+            .collect();
+        Ok(SearchIndex {
+            sizes: sizes.to_vec(),
+            levels,
+        })
     }
 
-    /// The number of small and large boxes.
+    /// Frames per box at each level, largest first.
     #[must_use]
-    pub fn box_counts(&self) -> (usize, usize) {
-        (self.small.len(), self.large.len())
+    pub fn sizes(&self) -> &[usize] {
+        &self.sizes
+    }
+
+    /// The number of boxes at each level, largest first.
+    #[must_use]
+    pub fn box_counts(&self) -> Vec<usize> {
+        self.levels.iter().map(Vec::len).collect()
     }
 
     /// The least cost strictly below `limit` over the searchable frames,
     /// ties to the lowest frame: the same result as the brute force, bit
     /// for bit, skipping every box whose bound is above the best so far.
+    /// `visits` counts the boxes and frames it looked at.
     pub(super) fn search(
         &self,
         rows: &[FeatureRow],
         searchable: &[bool],
         query: &FeatureRow,
         limit: f32,
+        visits: &mut Visits,
     ) -> Option<Match> {
-        let mut best = Best::new(limit);
-        let per_large = LARGE_BOX / SMALL_BOX;
-        for (l, large) in self.large.iter().enumerate() {
-            if large.beyond(query, best.cost) {
-                continue;
-            }
-            let smalls = l * per_large..((l + 1) * per_large).min(self.small.len());
-            for s in smalls {
-                if self.small[s].beyond(query, best.cost) {
-                    continue;
+        let mut search = Descent {
+            index: self,
+            rows,
+            searchable,
+            query,
+            best: Best::new(limit),
+            visits,
+        };
+        for b in 0..self.levels[0].len() {
+            search.visit(0, b);
+        }
+        search.best.found()
+    }
+}
+
+/// One accelerated search in progress: boxes are visited depth first, in
+/// frame order.
+struct Descent<'a> {
+    index: &'a SearchIndex,
+    rows: &'a [FeatureRow],
+    searchable: &'a [bool],
+    query: &'a FeatureRow,
+    best: Best,
+    visits: &'a mut Visits,
+}
+
+impl Descent<'_> {
+    /// Box `b` of level `level`: skipped if its bound is above the best so
+    /// far, else its boxes one level down, or at the last level its frames.
+    fn visit(&mut self, level: usize, b: usize) {
+        self.visits.boxes += 1;
+        if self.index.levels[level][b].beyond(self.query, self.best.cost) {
+            return;
+        }
+        let size = self.index.sizes[level];
+        match self.index.sizes.get(level + 1) {
+            Some(&next) => {
+                let inner = self.index.levels[level + 1].len();
+                let per = size / next;
+                for c in b * per..((b + 1) * per).min(inner) {
+                    self.visit(level + 1, c);
                 }
-                let frames = s * SMALL_BOX..((s + 1) * SMALL_BOX).min(rows.len());
+            }
+            None => {
+                let frames = b * size..((b + 1) * size).min(self.rows.len());
                 let start = frames.start;
-                for (k, (row, _)) in rows[frames.clone()]
-                    .iter()
-                    .zip(&searchable[frames])
-                    .enumerate()
-                    .filter(|(_, (_, s))| **s)
-                {
-                    best.offer(start + k, squared_distance(query, row));
+                let rows = self.rows[frames.clone()].iter();
+                for (k, (row, &ok)) in rows.zip(&self.searchable[frames]).enumerate() {
+                    if ok {
+                        self.visits.frames += 1;
+                        self.best
+                            .offer(start + k, squared_distance(self.query, row));
+                    }
                 }
             }
         }
-        best.found()
     }
+}
+
+/// How much of the database one accelerated search looked at: what the
+/// boxes saved, for reports and benchmarks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Visits {
+    /// Boxes whose bound was computed, at every level.
+    pub boxes: usize,
+    /// Frames whose cost was computed.
+    pub frames: usize,
 }
 
 #[cfg(test)]
@@ -291,8 +369,9 @@ mod tests {
         searchable[300..340].fill(false);
         searchable[990..].fill(false);
         let runs = vec![0..300, 340..990];
-        let index = SearchIndex::build(&data, &searchable);
-        assert_eq!(index.box_counts(), (63, 16));
+        let index = SearchIndex::build(&data, &searchable, &BOX_SIZES).unwrap();
+        assert_eq!(index.box_counts(), vec![4, 16, 63]);
+        let holden = SearchIndex::build(&data, &searchable, &[64, 16]).unwrap();
         let mut s = 99;
         for i in 0..3000 {
             let q = if i % 3 == 0 {
@@ -305,24 +384,60 @@ mod tests {
                 q
             };
             let brute = brute_force(&data, &runs, &q, f32::INFINITY);
-            let fast = index.search(&data, &searchable, &q, f32::INFINITY);
-            let (b, f) = (brute.unwrap(), fast.unwrap());
-            assert_eq!((b.frame, b.cost.to_bits()), (f.frame, f.cost.to_bits()));
+            let b = brute.unwrap();
+            for boxes in [&index, &holden] {
+                let f = boxes.search(
+                    &data,
+                    &searchable,
+                    &q,
+                    f32::INFINITY,
+                    &mut Visits::default(),
+                );
+                let f = f.unwrap();
+                assert_eq!((b.frame, b.cost.to_bits()), (f.frame, f.cost.to_bits()));
+            }
             assert!(searchable[b.frame]);
         }
         // A copied frame is found at its first occurrence.
         let found = index
-            .search(&data, &searchable, &data[705], f32::INFINITY)
+            .search(
+                &data,
+                &searchable,
+                &data[705],
+                f32::INFINITY,
+                &mut Visits::default(),
+            )
             .unwrap();
         assert_eq!((found.frame, found.cost), (105, 0.0));
         // An excluded frame is never returned, even for its own row.
         let found = index
-            .search(&data, &searchable, &data[320], f32::INFINITY)
+            .search(
+                &data,
+                &searchable,
+                &data[320],
+                f32::INFINITY,
+                &mut Visits::default(),
+            )
             .unwrap();
         assert!(!(300..340).contains(&found.frame) && found.cost > 0.0);
+        for bad in [&[][..], &[64, 0], &[64, 24], &[16, 64]] {
+            assert!(
+                SearchIndex::build(&data, &searchable, bad).is_err(),
+                "{bad:?}"
+            );
+        }
         // A limit below every cost finds nothing, in both.
         let limit = found.cost;
-        assert_eq!(index.search(&data, &searchable, &data[320], limit), None);
+        assert_eq!(
+            index.search(
+                &data,
+                &searchable,
+                &data[320],
+                limit,
+                &mut Visits::default()
+            ),
+            None
+        );
         assert_eq!(brute_force(&data, &runs, &data[320], limit), None);
     }
 }
