@@ -10,6 +10,11 @@
 //! and retimed to speeds from 0.75 to 1.3 so that no two copies are alike.
 //! The queries keep a random database frame's pose and ask for a
 //! trajectory predicted from a random stick, as a controller would.
+//!
+//! Times are the benchmark thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`),
+//! not wall time: on a machine shared with other work, wall time counts
+//! the time spent waiting to run. Caches are still shared, so a busy
+//! machine still slows the searches that reach memory.
 
 use clipgraph::editing::{resample, retime, trim};
 use clipgraph::motion_db::{
@@ -19,11 +24,13 @@ use clipgraph::motion_db::{
 use clipgraph::root_frame::RootFrame;
 use clipgraph::sampling::{Interp, Wrap};
 use clipgraph::{Clip, Skeleton};
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec3, Quat, Vec3};
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::time::Duration;
 
 const FPS: f64 = 60.0;
 
@@ -161,7 +168,7 @@ fn report_visits(db: &Database, queries: &[(usize, Query)]) {
     }
 }
 
-fn search(c: &mut Criterion) {
+fn search(c: &mut Criterion<ThreadTime>) {
     let (base, source) = base_clips();
     let mut group = c.benchmark_group(format!("motion_search_{source}"));
     for frames in [10_000usize, 100_000, 1_000_000] {
@@ -182,12 +189,39 @@ fn search(c: &mut Criterion) {
         group.throughput(Throughput::Elements(frames as u64));
         group.sample_size(if frames >= 1_000_000 { 10 } else { 30 });
         let mut k = 0;
+        let count = queries.len();
         let mut next = move || {
-            k = (k + 1) % queries.len();
+            k = (k + 1) % count;
             k
         };
         group.bench_function(BenchmarkId::new("brute_force", frames), |b| {
             b.iter(|| db.search_brute(black_box(&queries[next()].1)));
+        });
+        let mut visits = Visits::default();
+        for (_, query) in &queries {
+            let _ = db.search_tree_below(query, f32::INFINITY, &mut visits);
+        }
+        eprintln!(
+            "  tree of {} nodes: {} boxes tested, {} frames costed",
+            db.tree().node_count(),
+            visits.boxes / queries.len(),
+            visits.frames / queries.len()
+        );
+        group.bench_function(BenchmarkId::new("tree", frames), |b| {
+            b.iter(|| {
+                db.search_tree_below(
+                    black_box(&queries[next()].1),
+                    f32::INFINITY,
+                    &mut Visits::default(),
+                )
+            });
+        });
+        group.bench_function(BenchmarkId::new("tree_from_current", frames), |b| {
+            b.iter(|| {
+                let (current, query) = &queries[next()];
+                let stay = db.cost(query, *current);
+                db.search_tree_below(black_box(query), stay, &mut Visits::default())
+            });
         });
         for (name, sizes) in [
             ("boxes_256_64_16", &[256, 64, 16][..]),
@@ -212,5 +246,56 @@ fn search(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, search);
+/// The calling thread's CPU time so far.
+fn thread_cpu_time() -> Duration {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec, and the clock id is one
+    // Linux defines; clock_gettime writes only through the pointer.
+    let status = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(status, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    Duration::new(t.tv_sec as u64, t.tv_nsec as u32)
+}
+
+/// Criterion measuring the benchmark thread's CPU time.
+struct ThreadTime;
+
+impl Measurement for ThreadTime {
+    type Intermediate = Duration;
+    type Value = Duration;
+
+    fn start(&self) -> Duration {
+        thread_cpu_time()
+    }
+
+    fn end(&self, start: Duration) -> Duration {
+        thread_cpu_time() - start
+    }
+
+    fn add(&self, a: &Duration, b: &Duration) -> Duration {
+        *a + *b
+    }
+
+    fn zero(&self) -> Duration {
+        Duration::ZERO
+    }
+
+    fn to_f64(&self, value: &Duration) -> f64 {
+        value.as_nanos() as f64
+    }
+
+    fn formatter(&self) -> &dyn ValueFormatter {
+        // Durations print as wall time's do.
+        static WALL: WallTime = WallTime;
+        WALL.formatter()
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().with_measurement(ThreadTime);
+    targets = search
+}
 criterion_main!(benches);

@@ -12,7 +12,7 @@ use clipgraph::alignment::{clip_root_frame, model_root_frame};
 use clipgraph::fk::{ModelPose, clip_frame_to_model};
 use clipgraph::motion_db::{
     DIMS, Database, DatabaseClip, DatabaseConfig, Decision, Halflives, PoseFeatures, Query, STRIDE,
-    TrajectoryFeatures, TrajectoryGoal, TrajectoryPoint, TrajectoryState,
+    TrajectoryFeatures, TrajectoryGoal, TrajectoryPoint, TrajectoryState, Visits,
 };
 use clipgraph::sampling::{Wrap, cycle_displacement, frame_ref};
 use clipgraph::synth::{ClipOptions, Gait, GaitParams, synthesize};
@@ -131,6 +131,12 @@ fn compare_searches(db: &Database, count: usize, seed: u64) -> usize {
             "query {q}: {:?}",
             query.values()
         );
+        let tree = db.search_tree_below(&query, f32::INFINITY, &mut Visits::default());
+        assert_eq!(
+            tree.map(|m| (m.frame, m.cost.to_bits())),
+            Some((brute.frame, brute.cost.to_bits())),
+            "query {q} through the tree"
+        );
         assert!(db.is_searchable(brute.frame));
         // With a margin: a limit just above the best keeps it, one at the
         // best finds nothing, in both searches.
@@ -140,6 +146,9 @@ fn compare_searches(db: &Database, count: usize, seed: u64) -> usize {
             assert_eq!(db.search_brute_below(&query, above), Some(brute));
             assert_eq!(db.search_below(&query, brute.cost), None);
             assert_eq!(db.search_brute_below(&query, brute.cost), None);
+            let mut v = Visits::default();
+            assert_eq!(db.search_tree_below(&query, above, &mut v), Some(brute));
+            assert_eq!(db.search_tree_below(&query, brute.cost, &mut v), None);
         }
         let (first, copy) = (db.clip_range(1), db.clip_range(db.clip_count() - 1));
         if first.contains(&brute.frame)

@@ -2,6 +2,7 @@
 //! frame, which frames may be searched, and the search boxes.
 
 use super::search::{self, Decision, Match, SearchIndex, Visits};
+use super::tree::SearchTree;
 use super::{
     DIMS, FeatureGroup, FeatureRow, MotionDbError, STRIDE, TRAJECTORY_SAMPLES, TrajectoryPoint,
 };
@@ -313,6 +314,7 @@ pub struct Database {
     means: FeatureRow,
     scales: FeatureRow,
     index: SearchIndex,
+    tree: SearchTree,
 }
 
 impl Database {
@@ -351,6 +353,7 @@ impl Database {
         }
         let runs = runs_of(&searchable);
         let index = SearchIndex::build(&raw, &searchable, &config.box_sizes)?;
+        let tree = SearchTree::build(&raw, &searchable);
         Ok(Database {
             config: config.clone(),
             frame_time: first.frame_time(),
@@ -362,6 +365,7 @@ impl Database {
             means,
             scales,
             index,
+            tree,
         })
     }
 
@@ -526,6 +530,24 @@ impl Database {
     pub fn search_counting(&self, query: &Query, limit: f32, visits: &mut Visits) -> Option<Match> {
         self.index
             .search(&self.rows, &self.searchable, &query.row, limit, visits)
+    }
+
+    /// [`Database::search_below`] through the box tree instead of the runs
+    /// of frames: the same answer, bit for bit.
+    #[must_use]
+    pub fn search_tree_below(
+        &self,
+        query: &Query,
+        limit: f32,
+        visits: &mut Visits,
+    ) -> Option<Match> {
+        self.tree.search(&query.row, limit, visits)
+    }
+
+    /// The box tree.
+    #[must_use]
+    pub fn tree(&self) -> &SearchTree {
+        &self.tree
     }
 
     /// The reference search: every searchable frame in order.

@@ -37,6 +37,7 @@
 mod database;
 pub mod search;
 pub mod trajectory;
+pub mod tree;
 
 pub use database::{
     Database, DatabaseClip, DatabaseConfig, FeatureJoints, GroupWeights, PoseFeatures, Query,
@@ -44,6 +45,7 @@ pub use database::{
 };
 pub use search::{Decision, Match, SearchIndex, Visits};
 pub use trajectory::{Halflives, TrajectoryGoal, TrajectoryPoint, TrajectoryState};
+pub use tree::SearchTree;
 
 use std::ops::Range;
 

@@ -72,7 +72,7 @@ pub fn squared_distance(a: &FeatureRow, b: &FeatureRow) -> f32 {
 /// [`squared_distance`] sums, so it never exceeds the cost of a row inside
 /// the box (see the module docs).
 #[inline]
-fn box_distance(q: &FeatureRow, lo: &FeatureRow, hi: &FeatureRow) -> f32 {
+pub(super) fn box_distance(q: &FeatureRow, lo: &FeatureRow, hi: &FeatureRow) -> f32 {
     sum_of_squares(|d| positive(lo[d] - q[d]) + positive(q[d] - hi[d]))
 }
 
