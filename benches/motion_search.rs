@@ -1,7 +1,8 @@
 //! Motion-matching search benchmarks: one query on one thread against
-//! databases of 10k, 100k and 1M frames, by brute force and by the
-//! bounding boxes, and the boxes seeded by the frame being played (the
-//! margin check a controller makes).
+//! databases of 10k, 100k and 1M frames: brute force, the box tree
+//! (`Database::search`) and Holden's boxes over runs of frames (as he
+//! has them, 64 and 16, and with 256 on top), each also seeded by the cost
+//! of the frame being played (the margin check a controller makes).
 //!
 //! `cargo bench --no-default-features --bench motion_search -- --warm-up-time 1 --measurement-time 4`
 //!
@@ -154,13 +155,13 @@ fn queries(db: &Database, count: usize) -> Vec<(usize, Query)> {
 fn report_visits(db: &Database, queries: &[(usize, Query)]) {
     let (mut fresh, mut seeded) = (Visits::default(), Visits::default());
     for (current, query) in queries {
-        let _ = db.search_counting(query, f32::INFINITY, &mut fresh);
-        let _ = db.search_counting(query, db.cost(query, *current), &mut seeded);
+        let _ = db.search_runs_below(query, f32::INFINITY, &mut fresh);
+        let _ = db.search_runs_below(query, db.cost(query, *current), &mut seeded);
     }
     let n = queries.len();
     for (name, v) in [("from scratch", fresh), ("from the current frame", seeded)] {
         eprintln!(
-            "  boxes {:?}, {name}: {} boxes tested, {} frames costed",
+            "  runs {:?}, {name}: {} boxes tested, {} frames costed",
             db.index().sizes(),
             v.boxes / n,
             v.frames / n
@@ -199,7 +200,7 @@ fn search(c: &mut Criterion<ThreadTime>) {
         });
         let mut visits = Visits::default();
         for (_, query) in &queries {
-            let _ = db.search_tree_below(query, f32::INFINITY, &mut visits);
+            let _ = db.search_counting(query, f32::INFINITY, &mut visits);
         }
         eprintln!(
             "  tree of {} nodes: {} boxes tested, {} frames costed",
@@ -208,39 +209,34 @@ fn search(c: &mut Criterion<ThreadTime>) {
             visits.frames / queries.len()
         );
         group.bench_function(BenchmarkId::new("tree", frames), |b| {
-            b.iter(|| {
-                db.search_tree_below(
-                    black_box(&queries[next()].1),
-                    f32::INFINITY,
-                    &mut Visits::default(),
-                )
-            });
+            b.iter(|| db.search(black_box(&queries[next()].1)));
         });
         group.bench_function(BenchmarkId::new("tree_from_current", frames), |b| {
             b.iter(|| {
                 let (current, query) = &queries[next()];
-                let stay = db.cost(query, *current);
-                db.search_tree_below(black_box(query), stay, &mut Visits::default())
+                db.decide(black_box(query), *current, 0.0)
             });
         });
         for (name, sizes) in [
-            ("boxes_256_64_16", &[256, 64, 16][..]),
-            ("boxes_64_16", &[64, 16]),
+            ("runs_256_64_16", &[256, 64, 16][..]),
+            ("runs_64_16", &[64, 16]),
         ] {
             db.set_box_sizes(sizes).unwrap();
             report_visits(&db, &queries);
             group.bench_function(BenchmarkId::new(name, frames), |b| {
-                b.iter(|| db.search(black_box(&queries[next()].1)));
+                b.iter(|| {
+                    let query = black_box(&queries[next()].1);
+                    db.search_runs_below(query, f32::INFINITY, &mut Visits::default())
+                });
             });
-            group.bench_function(
-                BenchmarkId::new(format!("{name}_from_current"), frames),
-                |b| {
-                    b.iter(|| {
-                        let (current, query) = &queries[next()];
-                        db.decide(black_box(query), *current, 0.0)
-                    });
-                },
-            );
+            let seeded = format!("{name}_from_current");
+            group.bench_function(BenchmarkId::new(seeded, frames), |b| {
+                b.iter(|| {
+                    let (current, query) = &queries[next()];
+                    let stay = db.cost(query, *current);
+                    db.search_runs_below(black_box(query), stay, &mut Visits::default())
+                });
+            });
         }
     }
     group.finish();

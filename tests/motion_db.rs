@@ -1,5 +1,5 @@
-//! The motion-matching database and search: the accelerated search is the
-//! brute force bit for bit, features read right on the project's own gaits,
+//! The motion-matching database and search: both accelerated searches (the
+//! box tree and Holden's runs of frames) are the brute force bit for bit, features read right on the project's own gaits,
 //! the margin decides as documented, and on games105 a frame's own
 //! features find it.
 //!
@@ -131,11 +131,11 @@ fn compare_searches(db: &Database, count: usize, seed: u64) -> usize {
             "query {q}: {:?}",
             query.values()
         );
-        let tree = db.search_tree_below(&query, f32::INFINITY, &mut Visits::default());
+        let runs = db.search_runs_below(&query, f32::INFINITY, &mut Visits::default());
         assert_eq!(
-            tree.map(|m| (m.frame, m.cost.to_bits())),
+            runs.map(|m| (m.frame, m.cost.to_bits())),
             Some((brute.frame, brute.cost.to_bits())),
-            "query {q} through the tree"
+            "query {q} by the runs of frames"
         );
         assert!(db.is_searchable(brute.frame));
         // With a margin: a limit just above the best keeps it, one at the
@@ -147,8 +147,8 @@ fn compare_searches(db: &Database, count: usize, seed: u64) -> usize {
             assert_eq!(db.search_below(&query, brute.cost), None);
             assert_eq!(db.search_brute_below(&query, brute.cost), None);
             let mut v = Visits::default();
-            assert_eq!(db.search_tree_below(&query, above, &mut v), Some(brute));
-            assert_eq!(db.search_tree_below(&query, brute.cost, &mut v), None);
+            assert_eq!(db.search_runs_below(&query, above, &mut v), Some(brute));
+            assert_eq!(db.search_runs_below(&query, brute.cost, &mut v), None);
         }
         let (first, copy) = (db.clip_range(1), db.clip_range(db.clip_count() - 1));
         if first.contains(&brute.frame)

@@ -299,8 +299,10 @@ impl Query {
 }
 
 /// Clips laid end to end as one array of normalised feature rows, with
-/// which frames may be searched and the boxes that speed the search up.
-/// Built once at load; searching it allocates nothing.
+/// which frames may be searched and the boxes that speed the search up
+/// (a tree, and Holden's runs). Built once at load; searching it allocates
+/// nothing. The tree keeps its own copy of the searchable rows, in leaf
+/// order, so the database holds its rows about twice.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Database {
     config: DatabaseConfig,
@@ -459,13 +461,14 @@ impl Database {
         &self.scales
     }
 
-    /// The search boxes.
+    /// Holden's boxes over runs of frames, which
+    /// [`Database::search_runs_below`] uses.
     #[must_use]
     pub fn index(&self) -> &SearchIndex {
         &self.index
     }
 
-    /// Rebuilds the search boxes at other sizes (largest first, each a
+    /// Rebuilds the boxes over runs of frames at other sizes (largest first, each a
     /// multiple of the next), keeping everything else.
     ///
     /// # Errors
@@ -502,16 +505,16 @@ impl Database {
     }
 
     /// The cost of playing frame `frame` for a query: the squared distance
-    /// of their rows, the same bits as both searches compute.
+    /// of their rows, the same bits as every search computes.
     #[must_use]
     pub fn cost(&self, query: &Query, frame: usize) -> f32 {
         search::squared_distance(&query.row, &self.rows[frame])
     }
 
-    /// The searchable frame of least cost, by the bounding boxes; ties go
+    /// The searchable frame of least cost, through the box tree; ties go
     /// to the lowest frame. The same frame and cost bits as
     /// [`Database::search_brute`]. `None` only if every cost is NaN or
-    /// infinite.
+    /// infinite. The fastest of the three searches.
     #[must_use]
     pub fn search(&self, query: &Query) -> Option<Match> {
         self.search_below(query, f32::INFINITY)
@@ -528,23 +531,23 @@ impl Database {
     /// frames it looked at.
     #[must_use]
     pub fn search_counting(&self, query: &Query, limit: f32, visits: &mut Visits) -> Option<Match> {
-        self.index
-            .search(&self.rows, &self.searchable, &query.row, limit, visits)
+        self.tree.search(&query.row, limit, visits)
     }
 
-    /// [`Database::search_below`] through the box tree instead of the runs
-    /// of frames: the same answer, bit for bit.
+    /// [`Database::search_below`] by Holden's boxes over runs of frames
+    /// ([`SearchIndex`]) instead of the tree: the same answer, bit for bit.
     #[must_use]
-    pub fn search_tree_below(
+    pub fn search_runs_below(
         &self,
         query: &Query,
         limit: f32,
         visits: &mut Visits,
     ) -> Option<Match> {
-        self.tree.search(&query.row, limit, visits)
+        self.index
+            .search(&self.rows, &self.searchable, &query.row, limit, visits)
     }
 
-    /// The box tree.
+    /// The box tree that [`Database::search`] descends.
     #[must_use]
     pub fn tree(&self) -> &SearchTree {
         &self.tree
@@ -891,7 +894,7 @@ mod tests {
             "{err}"
         );
         let excluded = DatabaseClip {
-            excluded: vec![40..60],
+            excluded: vec![5..9, 40..60],
             ..DatabaseClip::new(&a, Wrap::Clamp)
         };
         let err = Database::build(&[excluded], &DatabaseConfig::default()).unwrap_err();

@@ -160,9 +160,9 @@ impl Bounds {
             any: false,
         };
         for (row, _) in rows.iter().zip(searchable).filter(|(_, s)| **s) {
-            for d in 0..STRIDE {
-                b.lo[d] = b.lo[d].min(row[d]);
-                b.hi[d] = b.hi[d].max(row[d]);
+            for (d, &v) in row.iter().enumerate() {
+                b.lo[d] = b.lo[d].min(v);
+                b.hi[d] = b.hi[d].max(v);
             }
             b.any = true;
         }

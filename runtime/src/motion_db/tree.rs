@@ -118,9 +118,7 @@ impl SearchTree {
     /// brute force's answer, bit for bit (see the module docs).
     #[must_use]
     pub fn search(&self, query: &FeatureRow, limit: f32, visits: &mut Visits) -> Option<Match> {
-        let Some(root) = self.nodes.first() else {
-            return None;
-        };
+        let root = self.nodes.first()?;
         let mut best = Lowest {
             cost: limit,
             frame: None,
