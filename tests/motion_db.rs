@@ -179,8 +179,8 @@ fn tied_database(speeds: &[f64], cycles: usize) -> Database {
     debug_assertions,
     ignore = "100,000 brute-force searches: run with cargo test --release"
 )]
-fn the_box_search_is_brute_force_on_100k_queries() {
-    // About 20,000 frames: the size of a locomotion database.
+fn both_accelerated_searches_are_brute_force_on_100k_queries() {
+    // About 17,700 frames: the size of a locomotion database.
     let speeds = [0.7, 0.9, 1.1, 1.3, 1.5, 1.7, 1.9, 2.6, 3.2, 3.8, 4.4, 5.0];
     let db = tied_database(&speeds, 8);
     eprintln!(
@@ -195,7 +195,7 @@ fn the_box_search_is_brute_force_on_100k_queries() {
 }
 
 #[test]
-fn the_box_search_is_brute_force_on_a_small_database() {
+fn both_accelerated_searches_are_brute_force_on_a_small_database() {
     let db = tied_database(&[1.0, 1.6, 3.0], 2);
     let ties = compare_searches(&db, 3000, 7);
     assert!(ties > 50, "only {ties} ties exercised");
