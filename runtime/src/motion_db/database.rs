@@ -72,15 +72,15 @@ pub struct DatabaseConfig {
     /// Frames this close to the end of a clip that does not loop are not
     /// searched: there is too little left to play.
     pub end_margin: usize,
-    /// Frames per search box at each level, largest first, each a multiple
-    /// of the next ([`search::BOX_SIZES`]; Holden's are `[64, 16]`).
+    /// Frames per box of [`SearchIndex`] at each level, largest first, each
+    /// a multiple of the next (default Holden's, [`search::BOX_SIZES`]).
     pub box_sizes: Vec<usize>,
 }
 
 impl Default for DatabaseConfig {
     /// Holden's: the trajectory 20, 40 and 60 ticks ahead, and the last 20
-    /// frames of each clip left out of the search; boxes of 256, 64 and 16
-    /// frames.
+    /// frames of each clip left out of the search; boxes of 64 and 16
+    /// frames over the runs.
     fn default() -> DatabaseConfig {
         DatabaseConfig {
             weights: GroupWeights::default(),

@@ -7,7 +7,8 @@
 //!  load    clips (one skeleton, one frame per tick)
 //!            ─▶ raw features per frame, in the character's floor frame
 //!            ─▶ per-group mean and spread ─▶ normalised rows (flat f32)
-//!            ─▶ bounding boxes over runs of 16 and 64 frames
+//!            ─▶ a tree of bounding boxes over the searchable frames,
+//!               and Holden's boxes over runs of 16 and 64 frames
 //!  tick    stick ─springs─▶ predicted trajectory ┐
 //!          current pose (or its database frame)  ┴─▶ Query ─search─▶ Match
 //! ```
@@ -31,8 +32,9 @@
 //! deviations over the whole database. The cost of a frame is then the
 //! plain squared distance to the query.
 //!
-//! [`Database::search`] and [`Database::search_brute`] return the same
-//! frame and the same cost bits for every query (see [`search`] for why).
+//! [`Database::search`] (the tree, [`tree`]), [`Database::search_runs_below`]
+//! (Holden's runs, [`search`]) and [`Database::search_brute`] return the
+//! same frame and the same cost bits for every query; [`search`] says why.
 
 mod database;
 pub mod search;

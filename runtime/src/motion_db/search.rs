@@ -1,6 +1,6 @@
 //! The search: the brute-force reference and the exact accelerated search
-//! over nested bounding boxes of runs of frames (Holden's two levels, 64
-//! and 16 frames, with by default a third of 256 on top).
+//! over nested bounding boxes of runs of frames (by default Holden's two
+//! levels, 64 and 16 frames; any nesting can be asked for).
 //!
 //! ```text
 //!  frames  0 ······· 15 16 ······ 31 32 ····· 47 48 ····· 63 64 ···
@@ -31,9 +31,8 @@
 use super::{FeatureRow, MotionDbError, STRIDE};
 use std::ops::Range;
 
-/// The default box sizes, largest first: Holden's 64 and 16 frames under
-/// boxes of 256, which halve the boxes a search tests at 100k frames.
-pub const BOX_SIZES: [usize; 3] = [256, 64, 16];
+/// The default box sizes, largest first: Holden's 64 and 16 frames.
+pub const BOX_SIZES: [usize; 2] = [64, 16];
 
 /// Lanes the cost is summed in: four partial sums over dimensions
 /// `d ≡ lane (mod 4)`, added `(s₀ + s₁) + (s₂ + s₃)` at the end.
@@ -370,8 +369,9 @@ mod tests {
         searchable[990..].fill(false);
         let runs = vec![0..300, 340..990];
         let index = SearchIndex::build(&data, &searchable, &BOX_SIZES).unwrap();
-        assert_eq!(index.box_counts(), vec![4, 16, 63]);
-        let holden = SearchIndex::build(&data, &searchable, &[64, 16]).unwrap();
+        assert_eq!(index.box_counts(), vec![16, 63]);
+        let three = SearchIndex::build(&data, &searchable, &[256, 64, 16]).unwrap();
+        assert_eq!(three.box_counts(), vec![4, 16, 63]);
         let mut s = 99;
         for i in 0..3000 {
             let q = if i % 3 == 0 {
@@ -385,7 +385,7 @@ mod tests {
             };
             let brute = brute_force(&data, &runs, &q, f32::INFINITY);
             let b = brute.unwrap();
-            for boxes in [&index, &holden] {
+            for boxes in [&index, &three] {
                 let f = boxes.search(
                     &data,
                     &searchable,
