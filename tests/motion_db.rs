@@ -199,6 +199,14 @@ fn both_accelerated_searches_are_brute_force_on_a_small_database() {
     let db = tied_database(&[1.0, 1.6, 3.0], 2);
     let ties = compare_searches(&db, 3000, 7);
     assert!(ties > 50, "only {ties} ties exercised");
+    // A NaN anywhere makes every cost NaN: nothing is found, by any search.
+    let mut row = *db.row(5);
+    row[20] = f32::NAN;
+    let nan = Query::from_normalised(row);
+    assert_eq!(db.search(&nan), None);
+    assert_eq!(db.search_brute(&nan), None);
+    let runs = db.search_runs_below(&nan, f32::INFINITY, &mut Visits::default());
+    assert_eq!(runs, None);
 }
 
 /// The raw value of a row's dimension.

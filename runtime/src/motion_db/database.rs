@@ -879,8 +879,7 @@ mod tests {
     #[test]
     fn bad_input_is_refused_with_a_reason() {
         let a = walk(50, 1.0, 0.0, 0.0, 0.4);
-        let mut b = walk(50, 1.0, 0.0, 0.0, 0.4);
-        b = crate::editing::retime(&b, 2.0).unwrap();
+        let b = crate::editing::retime(&walk(50, 1.0, 0.0, 0.0, 0.4), 2.0).unwrap();
         let err = Database::build(
             &[
                 DatabaseClip::new(&a, Wrap::Clamp),
