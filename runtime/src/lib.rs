@@ -22,6 +22,7 @@ pub mod interp;
 pub mod machine;
 pub mod matching;
 pub mod mirror;
+pub mod motion_db;
 pub mod pose;
 pub mod quality;
 pub mod remap;
