@@ -43,7 +43,7 @@ fn steepest_axis(def: &Definition) -> f64 {
         .windows(2)
         .map(|w| {
             let dv = mean_speed(def, w[1].clip) - mean_speed(def, w[0].clip);
-            dv / f64::from(w[1].position - w[0].position)
+            dv / f64::from(w[1].position.x - w[0].position.x)
         })
         .fold(0.0, f64::max)
 }
@@ -152,9 +152,10 @@ fn blended_clips_keep_their_feet_in_step() {
             continue;
         }
         let b = c.blend_playback().expect("the walk state is a blend space");
-        assert!(b.weight > 0.0 && b.low.0 != b.high.0, "tick {t}: {b:?}");
-        low.push(b.low);
-        high.push(b.high);
+        let [(lc, lf, _), (hc, hf, hw), _] = b.clips;
+        assert!(hw > 0.0 && lc != hc, "tick {t}: {b:?}");
+        low.push((lc, lf));
+        high.push((hc, hf));
     }
     for foot in 0..locking.feet.len() {
         let (a, b) = (

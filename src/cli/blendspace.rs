@@ -93,10 +93,11 @@ fn measure(def: &Arc<Definition>, space: &BlendSpace, stick: f64) -> BlendSample
     }
     let speed = (c.root_frame().origin - start).length() / MEASURE as f64;
     let position = apply_dead_zone(input.stick, def.bindings().dead_zone).length();
-    let w = space.weights(position);
+    let w = space.weights(Vec2::new(position, 0.0));
     let mut weights = vec![0.0; space.members.len()];
-    weights[w.low] += f64::from(1.0 - w.w);
-    weights[w.high] += f64::from(w.w);
+    for (m, weight) in w.active() {
+        weights[m] += f64::from(weight);
+    }
     BlendSample {
         stick,
         speed,

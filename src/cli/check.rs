@@ -27,20 +27,32 @@ pub fn run(args: Args) -> Result<(), CliError> {
 /// A blend space's axis: its parameter, smoothing, and each clip's place
 /// and sync markers.
 fn describe_blend_space(out: &mut String, def: &Definition, space: &BlendSpace) {
+    let name = |p: usize| def.parameters()[p].name.as_str();
+    let axes = match space.parameter_y {
+        Some(y) => format!(
+            "2D blend space on (\"{}\", \"{}\"), {} triangles",
+            name(space.parameter),
+            name(y),
+            space.triangles.len()
+        ),
+        None => format!("blend space on \"{}\"", name(space.parameter)),
+    };
     let _ = writeln!(
         out,
-        "               blend space on \"{}\" (smoothing {} s), synced on {} marker(s) per cycle:",
-        def.parameters()[space.parameter].name,
+        "               {axes} (smoothing {} s), synced on {} marker(s) per cycle:",
         space.smoothing,
         space.members[0].sync.segments()
     );
     for m in &space.members {
         let clip = &def.clips()[m.clip];
         let markers: Vec<String> = m.sync.markers().iter().map(|f| format!("{f:.0}")).collect();
+        let at = match space.parameter_y {
+            Some(_) => format!("({}, {})", m.position.x, m.position.y),
+            None => m.position.x.to_string(),
+        };
         let _ = writeln!(
             out,
-            "                 at {:<6} {:<20} {:>4} frames, markers at frames {}",
-            m.position,
+            "                 at {at:<10} {:<20} {:>4} frames, markers at frames {}",
             clip.name,
             clip.frames(),
             markers.join(", ")

@@ -18,7 +18,7 @@
 //! tick. Markers come from the feet's contacts at load; a clip whose feet
 //! cannot be found falls back to one marker at frame 0 (normalised time).
 
-use crate::root_frame::RootFrame;
+use glam::Vec2;
 
 /// A clip's cycle cut at its sync markers.
 #[derive(Debug, Clone, PartialEq)]
@@ -92,85 +92,136 @@ impl SyncMap {
     }
 }
 
-/// One clip on a blend space's axis.
+/// One clip placed in a blend space.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Member {
     /// The clip (index into the definition's clips).
     pub clip: usize,
-    /// Where it sits on the axis.
-    pub position: f32,
+    /// Where it sits: `x` on a 1D axis (`y` is 0), or `(x, y)` in 2D.
+    pub position: Vec2,
     /// Its cycle's sync markers.
     pub sync: SyncMap,
 }
 
-/// A one-dimensional blend space, validated: members in axis order, every
-/// one looping with the same number of sync markers.
+/// A blend space, validated: looping clips with the same number of sync
+/// markers, on one axis (ascending) or in a plane (triangulated).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlendSpace {
-    /// The parameter it is placed on (index into the definition's
-    /// parameters).
+    /// The parameter along `x` (index into the definition's parameters).
     pub parameter: usize,
-    /// Its clips, by ascending position.
+    /// The parameter along `y`, in a 2D space.
+    pub parameter_y: Option<usize>,
+    /// Its clips: by ascending `x` in 1D.
     pub members: Vec<Member>,
+    /// A 2D space's Delaunay triangles (member indices); empty in 1D.
+    pub triangles: Vec<[usize; 3]>,
+    /// A 2D space's outline: the triangles' edges that only one triangle
+    /// has, where a position outside is brought back.
+    pub hull: Vec<[usize; 2]>,
     /// The halflife, seconds, with which the blend position follows the
-    /// parameter (0: at once).
+    /// parameters (0: at once).
     pub smoothing: f32,
 }
 
-/// Which two members blend at a position, and the weight of the second.
+/// Which members blend at a position, and their weights: up to three (two
+/// on an axis or an edge, one at a clip or past an end), summing to 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Weights {
-    /// The member at or below the position.
-    pub low: usize,
-    /// The member above it (the same as `low` at the ends of the axis).
-    pub high: usize,
-    /// The weight of `high`, in `0..=1`.
-    pub w: f32,
+    /// Member indices; a slot of weight 0 repeats the first.
+    pub members: [usize; 3],
+    /// Their weights.
+    pub w: [f32; 3],
 }
 
 impl Weights {
-    /// The member that weighs most (`low` on a tie): the clip the
+    /// One member alone.
+    fn only(member: usize) -> Weights {
+        Weights {
+            members: [member; 3],
+            w: [1.0, 0.0, 0.0],
+        }
+    }
+
+    /// Two members, `t` of the way from `a` to `b`.
+    fn between(a: usize, b: usize, t: f32) -> Weights {
+        Weights {
+            members: [a, b, a],
+            w: [1.0 - t, t, 0.0],
+        }
+    }
+
+    /// The member that weighs most (the earlier slot on a tie): the clip the
     /// controller searches, locks feet and fires events from.
     #[must_use]
     pub fn lead(&self) -> usize {
-        if self.w > 0.5 { self.high } else { self.low }
+        let mut best = 0;
+        for k in 1..3 {
+            if self.w[k] > self.w[best] {
+                best = k;
+            }
+        }
+        self.members[best]
+    }
+
+    /// The slots that carry weight, with their members and weights.
+    pub fn active(&self) -> impl Iterator<Item = (usize, f32)> + '_ {
+        (0..3)
+            .filter(|&k| self.w[k] > 0.0)
+            .map(|k| (self.members[k], self.w[k]))
     }
 }
 
 impl BlendSpace {
-    /// The members around `x` and their weights; past either end the end
-    /// clip plays alone.
+    /// The members around `at` and their weights. On an axis: the two
+    /// neighbours, linearly, and past either end the end clip alone. In a
+    /// plane: the triangle holding the point, by barycentric weights, or
+    /// for a point outside, the nearest point of the outline.
     #[must_use]
-    pub fn weights(&self, x: f32) -> Weights {
-        let m = &self.members;
+    pub fn weights(&self, at: Vec2) -> Weights {
+        if self.parameter_y.is_some() {
+            return self.weights_2d(at);
+        }
+        let (m, x) = (&self.members, at.x);
         let last = m.len() - 1;
-        if !(x > m[0].position) {
-            return Weights {
-                low: 0,
-                high: 0,
-                w: 0.0,
-            };
+        if !(x > m[0].position.x) {
+            return Weights::only(0);
         }
-        if x >= m[last].position {
-            return Weights {
-                low: last,
-                high: last,
-                w: 0.0,
-            };
+        if x >= m[last].position.x {
+            return Weights::only(last);
         }
-        let high = m.partition_point(|p| p.position <= x);
-        let (a, b) = (m[high - 1].position, m[high].position);
-        Weights {
-            low: high - 1,
-            high,
-            w: (x - a) / (b - a),
+        let high = m.partition_point(|p| p.position.x <= x);
+        let (a, b) = (m[high - 1].position.x, m[high].position.x);
+        Weights::between(high - 1, high, (x - a) / (b - a))
+    }
+
+    fn weights_2d(&self, at: Vec2) -> Weights {
+        if !at.is_finite() {
+            return Weights::only(0);
         }
+        let p = |k: usize| self.members[k].position;
+        for t in &self.triangles {
+            if let Some(w) = barycentric(at, [p(t[0]), p(t[1]), p(t[2])]) {
+                return Weights { members: *t, w };
+            }
+        }
+        // Outside: the nearest point on the outline.
+        let mut best = (f32::INFINITY, Weights::only(0));
+        for &[a, b] in &self.hull {
+            let (pa, pb) = (p(a), p(b));
+            let edge = pb - pa;
+            let t = ((at - pa).dot(edge) / edge.length_squared()).clamp(0.0, 1.0);
+            let d = at.distance_squared(pa + edge * t);
+            if d < best.0 {
+                best = (d, Weights::between(a, b, t));
+            }
+        }
+        best.1
     }
 
     /// The position `dt` seconds on, following `target` with the space's
     /// smoothing halflife.
     #[must_use]
-    pub fn follow(&self, position: f32, target: f32, dt: f32) -> f32 {
+    pub fn follow(&self, position: Vec2, target: Vec2, dt: f32) -> Vec2 {
         if !(self.smoothing > 0.0) || !position.is_finite() {
             return target;
         }
@@ -179,10 +230,12 @@ impl BlendSpace {
     }
 
     /// The blended length of segment `seg` in frames.
-    fn segment_len(&self, weights: Weights, seg: usize) -> f64 {
-        let a = self.members[weights.low].sync.segment_len(seg);
-        let b = self.members[weights.high].sync.segment_len(seg);
-        a + (b - a) * f64::from(weights.w)
+    #[must_use]
+    pub fn segment_len(&self, weights: Weights, seg: usize) -> f64 {
+        weights
+            .active()
+            .map(|(m, w)| self.members[m].sync.segment_len(seg) * f64::from(w))
+            .sum()
     }
 
     /// The phase after playing `frames` blended frames from `phase`, and
@@ -222,10 +275,108 @@ impl BlendSpace {
     }
 }
 
-/// The root motion of a weighted blend of two members' motions.
+/// The barycentric weights of `p` in a triangle, if it lies inside (or on
+/// an edge, within rounding).
+fn barycentric(p: Vec2, [a, b, c]: [Vec2; 3]) -> Option<[f32; 3]> {
+    let (v0, v1, v2) = (b - a, c - a, p - a);
+    let det = v0.perp_dot(v1);
+    if det.abs() <= f32::EPSILON {
+        return None;
+    }
+    let wb = v2.perp_dot(v1) / det;
+    let wc = v0.perp_dot(v2) / det;
+    let wa = 1.0 - wb - wc;
+    let eps = -1e-5;
+    (wa >= eps && wb >= eps && wc >= eps).then(|| {
+        let (wa, wb, wc) = (wa.max(0.0), wb.max(0.0), wc.max(0.0));
+        let sum = wa + wb + wc;
+        [wa / sum, wb / sum, wc / sum]
+    })
+}
+
+/// Delaunay triangles of some points (Bowyer–Watson), as index triples in a
+/// fixed order, or `None` when the points are fewer than three, repeat, or
+/// all lie on one line.
 #[must_use]
-pub fn blend_motion(a: &RootFrame, b: &RootFrame, w: f32) -> RootFrame {
-    a.lerp(b, f64::from(w))
+pub fn triangulate(points: &[Vec2]) -> Option<Vec<[usize; 3]>> {
+    let n = points.len();
+    let repeats = (0..n).any(|i| (i + 1..n).any(|j| points[i].distance(points[j]) < 1e-6));
+    if n < 3 || repeats || points.iter().any(|p| !p.is_finite()) {
+        return None;
+    }
+    // In f64, with a super-triangle far outside the points.
+    let pts: Vec<glam::DVec2> = points.iter().map(|p| p.as_dvec2()).collect();
+    let (lo, hi) = pts
+        .iter()
+        .fold((pts[0], pts[0]), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+    let (centre, size) = ((lo + hi) * 0.5, (hi - lo).max_element().max(1e-9) * 100.0);
+    let mut all = pts.clone();
+    all.push(centre + glam::DVec2::new(-size, -size));
+    all.push(centre + glam::DVec2::new(size, -size));
+    all.push(centre + glam::DVec2::new(0.0, size));
+    let mut tris: Vec<[usize; 3]> = vec![[n, n + 1, n + 2]];
+    for i in 0..n {
+        let p = all[i];
+        let (bad, good): (Vec<[usize; 3]>, Vec<[usize; 3]>) = tris
+            .into_iter()
+            .partition(|t| in_circumcircle(p, t.map(|k| all[k])));
+        let mut edges: Vec<[usize; 2]> = Vec::new();
+        for t in &bad {
+            for e in [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]] {
+                let shared = bad
+                    .iter()
+                    .filter(|u| *u != t)
+                    .any(|u| u.contains(&e[0]) && u.contains(&e[1]));
+                if !shared {
+                    edges.push(e);
+                }
+            }
+        }
+        tris = good;
+        tris.extend(edges.into_iter().map(|[a, b]| [a, b, i]));
+    }
+    let mut out: Vec<[usize; 3]> = tris
+        .into_iter()
+        .filter(|t| t.iter().all(|&k| k < n))
+        .map(|mut t| {
+            t.sort_unstable();
+            t
+        })
+        .filter(|t| {
+            let [a, b, c] = t.map(|k| pts[k]);
+            (b - a).perp_dot(c - a).abs() > 1e-12
+        })
+        .collect();
+    out.sort_unstable();
+    (!out.is_empty()).then_some(out)
+}
+
+/// Whether `p` lies inside the circle through a triangle's corners.
+fn in_circumcircle(p: glam::DVec2, [a, b, c]: [glam::DVec2; 3]) -> bool {
+    let (a, b, c) = (a - p, b - p, c - p);
+    let det = (a.length_squared()) * b.perp_dot(c) - (b.length_squared()) * a.perp_dot(c)
+        + (c.length_squared()) * a.perp_dot(b);
+    // Counter-clockwise triangles have a positive determinant inside.
+    let orientation = (b - a).perp_dot(c - a);
+    if orientation > 0.0 {
+        det > 0.0
+    } else {
+        det < 0.0
+    }
+}
+
+/// The edges of some triangles that only one of them has: their outline.
+#[must_use]
+pub fn outline(triangles: &[[usize; 3]]) -> Vec<[usize; 2]> {
+    let edges = |t: &[usize; 3]| {
+        [[t[0], t[1]], [t[1], t[2]], [t[0], t[2]]].map(|[a, b]| [a.min(b), a.max(b)])
+    };
+    let mut all: Vec<[usize; 2]> = triangles.iter().flat_map(edges).collect();
+    all.sort_unstable();
+    all.iter()
+        .filter(|e| all.iter().filter(|f| f == e).count() == 1)
+        .copied()
+        .collect()
 }
 
 #[cfg(test)]
@@ -239,20 +390,27 @@ mod tests {
     fn space() -> BlendSpace {
         BlendSpace {
             parameter: 0,
+            parameter_y: None,
             members: vec![
                 Member {
                     clip: 0,
-                    position: 0.3,
+                    position: Vec2::new(0.3, 0.0),
                     sync: map(&[10.0, 40.0], 60.0),
                 },
                 Member {
                     clip: 1,
-                    position: 1.0,
+                    position: Vec2::new(1.0, 0.0),
                     sync: map(&[5.0, 25.0], 40.0),
                 },
             ],
+            triangles: Vec::new(),
+            hull: Vec::new(),
             smoothing: 0.1,
         }
+    }
+
+    fn x(v: f32) -> Vec2 {
+        Vec2::new(v, 0.0)
     }
 
     #[test]
@@ -284,18 +442,75 @@ mod tests {
     #[test]
     fn weights_interpolate_and_clamp() {
         let s = space();
-        assert_eq!(s.weights(0.0).lead(), 0);
-        assert_eq!(s.weights(2.0).low, 1);
-        let w = s.weights(0.65);
-        assert_eq!((w.low, w.high), (0, 1));
-        assert!((w.w - 0.5).abs() < 1e-6);
-        assert_eq!(s.weights(f32::NAN).w, 0.0);
+        assert_eq!(s.weights(x(0.0)).lead(), 0);
+        assert_eq!(s.weights(x(2.0)).lead(), 1);
+        let w = s.weights(x(0.65));
+        assert_eq!(&w.members[..2], &[0, 1]);
+        assert!((w.w[1] - 0.5).abs() < 1e-6);
+        assert_eq!(s.weights(x(f32::NAN)).w, [1.0, 0.0, 0.0]);
+    }
+
+    /// A plane of five clips: four corners of a diamond and its centre.
+    fn plane() -> BlendSpace {
+        let points = [(0.0, 0.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)];
+        let members: Vec<Member> = points
+            .iter()
+            .enumerate()
+            .map(|(clip, &(px, py))| Member {
+                clip,
+                position: Vec2::new(px, py),
+                sync: map(&[0.0], 30.0),
+            })
+            .collect();
+        let positions: Vec<Vec2> = members.iter().map(|m| m.position).collect();
+        let triangles = triangulate(&positions).expect("a diamond triangulates");
+        BlendSpace {
+            parameter: 0,
+            parameter_y: Some(1),
+            hull: outline(&triangles),
+            members,
+            triangles,
+            smoothing: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_plane_triangulates_and_weighs_by_barycentre() {
+        let s = plane();
+        assert_eq!(s.triangles.len(), 4, "{:?}", s.triangles);
+        assert_eq!(s.hull.len(), 4, "{:?}", s.hull);
+        // At a clip: that clip alone.
+        let at = s.weights(Vec2::new(1.0, 0.0));
+        assert_eq!(at.lead(), 1);
+        assert!(at.active().all(|(m, w)| m == 1 || w < 1e-6));
+        // Inside: three weights that sum to one and rebuild the point.
+        let p = Vec2::new(0.2, 0.3);
+        let w = s.weights(p);
+        let sum: f32 = w.w.iter().sum();
+        let rebuilt: Vec2 = w.active().map(|(m, w)| s.members[m].position * w).sum();
+        assert!(
+            (sum - 1.0).abs() < 1e-6 && rebuilt.distance(p) < 1e-5,
+            "{w:?}"
+        );
+        // Outside: the nearest point of the outline, on one edge.
+        let out = s.weights(Vec2::new(2.0, 2.0));
+        assert_eq!(out.active().count(), 2, "{out:?}");
+        let rebuilt: Vec2 = out.active().map(|(m, w)| s.members[m].position * w).sum();
+        assert!(rebuilt.distance(Vec2::new(0.5, 0.5)) < 1e-5, "{rebuilt}");
+    }
+
+    #[test]
+    fn degenerate_planes_do_not_triangulate() {
+        let line = [Vec2::ZERO, Vec2::X, Vec2::new(2.0, 0.0)];
+        assert!(triangulate(&line).is_none());
+        assert!(triangulate(&[Vec2::ZERO, Vec2::X, Vec2::X, Vec2::Y]).is_none());
+        assert!(triangulate(&[Vec2::ZERO, Vec2::X]).is_none());
     }
 
     #[test]
     fn a_blended_cycle_lasts_the_blended_durations() {
         let s = space();
-        let w = s.weights(0.65);
+        let w = s.weights(x(0.65));
         // Walk 60 frames, run 40: half and half last 50.
         let (phase, _) = s.advance_phase(w, 0.0, 50.0);
         // The weight is f32: 0.5 within its rounding.
@@ -313,7 +528,7 @@ mod tests {
     #[test]
     fn huge_steps_return_at_once() {
         let s = space();
-        let w = s.weights(0.5);
+        let w = s.weights(x(0.5));
         for frames in [1e30, f64::INFINITY, f64::NAN, -3.0] {
             let (phase, _) = s.advance_phase(w, 0.5, frames);
             assert!((0.0..2.0).contains(&phase), "{frames}: {phase}");
@@ -323,8 +538,8 @@ mod tests {
     #[test]
     fn smoothing_follows_with_its_halflife() {
         let s = space();
-        let after = s.follow(0.0, 1.0, 0.1);
-        assert!((after - 0.5).abs() < 1e-6, "{after}");
-        assert_eq!(s.follow(f32::NAN, 1.0, 0.1), 1.0);
+        let after = s.follow(x(0.0), x(1.0), 0.1);
+        assert!((after.x - 0.5).abs() < 1e-6, "{after}");
+        assert_eq!(s.follow(x(f32::NAN), x(1.0), 0.1), x(1.0));
     }
 }

@@ -9,16 +9,18 @@
 
 use super::NameIndex;
 use crate::body_parts::contact_joints;
-use crate::machine::blend_space::{BlendSpace, Member, SyncMap};
+use crate::machine::blend_space::{BlendSpace, Member, SyncMap, outline, triangulate};
 use crate::machine::definition::{ClipData, Parameter};
 use crate::machine::diagnostics::Reporter;
 use crate::machine::foot_contacts::contacts;
 use crate::machine::markers::onsets;
-use crate::machine::schema::{BlendSpaceDef, ClipDef, Named};
+use crate::machine::schema::{BlendMemberDef, BlendSpaceDef, ClipDef, Named};
+use crate::machine::source::Spanned;
+use glam::Vec2;
 
 /// Checks a state's blend space, reporting every problem: unknown clips or
-/// parameter, clips that do not loop, positions out of order, clips whose
-/// footfalls do not match the first clip's.
+/// parameters, clips that do not loop, positions out of order (1D) or
+/// degenerate (2D), clips whose footfalls do not match the first clip's.
 pub fn check(
     r: &mut Reporter<'_>,
     def: &BlendSpaceDef,
@@ -26,19 +28,23 @@ pub fn check(
     clips: &[Option<ClipData>],
     parameters: &[Parameter],
 ) -> Option<BlendSpace> {
-    let parameter = parameters
-        .iter()
-        .position(|p| p.name == def.parameter.value);
-    if parameter.is_none() {
-        let known = parameters.iter().map(|p| p.name.as_str());
-        let message = super::unknown("parameter", &def.parameter.value, known);
-        r.error(def.parameter.offset, message);
-    }
-    if def.clips.len() < 2 {
+    let mut find_parameter = |name: &Spanned<String>| {
+        let found = parameters.iter().position(|p| p.name == name.value);
+        if found.is_none() {
+            let known = parameters.iter().map(|p| p.name.as_str());
+            r.error(name.offset, super::unknown("parameter", &name.value, known));
+        }
+        found
+    };
+    let parameter = find_parameter(&def.parameter);
+    let parameter_y = def.parameter_y.as_ref().map(&mut find_parameter);
+    let two_d = def.parameter_y.is_some();
+    let (least, dims) = if two_d { (3, "2D") } else { (2, "1D") };
+    if def.clips.len() < least {
         r.error(
             def.parameter.offset,
             format!(
-                "a blend space needs two clips or more, found {}",
+                "a {dims} blend space needs {least} clips or more, found {}",
                 def.clips.len()
             ),
         );
@@ -53,17 +59,9 @@ pub fn check(
     let mut members = Vec::with_capacity(def.clips.len());
     let mut last: Option<f32> = None;
     for m in &def.clips {
-        let at = m.at.value;
-        if !at.is_finite() || last.is_some_and(|l| at <= l) {
-            r.error(
-                m.at.offset,
-                format!(
-                    "blend-space clips must be in ascending order of `at`, found {at} after {}",
-                    last.map_or("nothing".into(), |l| l.to_string())
-                ),
-            );
-        }
-        last = Some(at);
+        let Some(position) = member_position(r, m, two_d, &mut last) else {
+            continue;
+        };
         let clip = super::find(r, "clip", &m.clip, (named, index));
         let Some((clip, data)) = clip.and_then(|c| clips[c].as_ref().map(|d| (c, d))) else {
             continue;
@@ -78,22 +76,88 @@ pub fn check(
             );
             continue;
         }
+        let sync = sync_map(data);
         members.push((
             m,
             Member {
                 clip,
-                position: at,
-                sync: sync_map(data),
+                position,
+                sync,
             },
         ));
     }
     same_markers(r, &members);
     let members: Vec<Member> = members.into_iter().map(|(_, m)| m).collect();
+    let (triangles, hull) = if two_d {
+        let points: Vec<Vec2> = members.iter().map(|m| m.position).collect();
+        let Some(triangles) = triangulate(&points) else {
+            r.error(
+                def.parameter_y.as_ref().and_then(|p| p.offset),
+                "the 2D blend space's clips are degenerate: fewer than three, two at one point, \
+                 or all on one line",
+            );
+            return None;
+        };
+        let hull = outline(&triangles);
+        (triangles, hull)
+    } else {
+        (Vec::new(), Vec::new())
+    };
     Some(BlendSpace {
         parameter: parameter?,
+        parameter_y: parameter_y.flatten(),
         members,
+        triangles,
+        hull,
         smoothing,
     })
+}
+
+/// A member's position, checked: in 1D after the one before (`last`), in
+/// 2D with a `y`; `None` (reported) where it is wrong.
+fn member_position(
+    r: &mut Reporter<'_>,
+    m: &BlendMemberDef,
+    two_d: bool,
+    last: &mut Option<f32>,
+) -> Option<Vec2> {
+    let at = m.at.value;
+    match (&m.y, two_d) {
+        (Some(y), true) if at.is_finite() && y.value.is_finite() => Some(Vec2::new(at, y.value)),
+        (None, true) => {
+            r.error(
+                m.at.offset,
+                "a clip of a 2D blend space (one with `parameter_y`) needs a `y`",
+            );
+            None
+        }
+        (Some(y), false) => {
+            r.error(
+                y.offset,
+                "`y` belongs to a 2D blend space: add `parameter_y`",
+            );
+            None
+        }
+        _ if !at.is_finite() || last.is_some_and(|l| at <= l) => {
+            let after = last.map_or("nothing".into(), |l| l.to_string());
+            r.error(
+                m.at.offset,
+                format!(
+                    "blend-space clips must be in ascending order of `at`, found {at} after {after}"
+                ),
+            );
+            *last = Some(at);
+            None
+        }
+        (_, true) => {
+            r.error(m.at.offset, "blend-space positions must be finite");
+            None
+        }
+        (None, false) => {
+            *last = Some(at);
+            Some(Vec2::new(at, 0.0))
+        }
+    }
 }
 
 /// Reports members whose number of sync markers differs from the first's.

@@ -208,8 +208,11 @@ pub struct StateDef {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BlendSpaceDef {
-    /// The parameter that places the blend on the axis.
+    /// The parameter that places the blend on the axis (`x` in 2D).
     pub parameter: Spanned<String>,
+    /// A 2D space's second parameter (`y`); every clip then gives a `y`.
+    #[serde(default)]
+    pub parameter_y: Option<Spanned<String>>,
     /// The clips and where each sits on the axis, in ascending order.
     pub clips: Vec<BlendMemberDef>,
     /// The halflife, seconds, with which the blend follows the parameter.
@@ -223,8 +226,11 @@ pub struct BlendSpaceDef {
 pub struct BlendMemberDef {
     /// The clip.
     pub clip: Spanned<String>,
-    /// Its position on the axis.
+    /// Its position on the axis (`x` in 2D).
     pub at: Spanned<f32>,
+    /// Its `y` in a 2D space.
+    #[serde(default)]
+    pub y: Option<Spanned<f32>>,
 }
 
 fn default_smoothing() -> Spanned<f32> {

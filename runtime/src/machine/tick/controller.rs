@@ -169,20 +169,29 @@ pub struct Controller {
     root_motion: RootFrame,
 }
 
-/// What a blend-space state is playing now: where on its axis, and each of
-/// the two clips blended at the shared phase.
+/// What a blend-space state is playing now: where in its space, and each
+/// of the (up to three) clips blended at the shared phase.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BlendPlayback {
-    /// The blend position (the parameter, smoothed).
-    pub position: f32,
+    /// The blend position (the parameters, smoothed; `y` is 0 on an axis).
+    pub position: Vec2,
     /// The shared phase: segment index plus the fraction through it.
     pub phase: f64,
-    /// The clip at or below the position and its frame position.
-    pub low: (usize, f64),
-    /// The clip above it and its frame position (the same clip at an end).
-    pub high: (usize, f64),
-    /// The weight of `high`.
-    pub weight: f32,
+    /// The clips blended, each with its frame position and weight (weights
+    /// sum to 1; a slot of weight 0 repeats the first clip).
+    pub clips: [(usize, f64, f32); 3],
+}
+
+impl BlendPlayback {
+    /// The clip that weighs most, with its frame position.
+    #[must_use]
+    pub fn lead(&self) -> (usize, f64) {
+        let best = self.clips.iter().fold(
+            self.clips[0],
+            |best, c| if c.2 > best.2 { *c } else { best },
+        );
+        (best.0, best.1)
+    }
 }
 
 /// A foot touching down and being locked, or being let go.
@@ -214,7 +223,7 @@ impl Controller {
         let start = def.states[state]
             .blend
             .as_ref()
-            .map_or(0.0, |s| s.members[0].position);
+            .map_or(Vec2::ZERO, |s| s.members[0].position);
         let layer = Layer::enter(&def, (state, clip, 0.0), RootFrame::IDENTITY, start);
         let mut controller = Controller {
             settle: Settler::new(&def.skeleton),
@@ -324,15 +333,13 @@ impl Controller {
         let space = self.def.states[top.state].blend.as_ref()?;
         let w = space.weights(top.position);
         let at = |k: usize| {
-            let m = &space.members[k];
-            (m.clip, m.sync.frame(top.phase))
+            let m = &space.members[w.members[k]];
+            (m.clip, m.sync.frame(top.phase), w.w[k])
         };
         Some(BlendPlayback {
             position: top.position,
             phase: top.phase,
-            low: at(w.low),
-            high: at(w.high),
-            weight: w.w,
+            clips: [at(0), at(1), at(2)],
         })
     }
 
@@ -860,11 +867,10 @@ impl Controller {
         // One frame back: the phase a frame earlier, placed so that playing
         // that frame forward lands on the layer.
         let mut before = *layer;
-        let (low, high) = (&space.members[weights.low], &space.members[weights.high]);
-        let seg = (layer.phase.floor() as usize).min(low.sync.segments() - 1);
-        let len = low.sync.segment_len(seg)
-            + (high.sync.segment_len(seg) - low.sync.segment_len(seg)) * f64::from(weights.w);
-        let segments = low.sync.segments() as f64;
+        let segments = space.members[0].sync.segments();
+        let seg = (layer.phase.floor() as usize).min(segments - 1);
+        let len = space.segment_len(weights, seg);
+        let segments = segments as f64;
         before.phase = (layer.phase - 1.0 / len).rem_euclid(segments);
         let mut probe = Layer {
             placement: RootFrame::IDENTITY,
@@ -882,13 +888,12 @@ impl Controller {
     }
 
     /// The blend position a layer entering `state` starts at: its blend
-    /// parameter's value now (0 for a state without a blend space).
-    fn blend_parameter(&self, def: &Definition, state: usize) -> f32 {
-        def.states[state]
-            .blend
-            .as_ref()
-            .and_then(|s| self.parameters.get(s.parameter).copied())
-            .unwrap_or(0.0)
+    /// parameters' values now (0 for a state without a blend space).
+    fn blend_parameter(&self, def: &Definition, state: usize) -> Vec2 {
+        let value = |p: usize| self.parameters.get(p).copied().unwrap_or(0.0);
+        def.states[state].blend.as_ref().map_or(Vec2::ZERO, |s| {
+            Vec2::new(value(s.parameter), s.parameter_y.map_or(0.0, value))
+        })
     }
 
     /// Moves the top layer's blend position towards its parameter, with the
@@ -897,7 +902,7 @@ impl Controller {
         let top = self.layer_count - 1;
         let state = self.layers[top].state;
         if let Some(space) = &def.states[state].blend {
-            let target = self.parameters[space.parameter];
+            let target = self.blend_parameter(def, state);
             let layer = &mut self.layers[top];
             layer.position = space.follow(layer.position, target, def.dt() as f32);
         }

@@ -19,6 +19,7 @@ use crate::machine::definition::{ClipData, Definition};
 use crate::pose::Pose;
 use crate::root_frame::RootFrame;
 use crate::sampling::{Interp, Wrap, sample_frame};
+use glam::Vec2;
 
 /// One clip playing under a placement.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,9 +40,9 @@ pub struct Layer {
     /// ([`crate::machine::blend_space`]); `clip` and `time` then follow the
     /// member that weighs most.
     pub phase: f64,
-    /// In a blend-space state: the blend position on its axis (the
-    /// parameter, smoothed).
-    pub position: f32,
+    /// In a blend-space state: the blend position (the parameters,
+    /// smoothed; `y` is 0 on an axis).
+    pub position: Vec2,
 }
 
 impl Layer {
@@ -56,7 +57,7 @@ impl Layer {
             fade: None,
             ended: false,
             phase: 0.0,
-            position: 0.0,
+            position: Vec2::ZERO,
         }
     }
 
@@ -69,7 +70,7 @@ impl Layer {
         def: &Definition,
         (state, clip, time): (usize, usize, f64),
         placement: RootFrame,
-        position: f32,
+        position: Vec2,
     ) -> Layer {
         let mut layer = Layer::new(state, clip, time, placement);
         if let Some(space) = &def.states[state].blend {
@@ -101,10 +102,15 @@ impl Layer {
         let weights = space.weights(self.position);
         let (phase, wrapped) = space.advance_phase(weights, self.phase, frames);
         if root_motion {
-            let motion = |m: &Member| member_motion(&def.clips[m.clip], m, self.phase, phase);
-            let low = motion(&space.members[weights.low]);
-            let high = motion(&space.members[weights.high]);
-            let step = low.lerp(&high, f64::from(weights.w));
+            // The members' motions blended one by one: each next one takes
+            // its share of the weight so far.
+            let (mut step, mut so_far) = (RootFrame::IDENTITY, 0.0f32);
+            for (m, w) in weights.active() {
+                let member = &space.members[m];
+                let motion = member_motion(&def.clips[member.clip], member, self.phase, phase);
+                so_far += w;
+                step = step.lerp(&motion, f64::from(w / so_far));
+            }
             self.placement = self.placement.compose(&step);
         }
         self.phase = phase;
@@ -112,9 +118,10 @@ impl Layer {
         self.follow_lead(space, weights);
     }
 
-    /// Writes a blend-space layer's pose into `out`: its two members at the
-    /// shared phase, each under the layer's placement, blended (`scratch`
-    /// holds the second). Allocation-free.
+    /// Writes a blend-space layer's pose into `out`: its members at the
+    /// shared phase, each under the layer's placement, blended one by one
+    /// (each next member by its share of the weight so far; `scratch` and
+    /// `second` hold them). Allocation-free.
     pub fn write_blend_pose(
         &self,
         def: &Definition,
@@ -131,13 +138,18 @@ impl Layer {
                 to,
             );
         };
-        if weights.w <= 0.0 || weights.low == weights.high {
-            write(&space.members[weights.low], out);
-            return;
+        let mut so_far = 0.0f32;
+        for (m, w) in weights.active() {
+            let member = &space.members[m];
+            if so_far == 0.0 {
+                write(member, out);
+            } else {
+                write(member, scratch);
+                blend_poses(out, scratch, w / (so_far + w), def.skeleton.hips(), second);
+                std::mem::swap(out, second);
+            }
+            so_far += w;
         }
-        write(&space.members[weights.low], scratch);
-        write(&space.members[weights.high], second);
-        blend_poses(scratch, second, weights.w, def.skeleton.hips(), out);
     }
 
     /// Plays on `frames` frames; with `root_motion`, the placement moves by

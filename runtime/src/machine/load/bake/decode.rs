@@ -14,7 +14,7 @@ use crate::blend::{Crossfade, DeadBlend, Inertializer};
 use crate::bvh::MAX_MAGNITUDE;
 use crate::clip::Clip;
 use crate::machine::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource};
-use crate::machine::blend_space::{BlendSpace, Member, SyncMap};
+use crate::machine::blend_space::{BlendSpace, Member, SyncMap, outline, triangulate};
 use crate::machine::condition::{Compare, Condition};
 use crate::machine::definition::{
     BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Marker, Parameter, ParameterSource,
@@ -26,7 +26,7 @@ use crate::root_frame::RootFrame;
 use crate::rotation::Axis;
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::{Channel, ChannelLayout, EndSite, Skeleton};
-use glam::{DVec3, Quat, Vec3};
+use glam::{DVec3, Quat, Vec2, Vec3};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -313,6 +313,9 @@ fn blend_space(
     parameters: usize,
 ) -> Result<BlendSpace, Invalid> {
     in_range(b.parameter, parameters, "a blend space's parameter")?;
+    if let Some(y) = b.parameter_y {
+        in_range(y, parameters, "a blend space's y parameter")?;
+    }
     ensure(
         b.smoothing.is_finite() && (0.0..=10.0).contains(&b.smoothing),
         || format!("blend-space smoothing {} is out of range", b.smoothing),
@@ -330,20 +333,38 @@ fn blend_space(
             .ok_or_else(|| format!("blend-space clip {}: its sync markers are invalid", m.clip))?;
         members.push(Member {
             clip: m.clip,
-            position: m.position,
+            position: Vec2::new(m.position.0, m.position.1),
             sync,
         });
     }
-    let ascending = members.windows(2).all(|w| w[0].position < w[1].position);
     let finite = members.iter().all(|m| m.position.is_finite());
     let same = members
         .iter()
         .all(|m| m.sync.segments() == members[0].sync.segments());
-    ensure(ascending && finite && same, || {
-        "blend-space clips are out of order or have unequal markers".into()
+    // On an axis the clips ascend; in a plane they triangulate as at load.
+    let (triangles, placed) = match b.parameter_y {
+        None => {
+            let ascending = members
+                .windows(2)
+                .all(|w| w[0].position.x < w[1].position.x);
+            let flat = members.iter().all(|m| m.position.y == 0.0);
+            (Vec::new(), ascending && flat)
+        }
+        Some(_) => {
+            let points: Vec<Vec2> = members.iter().map(|m| m.position).collect();
+            let triangles = if finite { triangulate(&points) } else { None };
+            let placed = triangles.is_some();
+            (triangles.unwrap_or_default(), placed)
+        }
+    };
+    ensure(finite && same && placed, || {
+        "blend-space clips are misplaced or have unequal markers".into()
     })?;
     Ok(BlendSpace {
         parameter: b.parameter,
+        parameter_y: b.parameter_y,
+        hull: outline(&triangles),
+        triangles,
         members,
         smoothing: b.smoothing,
     })

@@ -17,13 +17,14 @@ use crate::skeleton::{Channel, Skeleton};
 fn blend_space(space: &BlendSpace) -> BlendSpaceRecord {
     BlendSpaceRecord {
         parameter: space.parameter,
+        parameter_y: space.parameter_y,
         smoothing: space.smoothing,
         members: space
             .members
             .iter()
             .map(|m| MemberRecord {
                 clip: m.clip,
-                position: m.position,
+                position: (m.position.x, m.position.y),
                 markers: m.sync.markers().to_vec(),
             })
             .collect(),

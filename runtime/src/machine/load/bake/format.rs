@@ -84,6 +84,7 @@ pub(super) struct StateRecord {
 #[derive(Debug, Serialize, Deserialize)]
 pub(super) struct BlendSpaceRecord {
     pub parameter: usize,
+    pub parameter_y: Option<usize>,
     pub smoothing: f32,
     pub members: Vec<MemberRecord>,
 }
@@ -92,7 +93,7 @@ pub(super) struct BlendSpaceRecord {
 #[derive(Debug, Serialize, Deserialize)]
 pub(super) struct MemberRecord {
     pub clip: usize,
-    pub position: f32,
+    pub position: (f32, f32),
     pub markers: Vec<f64>,
 }
 
