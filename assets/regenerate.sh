@@ -19,3 +19,6 @@ synth --gait walk --turn -360 --cycles 8 -o assets/walk_turn_right.bvh
 # The speed blend space's slower walk and jog (states/locomotion_blend.ron).
 synth --gait walk --speed 0.8 -o assets/walk_slow.bvh
 synth --gait run --speed 2.6 -o assets/jog.bvh
+# A walk curving left by 30 degrees a cycle (two cycles), for the 2D blend
+# space of tests/states/blend_2d.ron; its right turn is its mirror.
+synth --gait walk --turn 60 --cycles 2 -o assets/walk_curve_left.bvh

@@ -198,7 +198,12 @@ fn blend_space_replays_bit_for_bit_and_bakes() {
 
 /// Loads the test controller with `from` replaced by `to`, expecting errors.
 fn errors_with(from: &str, to: &str) -> String {
-    let text = std::fs::read_to_string(states()).unwrap();
+    errors_in(&states(), from, to)
+}
+
+/// Loads a states file with `from` replaced by `to`, expecting errors.
+fn errors_in(states: &Path, from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(states).unwrap();
     assert!(text.contains(from), "{from}");
     let changed = text.replace(from, to);
     let dir = tempfile::tempdir().unwrap();
@@ -206,7 +211,9 @@ fn errors_with(from: &str, to: &str) -> String {
     std::fs::create_dir_all(&states_dir).unwrap();
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
     let path = states_dir.join("broken.ron");
-    let changed = changed.replace("../assets", &assets.display().to_string());
+    let changed = changed
+        .replace("../../assets", &assets.display().to_string())
+        .replace("../assets", &assets.display().to_string());
     std::fs::write(&path, changed).unwrap();
     Definition::load(&path)
         .expect_err("the changed file is refused")
@@ -265,4 +272,65 @@ fn footsteps_alternate_through_a_blend_space_sweep() {
             w[1].0 - w[0].0
         );
     }
+}
+
+/// How far the character of the 2D test controller turns in its first
+/// second with the stick held at `degrees` from its facing (the `angle`
+/// parameter, which the curving-left clip sits at +90 of), radians.
+fn turned_in_a_second(def: &Arc<Definition>, degrees: f32) -> f32 {
+    let mut c = Controller::new(Arc::clone(def));
+    let a = degrees.to_radians();
+    let input = InputFrame {
+        stick: Vec2::new(a.sin(), a.cos()) * 0.6,
+        ..InputFrame::default()
+    };
+    let start = c.root_frame().yaw;
+    let mut turned = 0.0f32;
+    let mut last = start;
+    for _ in 0..60 {
+        c.tick(&input);
+        let yaw = c.root_frame().yaw;
+        turned += clipgraph::root_frame::wrap_angle(yaw - last);
+        last = yaw;
+    }
+    turned
+}
+
+#[test]
+fn a_2d_space_turns_with_the_stick_angle_and_its_mirror_turns_back() {
+    // The stick's angle and magnitude place a 2D blend of the walks and a
+    // curving walk and its mirror: the character turns the more the further
+    // the stick points aside, each way alike.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/states/blend_2d.ron");
+    let def = Arc::new(Definition::load(path).expect("the 2D test controller loads"));
+    let space = def.states()[0].blend.as_ref().unwrap();
+    assert_eq!(space.triangles.len(), 4, "{:?}", space.triangles);
+    let turns: Vec<f32> = [-80.0, -40.0, 0.0, 40.0, 80.0]
+        .iter()
+        .map(|&d| turned_in_a_second(&def, d))
+        .collect();
+    assert!(turns[2].abs() < 0.01, "straight ahead turned {}", turns[2]);
+    assert!(turns.windows(2).all(|w| w[1] > w[0]), "not monotonic: {turns:?}");
+    assert!(turns[4] > 0.2, "a stick far left turned {}", turns[4]);
+    for (left, right) in [(turns[4], turns[0]), (turns[3], turns[1])] {
+        assert!(
+            (left + right).abs() <= 0.06 * left.abs(),
+            "left {left} and right {right} are not mirror images"
+        );
+    }
+}
+
+#[test]
+fn broken_2d_blend_spaces_are_reported_with_positions() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/states/blend_2d.ron");
+    // The curving walk on the walk's own point: two clips at one point.
+    let line = errors_in(
+        &path,
+        "(clip: \"curve_left\", at: 90.0, y: 0.45)",
+        "(clip: \"curve_left\", at: 0.0, y: 0.45)",
+    );
+    assert!(line.contains("degenerate"), "{line}");
+    assert!(line.contains("broken.ron:"), "{line}");
+    let missing = errors_in(&path, "(clip: \"run\", at: 0.0, y: 1.0)", "(clip: \"run\", at: 0.0)");
+    assert!(missing.contains("needs a `y`"), "{missing}");
 }

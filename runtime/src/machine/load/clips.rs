@@ -9,7 +9,7 @@ use crate::editing::resample;
 use crate::machine::definition::ClipData;
 use crate::machine::schema::ClipDef;
 use crate::remap::{Renames, remap};
-use crate::root_frame::RootFrame;
+use crate::root_frame::{RootFrame, wrap_angle};
 use crate::sampling::Interp;
 use crate::skeleton::Skeleton;
 use crate::units::{Conversion, convert};
@@ -253,20 +253,28 @@ pub fn clip_data(name: &str, file: &Path, clip: Clip, looping: bool) -> ClipData
 }
 
 /// The circular mean of the yaws within `half` frames of `center`:
-/// `atan2(Σ sin ψ, Σ cos ψ)`. A loop wraps with period `n − 1`; other clips
-/// clamp the window to their frames.
+/// `atan2(Σ sin ψ, Σ cos ψ)`. A loop wraps with period `n − 1`, each cycle
+/// on turned by the heading its cycle turns (its last frame's facing less
+/// its first's: 0 for a loop that ends as it starts, so that a loop which
+/// turns, a curving walk, keeps turning); other clips clamp the window to
+/// their frames.
 fn mean_yaw(frames: &[RootFrame], center: isize, half: isize, looping: bool) -> f32 {
     let last = frames.len() as isize - 1;
+    let cycle_turn = if looping && last > 0 {
+        f64::from(wrap_angle(frames[last as usize].yaw - frames[0].yaw))
+    } else {
+        0.0
+    };
     let (mut s, mut c) = (0.0f64, 0.0f64);
     for k in center - half..=center + half {
-        let index = if looping && last > 0 {
-            k.rem_euclid(last)
+        let (index, cycles) = if looping && last > 0 {
+            (k.rem_euclid(last), k.div_euclid(last))
         } else if (0..=last).contains(&k) {
-            k
+            (k, 0)
         } else {
             continue;
         };
-        let yaw = f64::from(frames[index as usize].yaw);
+        let yaw = f64::from(frames[index as usize].yaw) + cycles as f64 * cycle_turn;
         s += yaw.sin();
         c += yaw.cos();
     }
