@@ -53,10 +53,41 @@ const EDINBURGH_BLEND: &str = r#"Controller(
     },
     parameters: { "speed": StickMagnitude },
     states: {
-        "move": (blend: (parameter: "speed", clips: [(clip: "walk", at: 0.0), (clip: "run", at: 1.0)])),
+        "move": (blend: (parameter: "speed", clips: [(clip: "walk", at: 0.0), (clip: "run", at: 1.0)],
+                         sync: Time)),
     },
     transitions: [],
     initial: "move",
+    bindings: (stick: [Gamepad(x: LeftStickX, y: LeftStickY)]),
+)
+"#;
+
+/// A 2D blend space of five clips on the stick's angle and magnitude over
+/// the Edinburgh walk and run (31 joints): each straight and at a second
+/// stretch, and the walk's mirror image.
+const EDINBURGH_2D: &str = r#"Controller(
+    clips: {
+        "walk": (file: "${CLIPGRAPH_MOCAP_DIR}/edinburgh/locomotion_walk_001_000.bvh", scale: 0.056444,
+                 looping: true, trim: (1.0, 3.0)),
+        "walk_b": (file: "${CLIPGRAPH_MOCAP_DIR}/edinburgh/locomotion_walk_001_000.bvh", scale: 0.056444,
+                   looping: true, trim: (3.0, 5.0)),
+        "walk_m": (mirror_of: "walk_b"),
+        "run": (file: "${CLIPGRAPH_MOCAP_DIR}/edinburgh/locomotion_run_000_000.bvh", scale: 0.056444,
+                looping: true, trim: (1.0, 2.5)),
+        "run_b": (file: "${CLIPGRAPH_MOCAP_DIR}/edinburgh/locomotion_run_000_000.bvh", scale: 0.056444,
+                  looping: true, trim: (2.5, 4.0)),
+    },
+    parameters: { "speed": StickMagnitude, "angle": StickAngle },
+    states: {
+        "move": (blend: (parameter: "angle", parameter_y: "speed", clips: [
+            (clip: "walk", at: 0.0, y: 0.3), (clip: "walk_b", at: 90.0, y: 0.3),
+            (clip: "walk_m", at: -90.0, y: 0.3), (clip: "run", at: 0.0, y: 1.0),
+            (clip: "run_b", at: 90.0, y: 1.0),
+        ], sync: Time), steer: false),
+    },
+    transitions: [],
+    initial: "move",
+    bindings: (stick: [Gamepad(x: LeftStickX, y: LeftStickY)]),
 )
 "#;
 
@@ -67,6 +98,23 @@ fn tick_sweeping(c: &mut Controller, iters: u64) -> Duration {
     for k in 0..iters {
         let m = ((k % 480) as f32 / 240.0 - 1.0).abs();
         let input = InputFrame::new(Vec2::new(0.0, m), Buttons::NONE);
+        let start = Instant::now();
+        c.tick(black_box(&input));
+        total += start.elapsed();
+        c.clear_events();
+    }
+    total
+}
+
+/// Ticks `iters` times with the stick circling once every 4 s at a
+/// magnitude swinging between 0.3 and 1: the blend crosses the plane's
+/// triangles; returns the time spent in `tick`.
+fn tick_circling(c: &mut Controller, iters: u64) -> Duration {
+    let mut total = Duration::ZERO;
+    for k in 0..iters {
+        let a = (k % 240) as f32 / 240.0 * std::f32::consts::TAU;
+        let m = 0.65 + 0.35 * (a * 3.0).sin();
+        let input = InputFrame::new(Vec2::new(a.sin(), a.cos()) * m, Buttons::NONE);
         let start = Instant::now();
         c.tick(black_box(&input));
         total += start.elapsed();
@@ -122,6 +170,13 @@ fn bench_tick(c: &mut Criterion) {
     assert!(edinburgh_blend.blend_playback().is_some());
     group.bench_function("31_joints_edinburgh_blend_space_2_clips", |b| {
         b.iter_custom(|iters| tick_sweeping(&mut edinburgh_blend, iters));
+    });
+    let plane = dir.path().join("edinburgh_2d.ron");
+    std::fs::write(&plane, EDINBURGH_2D).unwrap();
+    let mut edinburgh_2d = Controller::load(&plane).unwrap();
+    assert!(edinburgh_2d.blend_playback().is_some());
+    group.bench_function("31_joints_edinburgh_2d_blend_space_5_clips", |b| {
+        b.iter_custom(|iters| tick_circling(&mut edinburgh_2d, iters));
     });
     let mut games105 = Controller::load(root().join("states/games105.ron")).unwrap();
     group.bench_function("20_joints_games105_walk_run", |b| {

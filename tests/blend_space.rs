@@ -310,7 +310,10 @@ fn a_2d_space_turns_with_the_stick_angle_and_its_mirror_turns_back() {
         .map(|&d| turned_in_a_second(&def, d))
         .collect();
     assert!(turns[2].abs() < 0.01, "straight ahead turned {}", turns[2]);
-    assert!(turns.windows(2).all(|w| w[1] > w[0]), "not monotonic: {turns:?}");
+    assert!(
+        turns.windows(2).all(|w| w[1] > w[0]),
+        "not monotonic: {turns:?}"
+    );
     assert!(turns[4] > 0.2, "a stick far left turned {}", turns[4]);
     for (left, right) in [(turns[4], turns[0]), (turns[3], turns[1])] {
         assert!(
@@ -331,6 +334,10 @@ fn broken_2d_blend_spaces_are_reported_with_positions() {
     );
     assert!(line.contains("degenerate"), "{line}");
     assert!(line.contains("broken.ron:"), "{line}");
-    let missing = errors_in(&path, "(clip: \"run\", at: 0.0, y: 1.0)", "(clip: \"run\", at: 0.0)");
+    let missing = errors_in(
+        &path,
+        "(clip: \"run\", at: 0.0, y: 1.0)",
+        "(clip: \"run\", at: 0.0)",
+    );
     assert!(missing.contains("needs a `y`"), "{missing}");
 }

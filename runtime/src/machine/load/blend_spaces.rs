@@ -14,7 +14,7 @@ use crate::machine::definition::{ClipData, Parameter};
 use crate::machine::diagnostics::Reporter;
 use crate::machine::foot_contacts::contacts;
 use crate::machine::markers::onsets;
-use crate::machine::schema::{BlendMemberDef, BlendSpaceDef, ClipDef, Named};
+use crate::machine::schema::{BlendMemberDef, BlendSpaceDef, ClipDef, Named, SyncDef};
 use crate::machine::source::Spanned;
 use glam::Vec2;
 
@@ -76,7 +76,10 @@ pub fn check(
             );
             continue;
         }
-        let sync = sync_map(data);
+        let sync = match def.sync {
+            SyncDef::Footfalls => sync_map(data),
+            SyncDef::Time => normalised_time(data),
+        };
         members.push((
             m,
             Member {
@@ -189,10 +192,15 @@ fn same_markers(
 #[must_use]
 pub fn sync_map(data: &ClipData) -> SyncMap {
     let period = (data.frames() - 1) as f64;
-    let fallback = || SyncMap::new(vec![0.0], period).expect("one marker at 0 is valid");
     footfalls(data)
         .and_then(|markers| SyncMap::new(markers, period))
-        .unwrap_or_else(fallback)
+        .unwrap_or_else(|| normalised_time(data))
+}
+
+/// One marker at frame 0: the clip syncs by normalised time.
+fn normalised_time(data: &ClipData) -> SyncMap {
+    let period = (data.frames() - 1) as f64;
+    SyncMap::new(vec![0.0], period).expect("one marker at 0 is valid")
 }
 
 /// The frames where each foot touches down over one cycle, from the first

@@ -218,6 +218,20 @@ pub struct BlendSpaceDef {
     /// The halflife, seconds, with which the blend follows the parameter.
     #[serde(default = "default_smoothing")]
     pub smoothing: Spanned<f32>,
+    /// How the clips keep in step.
+    #[serde(default)]
+    pub sync: SyncDef,
+}
+
+/// How a blend space's clips keep in step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+pub enum SyncDef {
+    /// At their footfalls (left down, right down), found from the feet's
+    /// contacts; clips whose feet are not found sync by normalised time.
+    #[default]
+    Footfalls,
+    /// By normalised time: every clip's cycle from its frame 0.
+    Time,
 }
 
 /// One clip on a blend space's axis.

@@ -13,7 +13,7 @@
 
 use crate::alignment::RootAlignment;
 use crate::blend::Crossfade;
-use crate::blend::crossfade::blend_poses;
+use crate::blend::crossfade::blend_poses_nlerp;
 use crate::machine::blend_space::{BlendSpace, Member, Weights};
 use crate::machine::definition::{ClipData, Definition};
 use crate::pose::Pose;
@@ -145,7 +145,7 @@ impl Layer {
                 write(member, out);
             } else {
                 write(member, scratch);
-                blend_poses(out, scratch, w / (so_far + w), def.skeleton.hips(), second);
+                blend_poses_nlerp(out, scratch, w / (so_far + w), def.skeleton.hips(), second);
                 std::mem::swap(out, second);
             }
             so_far += w;
@@ -266,6 +266,18 @@ pub fn root_frame_at(data: &ClipData, time: f64) -> RootFrame {
 /// Writes the clip's pose at `time` with its root frame moved onto
 /// `placement`, into `out`. Allocation-free.
 pub fn write_frame_pose(data: &ClipData, time: f64, placement: &RootFrame, out: &mut Pose) {
+    write_frame_pose_with(data, (time, Interp::Slerp), placement, out);
+}
+
+/// [`write_frame_pose`] with the interpolation between frames given: blend
+/// spaces sample their clips with [`Interp::Linear`] (nlerp), which costs
+/// less and differs unseen between neighbouring frames.
+pub fn write_frame_pose_with(
+    data: &ClipData,
+    (time, interp): (f64, Interp),
+    placement: &RootFrame,
+    out: &mut Pose,
+) {
     let f = time.floor();
     let alpha = (time - f) as f32;
     let wrap = if data.looping {
@@ -273,7 +285,7 @@ pub fn write_frame_pose(data: &ClipData, time: f64, placement: &RootFrame, out: 
     } else {
         Wrap::Clamp
     };
-    sample_frame(&data.clip, f as isize, alpha, Interp::Slerp, wrap, out);
+    sample_frame(&data.clip, f as isize, alpha, interp, wrap, out);
     let anchor = root_frame_at(data, time);
     RootAlignment::between(&anchor, placement).apply_pose(out);
 }
