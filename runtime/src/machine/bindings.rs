@@ -1,6 +1,7 @@
-//! Input bindings: which keys and gamepad controls make the stick and the
-//! buttons. The core only names them; a viewer reads its devices and calls
-//! [`Bindings::input_frame`].
+//! Input bindings: which keys and gamepad controls make the stick, the
+//! buttons, and presses of the game's bool and trigger parameters. The core
+//! only names them; a viewer reads its devices and calls
+//! [`Bindings::input_frame`] and [`ParameterBinding::pressed`].
 
 use super::input::{Buttons, InputFrame};
 pub use super::schema::{GamepadAxis, GamepadButton};
@@ -47,16 +48,46 @@ pub struct ButtonBinding {
     pub sources: Vec<ButtonInput>,
 }
 
+/// Keys and gamepad buttons bound to a game parameter (a bool or a
+/// trigger): a viewer fires the trigger, or flips the bool, on each press.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterBinding {
+    /// The parameter's name.
+    pub name: String,
+    /// Its index in the definition's parameters.
+    pub parameter: usize,
+    /// Any of these presses it.
+    pub sources: Vec<ButtonInput>,
+}
+
+impl ParameterBinding {
+    /// Whether any of its sources is down now.
+    pub fn pressed(
+        &self,
+        key: impl Fn(&str) -> bool,
+        button: impl Fn(GamepadButton) -> bool,
+    ) -> bool {
+        self.sources.iter().any(|s| match s {
+            ButtonInput::Key(k) => key(k),
+            ButtonInput::Gamepad(g) => button(*g),
+        })
+    }
+}
+
 /// All bindings of a controller.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bindings {
     /// The stick's radial dead zone.
     pub dead_zone: f32,
-    /// Stick sources; their values add up and the sum is clamped to the unit
-    /// square.
+    /// Stick sources; each set of keys gives a stick inside the unit disc
+    /// (a diagonal reads length 1, not √2), their values add up and the sum
+    /// is clamped to the unit disc.
     pub stick: Vec<StickSource>,
     /// Named buttons, in bit order of [`Buttons`].
     pub buttons: Vec<ButtonBinding>,
+    /// The game's bool and trigger parameters that keys or gamepad buttons
+    /// press, in the file's order.
+    pub parameters: Vec<ParameterBinding>,
 }
 
 impl Bindings {
@@ -91,7 +122,7 @@ impl Bindings {
                     right,
                 } => {
                     let v = |k: &String| if key(k) { 1.0 } else { 0.0 };
-                    Vec2::new(v(right) - v(left), v(up) - v(down))
+                    Vec2::new(v(right) - v(left), v(up) - v(down)).clamp_length_max(1.0)
                 }
                 StickSource::Gamepad { x, y } => Vec2::new(axis(*x), axis(*y)),
             };
@@ -104,7 +135,7 @@ impl Bindings {
             });
             buttons = buttons.with(i, held);
         }
-        InputFrame::new(stick.clamp(Vec2::splat(-1.0), Vec2::ONE), buttons)
+        InputFrame::new(stick.clamp_length_max(1.0), buttons)
     }
 }
 
@@ -185,7 +216,14 @@ mod tests {
                     ButtonInput::Gamepad(GamepadButton::South),
                 ],
             }],
+            parameters: vec![ParameterBinding {
+                name: "jump".into(),
+                parameter: 3,
+                sources: vec![ButtonInput::Key("Space".into())],
+            }],
         };
+        assert!(b.parameters[0].pressed(|k| k == "Space", |_| false));
+        assert!(!b.parameters[0].pressed(|k| k == "KeyW", |_| true));
         let f = b.input_frame(
             |k| k == "KeyW" || k == "ShiftLeft",
             |a| match a {
@@ -200,5 +238,34 @@ mod tests {
         let f = b.input_frame(|_| false, |_| 0.0, |g| g == GamepadButton::South);
         assert!(f.buttons.is_held(0));
         assert!(known_keys().contains(&"ShiftLeft".to_string()));
+    }
+
+    #[test]
+    fn keyboard_diagonals_stay_on_the_unit_disc() {
+        let b = Bindings {
+            dead_zone: 0.1,
+            stick: vec![
+                StickSource::Keys {
+                    up: "KeyW".into(),
+                    down: "KeyS".into(),
+                    left: "KeyA".into(),
+                    right: "KeyD".into(),
+                },
+                StickSource::Gamepad {
+                    x: GamepadAxis::LeftStickX,
+                    y: GamepadAxis::LeftStickY,
+                },
+            ],
+            buttons: vec![],
+            parameters: vec![],
+        };
+        let f = b.input_frame(|k| k == "KeyW" || k == "KeyD", |_| 0.0, |_| false);
+        assert!((f.stick.length() - 1.0).abs() < 1e-6, "{}", f.stick);
+        assert!((f.stick.x - f.stick.y).abs() < 1e-6);
+        // Keys and a pad pushed the same way still add up to length 1.
+        let f = b.input_frame(|k| k == "KeyW", |_| 0.7, |_| false);
+        assert!(f.stick.length() <= 1.0 + 1e-6, "{}", f.stick);
+        let f = b.input_frame(|k| k == "KeyW", |_| 0.0, |_| false);
+        assert_eq!(f.stick, Vec2::Y);
     }
 }

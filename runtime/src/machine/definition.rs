@@ -135,8 +135,9 @@ pub struct Transition {
     pub wait_penalty: f32,
 }
 
-/// Where a parameter's value comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Where a parameter's value comes from: derived from input every tick
+/// (stick, buttons), or set by the game (see [`crate::machine::params`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParameterSource {
     /// The stick's length after the dead zone.
     StickMagnitude,
@@ -144,6 +145,24 @@ pub enum ParameterSource {
     StickAngle,
     /// A button, by bit index.
     Button(usize),
+    /// A number the game sets, kept within `min..=max` (infinite bounds
+    /// when the file gives none).
+    Float {
+        /// The value a controller starts with.
+        default: f32,
+        /// The least value.
+        min: f32,
+        /// The greatest value.
+        max: f32,
+    },
+    /// On or off, set by the game (1 or 0 in the parameter array).
+    Bool {
+        /// The value a controller starts with.
+        default: bool,
+    },
+    /// A one-shot the game fires; consumed by the transition it fires, or
+    /// cleared at the end of the tick.
+    Trigger,
 }
 
 /// One parameter.
@@ -191,6 +210,9 @@ pub struct Parameter {
 /// ```
 #[derive(Debug)]
 pub struct Definition {
+    /// A number of its own, which parameter handles carry
+    /// ([`crate::machine::params`]).
+    pub(super) id: u64,
     /// The states file.
     pub(super) path: PathBuf,
     /// Ticks per second.
@@ -352,7 +374,8 @@ impl Definition {
         &self.transitions
     }
 
-    /// The parameters, in the file's order.
+    /// The parameters, in the file's order: the derived ones and the
+    /// game's (float, bool, trigger) together.
     #[must_use]
     pub fn parameters(&self) -> &[Parameter] {
         &self.parameters

@@ -26,8 +26,9 @@
 //! * **Controller** — one character running a definition ([`Controller`]).
 //! * **Tick** — one fixed simulation step (1/60 s unless the file says
 //!   otherwise); [`Controller::tick`] advances exactly one.
-//! * **Parameter** — a number derived from input each tick (stick magnitude,
-//!   stick angle from the facing, a button) that conditions compare.
+//! * **Parameter** — a value conditions read: derived from input each tick
+//!   (stick magnitude, stick angle from the facing, a button), or set by
+//!   the game between ticks (a float, a bool, a trigger; [`params`]).
 //! * **Condition** — when a transition fires: comparisons, `Held`,
 //!   `StateTime`, `ClipEnded`, combined with `And`, `Or`, `Not`.
 //! * **Search** — picking the source frame (within the look-ahead) and the
@@ -64,6 +65,7 @@ mod builder;
 mod definition;
 pub mod input;
 pub mod load;
+pub mod params;
 pub mod replay;
 pub mod replay_figures;
 mod tick;
@@ -89,5 +91,6 @@ pub use events::{Event, EventKind};
 pub use foot_lock::FootChange;
 pub use hash::PoseHash;
 pub use input::{Buttons, InputFrame};
+pub use params::{BoolParam, FloatParam, ParamError, ParamKey, ParameterKind, TriggerParam};
 pub use search::{Choice, SearchWindow, min_self_jump};
 pub use trace::{Trace, TraceError, TracePlayer, TraceRecorder};

@@ -7,8 +7,11 @@
 //! * clips: the file exists (and, if it sits under `${CLIPGRAPH_MOCAP_DIR}`,
 //!   whether that folder does), reads as BVH, and maps onto the controller's
 //!   skeleton after its joint map; trims inside the clip;
-//! * parameters used by conditions but never declared, buttons used by
-//!   parameters but never bound, keys that do not exist;
+//! * parameters used by conditions but never declared, or used as another
+//!   type (a bool compared with a number, a float tested as a trigger);
+//!   buttons used by parameters but never bound; game parameters named like
+//!   a button; float defaults outside their range; keys that do not exist,
+//!   and key bindings of parameters that are not bools or triggers;
 //! * numbers: tick rate, speeds, durations, halflives, windows, penalties,
 //!   dead zone, turn rate, foot-locking distances;
 //! * foot locking: each foot is a joint with a toe → ankle → knee → hip
@@ -33,7 +36,9 @@ pub(super) mod schema;
 pub(super) mod source;
 
 use crate::blend::InertializeConfig;
-use crate::machine::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource, known_keys};
+use crate::machine::bindings::{
+    Bindings, ButtonBinding, ButtonInput, ParameterBinding, StickSource, known_keys,
+};
 use crate::machine::clip_source::{ClipSource, FileClips};
 use crate::machine::clips::{
     ClipProblem, at_tick_rate, clip_data, onto, prepare_read, renamed_skeleton, renames, trim,
@@ -43,6 +48,7 @@ use crate::machine::definition::{
     BlendSpec, ClipData, Definition, Parameter, ParameterSource, State, Transition,
 };
 use crate::machine::diagnostics::{Diagnostic, LoadErrors, Reporter, unknown_name};
+use crate::machine::params::ParameterKind;
 use crate::machine::schema::{
     BlendDef, ButtonSource, ClipDef, ConditionDef, ControllerFile, Named, ParameterDef,
     StickBinding, TransitionDef,
@@ -212,9 +218,11 @@ pub fn load_source_from(
     duplicates(&mut r, "state", &file.states);
     duplicates(&mut r, "parameter", &file.parameters);
     duplicates(&mut r, "button", &file.bindings.buttons);
+    duplicates(&mut r, "parameter binding", &file.bindings.parameters);
     let (skeleton, clips) = load_clips(&mut r, clips, &file, tick_rate, &mut budget);
-    let bindings = check_bindings(&mut r, &file);
+    let mut bindings = check_bindings(&mut r, &file);
     let parameters = check_parameters(&mut r, &file, &bindings);
+    bindings.parameters = check_parameter_bindings(&mut r, &file, &parameters);
     let state_index = NameIndex::of(&file.states);
     let states = check_states(&mut r, &file, &clips);
     always_cycles(&mut r, &file, &state_index);
@@ -271,6 +279,7 @@ pub fn load_source_from(
         )?;
     let matrix_spreads = matrices.iter().map(SimilarityMatrix::spread).collect();
     Ok(Definition {
+        id: crate::machine::params::next_definition_id(),
         path: path.to_path_buf(),
         tick_rate,
         skeleton,
@@ -672,10 +681,13 @@ fn check_bindings(r: &mut Reporter<'_>, file: &ControllerFile) -> Bindings {
         dead_zone: dz.value,
         stick,
         buttons,
+        parameters: Vec::new(),
     }
 }
 
-/// Compiles the parameters; a button parameter must name a bound button.
+/// Compiles the parameters: a button parameter must name a bound button; a
+/// float's default and range must be finite, ordered, and hold the default;
+/// a game parameter may not take a button's name.
 fn check_parameters(
     r: &mut Reporter<'_>,
     file: &ControllerFile,
@@ -703,13 +715,140 @@ fn check_parameters(
                         ParameterSource::Button(0)
                     }
                 },
+                ParameterDef::Float { default, min, max } => {
+                    check_float(r, &name.value, default, min.as_ref(), max.as_ref())
+                }
+                ParameterDef::Bool { default } => ParameterSource::Bool { default: *default },
+                ParameterDef::Trigger => ParameterSource::Trigger,
             };
+            if source.is_game() && bindings.button_index(&name.value).is_some() {
+                r.error(
+                    name.offset,
+                    format!(
+                        "parameter \"{}\" has the name of a button, which is input the tick derives; give the game's parameter a name of its own",
+                        name.value
+                    ),
+                );
+            }
             Parameter {
                 name: name.value.clone(),
                 source,
             }
         })
         .collect()
+}
+
+/// A float parameter's default and range: finite, `min <= max`, the
+/// default inside.
+fn check_float(
+    r: &mut Reporter<'_>,
+    name: &str,
+    default: &Spanned<f32>,
+    min: Option<&Spanned<f32>>,
+    max: Option<&Spanned<f32>>,
+) -> ParameterSource {
+    let mut ok = true;
+    for (what, v) in [("default", Some(default)), ("min", min), ("max", max)] {
+        let Some(v) = v.filter(|v| !v.value.is_finite()) else {
+            continue;
+        };
+        r.error(
+            v.offset,
+            format!(
+                "the {what} of parameter \"{name}\" must be a finite number, found {}",
+                v.value
+            ),
+        );
+        ok = false;
+    }
+    let lo = min.map_or(f32::NEG_INFINITY, |m| m.value);
+    let hi = max.map_or(f32::INFINITY, |m| m.value);
+    if ok {
+        if let (Some(min), Some(max)) = (min, max)
+            && lo > hi
+        {
+            r.error(
+                max.offset.or(min.offset),
+                format!(
+                    "parameter \"{name}\" has max {} below its min {}",
+                    max.value, min.value
+                ),
+            );
+        } else if !(lo..=hi).contains(&default.value) {
+            r.error(
+                default.offset.or(min.and_then(|m| m.offset)),
+                format!(
+                    "the default {} of parameter \"{name}\" is outside its range {lo} to {hi}",
+                    default.value
+                ),
+            );
+        }
+    }
+    ParameterSource::Float {
+        default: default.value,
+        min: lo,
+        max: hi,
+    }
+}
+
+/// Compiles `bindings.parameters`: each names a bool or trigger parameter.
+fn check_parameter_bindings(
+    r: &mut Reporter<'_>,
+    file: &ControllerFile,
+    parameters: &[Parameter],
+) -> Vec<ParameterBinding> {
+    let keys = known_keys();
+    let mut bound = Vec::new();
+    for (name, sources) in &file.bindings.parameters.0 {
+        let found = parameters.iter().position(|p| p.name == name.value);
+        let sources = sources
+            .iter()
+            .map(|s| match s {
+                ButtonSource::Key(k) => {
+                    if !keys.contains(&k.value) {
+                        r.error(
+                            k.offset,
+                            unknown("key", &k.value, keys.iter().map(String::as_str)),
+                        );
+                    }
+                    ButtonInput::Key(k.value.clone())
+                }
+                ButtonSource::Gamepad(g) => ButtonInput::Gamepad(*g),
+            })
+            .collect();
+        match found.map(|i| (i, &parameters[i].source)) {
+            None => r.error(
+                name.offset,
+                unknown(
+                    "parameter",
+                    &name.value,
+                    parameters.iter().map(|p| p.name.as_str()),
+                ),
+            ),
+            Some((parameter, source))
+                if matches!(
+                    source,
+                    ParameterSource::Bool { .. } | ParameterSource::Trigger
+                ) =>
+            {
+                bound.push(ParameterBinding {
+                    name: name.value.clone(),
+                    parameter,
+                    sources,
+                });
+            }
+            Some((_, source)) => r.error(
+                name.offset,
+                format!(
+                    "parameter \"{}\" is a {}{}; keys bind only to the game's bool and trigger parameters",
+                    name.value,
+                    source.kind(),
+                    if source.is_game() { "" } else { " derived from input" }
+                ),
+            ),
+        }
+    }
+    bound
 }
 
 /// Compiles the states: their clips exist and their speeds are positive.
@@ -787,15 +926,16 @@ fn check_transitions(
         .collect()
 }
 
-/// Compiles a condition, resolving parameter names.
+/// Compiles a condition, resolving parameter names and checking that each
+/// is used as its type allows: floats compared with numbers, bools and
+/// buttons tested with `Held` or `Is`, triggers with `Triggered`.
 fn compile_condition(
     r: &mut Reporter<'_>,
     def: &ConditionDef,
     parameters: &[Parameter],
 ) -> Option<Condition> {
-    let mut param = |name: &Spanned<String>| {
-        let found = parameters.iter().position(|p| p.name == name.value);
-        if found.is_none() {
+    let mut param = |name: &Spanned<String>, wanted: ParameterKind| {
+        let Some(found) = parameters.iter().position(|p| p.name == name.value) else {
             let mut message = format!(
                 "parameter \"{}\" is used but never bound (declare it under parameters)",
                 name.value
@@ -805,17 +945,26 @@ fn compile_condition(
                 message.push_str(&format!("; did you mean \"{best}\"?"));
             }
             r.error(name.offset, message);
+            return None;
+        };
+        let kind = parameters[found].source.kind();
+        if kind != wanted {
+            r.error(name.offset, wrong_type(&name.value, kind, wanted));
+            return None;
         }
-        found
+        Some(found)
     };
     let compare = |p: Option<usize>, op, v: f32| p.map(|p| Condition::Compare(p, op, v));
     match def {
         ConditionDef::Always => Some(Condition::Always),
-        ConditionDef::Gt(p, v) => compare(param(p), Compare::Gt, *v),
-        ConditionDef::Ge(p, v) => compare(param(p), Compare::Ge, *v),
-        ConditionDef::Lt(p, v) => compare(param(p), Compare::Lt, *v),
-        ConditionDef::Le(p, v) => compare(param(p), Compare::Le, *v),
-        ConditionDef::Held(p) => param(p).map(Condition::Held),
+        ConditionDef::Gt(p, v) => compare(param(p, ParameterKind::Float), Compare::Gt, *v),
+        ConditionDef::Ge(p, v) => compare(param(p, ParameterKind::Float), Compare::Ge, *v),
+        ConditionDef::Lt(p, v) => compare(param(p, ParameterKind::Float), Compare::Lt, *v),
+        ConditionDef::Le(p, v) => compare(param(p, ParameterKind::Float), Compare::Le, *v),
+        ConditionDef::Held(p) | ConditionDef::Is(p) => {
+            param(p, ParameterKind::Bool).map(Condition::Held)
+        }
+        ConditionDef::Triggered(p) => param(p, ParameterKind::Trigger).map(Condition::Triggered),
         ConditionDef::StateTime(t) => {
             if !(t.value.is_finite() && t.value >= 0.0) {
                 r.error(
@@ -846,6 +995,21 @@ fn compile_condition(
             compile_condition(r, inner, parameters).map(|c| Condition::Not(Box::new(c)))
         }
     }
+}
+
+/// What a condition that uses a parameter as the wrong type is told.
+fn wrong_type(name: &str, kind: ParameterKind, wanted: ParameterKind) -> String {
+    let how = match kind {
+        ParameterKind::Float => format!("compare it with a number, as in Gt(\"{name}\", 0.5)"),
+        ParameterKind::Bool => format!("test it with Is(\"{name}\") or Held(\"{name}\")"),
+        ParameterKind::Trigger => format!("test it with Triggered(\"{name}\")"),
+    };
+    let used = match wanted {
+        ParameterKind::Float => "compared with a number",
+        ParameterKind::Bool => "tested as a bool",
+        ParameterKind::Trigger => "tested as a trigger",
+    };
+    format!("parameter \"{name}\" is a {kind} but is {used} here; {how}")
 }
 
 /// Compiles a list of conditions, reporting every bad one.

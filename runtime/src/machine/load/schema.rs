@@ -55,7 +55,8 @@ pub struct ControllerFile {
     pub tick_rate: Spanned<f64>,
     /// The motion clips, by name.
     pub clips: Named<ClipDef>,
-    /// Values derived from input that conditions compare.
+    /// Values that conditions read: derived from input (stick, buttons) or
+    /// set by the game (floats, bools, triggers).
     #[serde(default)]
     pub parameters: Named<ParameterDef>,
     /// The states, by name.
@@ -134,6 +135,29 @@ pub enum ParameterDef {
     StickAngle,
     /// 1 while the named button is held, else 0.
     Button(Spanned<String>),
+    /// A number the game sets (`Controller::set_float`, a trace's
+    /// `params`), kept within `min..=max` when they are given.
+    Float {
+        /// The value a controller starts with (default 0).
+        #[serde(default)]
+        default: Spanned<f32>,
+        /// The least value; left out, none.
+        #[serde(default)]
+        min: Option<Spanned<f32>>,
+        /// The greatest value; left out, none.
+        #[serde(default)]
+        max: Option<Spanned<f32>>,
+    },
+    /// On or off, set by the game (`Controller::set_bool`, a trace's
+    /// `params` as 0 or 1, a key in `bindings.parameters`).
+    Bool {
+        /// The value a controller starts with (default false).
+        #[serde(default)]
+        default: bool,
+    },
+    /// A one-shot the game fires (`Controller::fire_trigger`, a trace's
+    /// `triggers`, a key in `bindings.parameters`).
+    Trigger,
 }
 
 /// One state: a clip and how it plays.
@@ -189,7 +213,8 @@ pub struct TransitionDef {
 pub enum ConditionDef {
     /// Always true.
     Always,
-    /// `parameter > value`.
+    /// `parameter > value` (a float parameter: stick magnitude or angle, or
+    /// a game float).
     Gt(Spanned<String>, f32),
     /// `parameter >= value`.
     Ge(Spanned<String>, f32),
@@ -197,8 +222,13 @@ pub enum ConditionDef {
     Lt(Spanned<String>, f32),
     /// `parameter <= value`.
     Le(Spanned<String>, f32),
-    /// A button parameter is held (value >= 0.5).
+    /// A button is held, or a bool parameter is on.
     Held(Spanned<String>),
+    /// A bool parameter is on, or a button is held (the same test as
+    /// `Held`, named for bools).
+    Is(Spanned<String>),
+    /// A trigger parameter has been fired and not yet consumed.
+    Triggered(Spanned<String>),
     /// The time spent in the current state is at least this many seconds.
     StateTime(Spanned<f32>),
     /// The current state's clip has played to its end at least once since
@@ -476,6 +506,10 @@ pub struct BindingsDef {
     /// Named buttons and what presses them.
     #[serde(default)]
     pub buttons: Named<Vec<ButtonSource>>,
+    /// Keys and gamepad buttons for the game's bool and trigger parameters,
+    /// for a viewer: a press fires a trigger, or turns a bool on or off.
+    #[serde(default)]
+    pub parameters: Named<Vec<ButtonSource>>,
 }
 
 fn default_dead_zone() -> Spanned<f32> {

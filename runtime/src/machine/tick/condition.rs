@@ -34,8 +34,10 @@ pub enum Condition {
     Always,
     /// Parameter `index` compared with a value.
     Compare(usize, Compare, f32),
-    /// Parameter `index` is at least 0.5 (a held button).
+    /// Parameter `index` is at least 0.5 (a held button, a bool that is on).
     Held(usize),
+    /// Trigger parameter `index` is set (fired and not yet consumed).
+    Triggered(usize),
     /// At least this many seconds in the current state.
     StateTime(f64),
     /// The current clip has reached its end since the state was entered.
@@ -70,13 +72,25 @@ impl Condition {
         match self {
             Condition::Always => true,
             Condition::Compare(p, op, v) => op.holds(cx.parameters[*p], *v),
-            Condition::Held(p) => cx.parameters[*p] >= 0.5,
+            Condition::Held(p) | Condition::Triggered(p) => cx.parameters[*p] >= 0.5,
             Condition::StateTime(t) => cx.state_time >= *t,
             Condition::ClipEnded => cx.clip_ended,
             Condition::ClipRemaining(t) => cx.clip_remaining <= *t,
             Condition::And(all) => all.iter().all(|c| c.holds(cx)),
             Condition::Or(any) => any.iter().any(|c| c.holds(cx)),
             Condition::Not(inner) => !inner.holds(cx),
+        }
+    }
+
+    /// Whether the condition names trigger `index` anywhere in its tree:
+    /// starting its transition consumes it. No allocation.
+    #[must_use]
+    pub fn names_trigger(&self, index: usize) -> bool {
+        match self {
+            Condition::Triggered(p) => *p == index,
+            Condition::And(all) | Condition::Or(all) => all.iter().any(|c| c.names_trigger(index)),
+            Condition::Not(inner) => inner.names_trigger(index),
+            _ => false,
         }
     }
 }
@@ -115,5 +129,23 @@ mod tests {
         assert!(!Condition::ClipRemaining(0.1).holds(&cx));
         assert!(Condition::And(vec![]).holds(&cx));
         assert!(!Condition::Or(vec![]).holds(&cx));
+    }
+
+    #[test]
+    fn triggers_hold_when_set_and_are_found_in_the_tree() {
+        let c = Condition::Or(vec![
+            Condition::Held(0),
+            Condition::Not(Box::new(Condition::And(vec![Condition::Triggered(2)]))),
+        ]);
+        assert!(c.names_trigger(2));
+        assert!(!c.names_trigger(0) && !c.names_trigger(1));
+        let cx = |values: &[f32]| Context {
+            parameters: values,
+            state_time: 0.0,
+            clip_ended: false,
+            clip_remaining: 1.0,
+        };
+        assert!(Condition::Triggered(1).holds(&cx(&[0.0, 1.0])));
+        assert!(!Condition::Triggered(1).holds(&cx(&[1.0, 0.0])));
     }
 }

@@ -4,9 +4,10 @@
 //! One [`Controller::tick`]:
 //!
 //! ```text
-//!  input ─▶ parameters ─▶ try transitions in priority order; the first
-//!                         that holds and finds a pair becomes pending
-//!                         ("requested"), replacing one made moot
+//!  input ─▶ parameters (derived from input; the game's as it set them)
+//!        ─▶ try transitions in priority order; the first that holds and
+//!           finds a pair becomes pending ("requested"), replacing one
+//!           made moot
 //!        ─▶ every layer plays one step; root motion moves its placement;
 //!           the top layer turns toward the stick
 //!        ─▶ output = inertializer( crossfade stack of layers )
@@ -15,6 +16,7 @@
 //!           cut, push a crossfade layer, or restart the settling blend
 //!           (inertialization or dead blending, see [`crate::machine::settle`])
 //!        ─▶ blend done? ("finished")
+//!        ─▶ triggers no pending transition names are cleared
 //! ```
 //!
 //! **A transition requested while another blends.** Transitions are always
@@ -52,6 +54,9 @@ use crate::machine::events::{Event, EventKind};
 use crate::machine::foot_lock::{FootChange, FootLocker};
 use crate::machine::input::{InputFrame, apply_dead_zone};
 use crate::machine::layer::{Layer, write_neighbour_pose};
+use crate::machine::params::{
+    BoolParam, FloatParam, ParamError, ParamKey, ParameterKind, TriggerParam,
+};
 use crate::machine::search::{SearchWindow, min_self_jump};
 use crate::machine::settle::Settler;
 use crate::machine::stack::{advance_layers, evaluate_stack};
@@ -198,7 +203,11 @@ impl Controller {
             layer_count: 1,
             pending: None,
             in_flight: None,
-            parameters: vec![0.0; def.parameters.len()],
+            parameters: def
+                .parameters
+                .iter()
+                .map(|p| p.source.initial_value())
+                .collect(),
             stick: Vec2::ZERO,
             turning: 0.0,
             pose: Pose::identity(n),
@@ -244,6 +253,7 @@ impl Controller {
             self.start_transition(&def, pending.event);
         }
         self.check_finished();
+        self.clear_triggers(&def);
         self.lock_feet(&def);
         self.root_motion = before.relative(&self.root_frame());
         self.state_time += def.dt();
@@ -359,10 +369,73 @@ impl Controller {
         self.tick
     }
 
-    /// The parameter values of the last tick, by index.
+    /// The parameter values, by index into [`Definition::parameters`]: the
+    /// derived ones as the last tick computed them, the game's as set (a
+    /// bool or a trigger reads 1 or 0).
     #[must_use]
     pub fn parameters(&self) -> &[f32] {
         &self.parameters
+    }
+
+    /// Sets a float parameter, by name or by [`FloatParam`] handle, for the
+    /// next tick and until it is set again. A value outside the declared
+    /// range is clamped into it; one that is not finite is refused. A name
+    /// is looked up among the definition's parameters; a handle is not.
+    ///
+    /// ```
+    /// # let states = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/states/params.ron");
+    /// # let mut character = clipgraph_runtime::machine::Controller::load(states)?;
+    /// character.set_float("pace", 0.9)?;
+    /// let pace = character.definition().float_parameter("pace")?;
+    /// character.set_float(pace, 2.0)?; // clamped to the declared max, 1
+    /// assert_eq!(character.parameters()[pace.index()], 1.0);
+    /// assert!(character.set_float("sprint", 1.0).is_err()); // a bool
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_float(
+        &mut self,
+        param: impl ParamKey<FloatParam>,
+        value: f32,
+    ) -> Result<(), ParamError> {
+        let i = param.resolve(&self.def)?;
+        let p = &self.def.parameters[i];
+        let ParameterSource::Float { min, max, .. } = p.source else {
+            return Err(ParamError::WrongType {
+                name: p.name.clone(),
+                expected: ParameterKind::Float,
+                found: p.source.kind(),
+            });
+        };
+        if !value.is_finite() {
+            return Err(ParamError::NotFinite {
+                name: self.def.parameters[i].name.clone(),
+                value,
+            });
+        }
+        self.parameters[i] = value.clamp(min, max);
+        Ok(())
+    }
+
+    /// Sets a bool parameter, by name or by [`BoolParam`] handle, until it
+    /// is set again.
+    pub fn set_bool(
+        &mut self,
+        param: impl ParamKey<BoolParam>,
+        value: bool,
+    ) -> Result<(), ParamError> {
+        let i = param.resolve(&self.def)?;
+        self.parameters[i] = f32::from(u8::from(value));
+        Ok(())
+    }
+
+    /// Fires a trigger, by name or by [`TriggerParam`] handle: the next
+    /// tick's conditions see it set. The transition it fires consumes it
+    /// when it starts; otherwise the tick clears it at its end (see
+    /// [`crate::machine::params`]).
+    pub fn fire_trigger(&mut self, param: impl ParamKey<TriggerParam>) -> Result<(), ParamError> {
+        let i = param.resolve(&self.def)?;
+        self.parameters[i] = 1.0;
+        Ok(())
     }
 
     /// The definition being run.
@@ -456,12 +529,13 @@ impl Controller {
             self.top().time.floor().min(last)
         };
         let layer = Layer::new(state, clip, time, self.top().placement);
-        let keep = Controller {
+        let mut keep = Controller {
             tick: self.tick,
             turning: self.turning,
             dropped_events: self.dropped_events,
             ..Controller::new(Arc::clone(&def))
         };
+        keep_game_parameters(&old, &self.parameters, &def, &mut keep.parameters);
         let (source_motion, pose, previous) = (
             std::mem::replace(&mut self.source_motion, MotionState::new(0)),
             std::mem::replace(&mut self.pose, Pose::identity(0)),
@@ -554,7 +628,26 @@ impl Controller {
                 }
                 ParameterSource::StickAngle => 0.0,
                 ParameterSource::Button(b) => f32::from(u8::from(input.buttons.is_held(b))),
+                // The game's own: set between ticks.
+                ParameterSource::Float { .. }
+                | ParameterSource::Bool { .. }
+                | ParameterSource::Trigger => continue,
             };
+        }
+    }
+
+    /// Clears, at the end of a tick, every trigger that no pending
+    /// transition names: a trigger fires only the tick after it is set,
+    /// unless the transition it requested is still waiting to start.
+    fn clear_triggers(&mut self, def: &Definition) {
+        let pending = self
+            .pending
+            .map(|p| &def.transitions[p.event.transition].condition);
+        for (i, p) in def.parameters.iter().enumerate() {
+            if p.source == ParameterSource::Trigger && !pending.is_some_and(|c| c.names_trigger(i))
+            {
+                self.parameters[i] = 0.0;
+            }
         }
     }
 
@@ -797,6 +890,13 @@ impl Controller {
         self.in_flight = Some(started);
         self.state = requested.to;
         self.state_time = 0.0;
+        // The triggers that fired it are used up.
+        let condition = &def.transitions[requested.transition].condition;
+        for (i, value) in self.parameters.iter_mut().enumerate() {
+            if condition.names_trigger(i) {
+                *value = 0.0;
+            }
+        }
     }
 
     /// Ends finished crossfades (dropping the layers under them) and reports
@@ -831,6 +931,26 @@ impl Controller {
             self.events.push(event);
         } else {
             self.dropped_events += 1;
+        }
+    }
+}
+
+/// Carries the game's parameters through a definition swap: each of `new`'s
+/// that `old` has, by name and of the same type, keeps its value (clamped
+/// to its new range); triggers start cleared.
+fn keep_game_parameters(old: &Definition, values: &[f32], new: &Definition, into: &mut [f32]) {
+    for (p, value) in new.parameters.iter().zip(into.iter_mut()) {
+        let kept = old
+            .parameters
+            .iter()
+            .position(|q| {
+                q.name == p.name && q.source.kind() == p.source.kind() && q.source.is_game()
+            })
+            .map(|q| values[q]);
+        match (p.source, kept) {
+            (ParameterSource::Float { min, max, .. }, Some(v)) => *value = v.clamp(min, max),
+            (ParameterSource::Bool { .. }, Some(v)) => *value = v,
+            _ => {}
         }
     }
 }

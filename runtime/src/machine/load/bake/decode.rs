@@ -13,7 +13,9 @@ use super::format::{
 use crate::blend::{Crossfade, DeadBlend, Inertializer};
 use crate::bvh::MAX_MAGNITUDE;
 use crate::clip::Clip;
-use crate::machine::bindings::{Bindings, ButtonBinding, ButtonInput, StickSource};
+use crate::machine::bindings::{
+    Bindings, ButtonBinding, ButtonInput, ParameterBinding, StickSource,
+};
 use crate::machine::condition::{Compare, Condition};
 use crate::machine::definition::{
     BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Parameter, ParameterSource, State,
@@ -21,6 +23,7 @@ use crate::machine::definition::{
 };
 use crate::machine::input::Buttons;
 use crate::machine::load::{MAX_CLIP_FRAMES, SPEEDS, TICK_RATES};
+use crate::machine::params::ParameterKind;
 use crate::root_frame::RootFrame;
 use crate::rotation::Axis;
 use crate::similarity::SimilarityMatrix;
@@ -65,12 +68,16 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
         .map(|c| clip(c, &skeleton, b.tick_rate))
         .collect::<Result<Vec<_>, _>>()?;
     let states = states(b.states, clips.len())?;
-    let bindings = bindings(b.bindings)?;
+    let (bindings, bound) = bindings(b.bindings)?;
     let parameters = parameters(b.parameters, bindings.buttons.len())?;
+    let bindings = Bindings {
+        parameters: parameter_bindings(bound, &parameters)?,
+        ..bindings
+    };
     let transitions = b
         .transitions
         .into_iter()
-        .map(|t| transition(t, (&states, &clips), parameters.len()))
+        .map(|t| transition(t, (&states, &clips), &parameters))
         .collect::<Result<Vec<_>, _>>()?;
     let initial = in_range(b.initial, states.len(), "initial state")?;
     ensure(b.turn_rate.is_finite() && b.turn_rate >= 0.0, || {
@@ -83,6 +90,7 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
         .map(|f| foot_locking(f, &skeleton, &clips))
         .transpose()?;
     Ok(Definition {
+        id: crate::machine::params::next_definition_id(),
         path: path.to_path_buf(),
         tick_rate: b.tick_rate,
         skeleton,
@@ -250,7 +258,19 @@ fn states(records: Vec<super::format::StateRecord>, clips: usize) -> Result<Vec<
         .collect()
 }
 
-fn bindings(b: BindingsRecord) -> Result<Bindings, Invalid> {
+fn button_input(s: ButtonRecord) -> ButtonInput {
+    match s {
+        ButtonRecord::Key(k) => ButtonInput::Key(k),
+        ButtonRecord::Gamepad(g) => ButtonInput::Gamepad(g),
+    }
+}
+
+/// Parameter key bindings as stored: name, parameter index, sources.
+type ParameterBindingRecords = Vec<(String, usize, Vec<ButtonRecord>)>;
+
+/// The bindings, and the parameters' key bindings to check once the
+/// parameters are known ([`parameter_bindings`]).
+fn bindings(b: BindingsRecord) -> Result<(Bindings, ParameterBindingRecords), Invalid> {
     ensure(
         b.dead_zone.is_finite() && (0.0..1.0).contains(&b.dead_zone),
         || format!("dead zone {} is not in [0, 1)", b.dead_zone),
@@ -280,20 +300,43 @@ fn bindings(b: BindingsRecord) -> Result<Bindings, Invalid> {
         .into_iter()
         .map(|(name, sources)| ButtonBinding {
             name,
-            sources: sources
-                .into_iter()
-                .map(|s| match s {
-                    ButtonRecord::Key(k) => ButtonInput::Key(k),
-                    ButtonRecord::Gamepad(g) => ButtonInput::Gamepad(g),
-                })
-                .collect(),
+            sources: sources.into_iter().map(button_input).collect(),
         })
         .collect();
-    Ok(Bindings {
-        dead_zone: b.dead_zone,
-        stick,
-        buttons,
-    })
+    Ok((
+        Bindings {
+            dead_zone: b.dead_zone,
+            stick,
+            buttons,
+            parameters: Vec::new(),
+        },
+        b.parameters,
+    ))
+}
+
+/// The key bindings of parameters: each names a bool or a trigger.
+fn parameter_bindings(
+    records: ParameterBindingRecords,
+    parameters: &[Parameter],
+) -> Result<Vec<ParameterBinding>, Invalid> {
+    records
+        .into_iter()
+        .map(|(name, parameter, sources)| {
+            in_range(parameter, parameters.len(), "a bound parameter")?;
+            ensure(
+                matches!(
+                    parameters[parameter].source,
+                    ParameterSource::Bool { .. } | ParameterSource::Trigger
+                ),
+                || format!("bound parameter {parameter} is not a bool or a trigger"),
+            )?;
+            Ok(ParameterBinding {
+                name,
+                parameter,
+                sources: sources.into_iter().map(button_input).collect(),
+            })
+        })
+        .collect()
 }
 
 fn parameters(
@@ -309,6 +352,26 @@ fn parameters(
                 SourceRecord::Button(b) => {
                     ParameterSource::Button(in_range(b, buttons, "a parameter's button")?)
                 }
+                SourceRecord::Float(default, min, max) => {
+                    ensure(
+                        default.is_finite() && !min.is_nan() && !max.is_nan(),
+                        || {
+                            format!(
+                                "parameter \"{}\": its default or range is not a number",
+                                p.name
+                            )
+                        },
+                    )?;
+                    ensure(min <= default && default <= max, || {
+                        format!(
+                            "parameter \"{}\": default {default} is outside {min} to {max}",
+                            p.name
+                        )
+                    })?;
+                    ParameterSource::Float { default, min, max }
+                }
+                SourceRecord::Bool(default) => ParameterSource::Bool { default },
+                SourceRecord::Trigger => ParameterSource::Trigger,
             };
             Ok(Parameter {
                 name: p.name,
@@ -321,7 +384,7 @@ fn parameters(
 fn transition(
     t: TransitionRecord,
     (states, clips): (&[State], &[ClipData]),
-    parameters: usize,
+    parameters: &[Parameter],
 ) -> Result<Transition, Invalid> {
     if let Some(from) = t.from {
         in_range(from, states.len(), "a transition's source state")?;
@@ -378,7 +441,7 @@ fn blend(b: BlendRecord) -> Result<BlendSpec, Invalid> {
 
 /// A condition from its postfix nodes, built with an explicit stack (no
 /// recursion) and at most [`MAX_CONDITION_DEPTH`] deep.
-fn condition(nodes: &[Node], parameters: usize) -> Result<Condition, Invalid> {
+fn condition(nodes: &[Node], parameters: &[Parameter]) -> Result<Condition, Invalid> {
     let mut stack: Vec<(Condition, usize)> = Vec::new();
     for node in nodes {
         let made = match *node {
@@ -422,7 +485,15 @@ fn combine(
     ))
 }
 
-fn leaf_condition(node: Node, parameters: usize) -> Result<Condition, Invalid> {
+/// A leaf, its parameter in range and of the type the test reads.
+fn leaf_condition(node: Node, parameters: &[Parameter]) -> Result<Condition, Invalid> {
+    let param = |p: usize, kind: ParameterKind| {
+        in_range(p, parameters.len(), "a condition's parameter")?;
+        ensure(parameters[p].source.kind() == kind, || {
+            format!("a condition reads parameter {p} as a {kind}, which it is not")
+        })?;
+        Ok::<usize, Invalid>(p)
+    };
     let seconds = |t: f64| {
         ensure(t.is_finite() && t >= 0.0, || {
             format!("a condition's time {t} is not 0 or more")
@@ -436,9 +507,10 @@ fn leaf_condition(node: Node, parameters: usize) -> Result<Condition, Invalid> {
                 .get(usize::from(op))
                 .copied()
                 .ok_or_else(|| format!("comparison code {op} is unknown"))?;
-            Condition::Compare(in_range(p, parameters, "a condition's parameter")?, op, v)
+            Condition::Compare(param(p, ParameterKind::Float)?, op, v)
         }
-        Node::Held(p) => Condition::Held(in_range(p, parameters, "a condition's parameter")?),
+        Node::Held(p) => Condition::Held(param(p, ParameterKind::Bool)?),
+        Node::Triggered(p) => Condition::Triggered(param(p, ParameterKind::Trigger)?),
         Node::StateTime(t) => Condition::StateTime(seconds(t)?),
         Node::ClipEnded => Condition::ClipEnded,
         Node::ClipRemaining(t) => Condition::ClipRemaining(seconds(t)?),

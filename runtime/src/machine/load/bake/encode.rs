@@ -40,6 +40,11 @@ pub(super) fn baked(def: &Definition) -> Baked {
                     ParameterSource::StickMagnitude => SourceRecord::StickMagnitude,
                     ParameterSource::StickAngle => SourceRecord::StickAngle,
                     ParameterSource::Button(b) => SourceRecord::Button(b),
+                    ParameterSource::Float { default, min, max } => {
+                        SourceRecord::Float(default, min, max)
+                    }
+                    ParameterSource::Bool { default } => SourceRecord::Bool(default),
+                    ParameterSource::Trigger => SourceRecord::Trigger,
                 },
             })
             .collect(),
@@ -139,6 +144,7 @@ fn postfix(c: &Condition, out: &mut Vec<Node>) {
         Condition::Always => Node::Always,
         Condition::Compare(p, op, v) => Node::Compare(*p, compare_code(*op), *v),
         Condition::Held(p) => Node::Held(*p),
+        Condition::Triggered(p) => Node::Triggered(*p),
         Condition::StateTime(t) => Node::StateTime(*t),
         Condition::ClipEnded => Node::ClipEnded,
         Condition::ClipRemaining(t) => Node::ClipRemaining(*t),
@@ -156,6 +162,13 @@ fn postfix(c: &Condition, out: &mut Vec<Node>) {
         }
     };
     out.push(node);
+}
+
+fn button_record(s: &ButtonInput) -> ButtonRecord {
+    match s {
+        ButtonInput::Key(k) => ButtonRecord::Key(k.clone()),
+        ButtonInput::Gamepad(g) => ButtonRecord::Gamepad(*g),
+    }
 }
 
 fn bindings(b: &Bindings) -> BindingsRecord {
@@ -178,15 +191,18 @@ fn bindings(b: &Bindings) -> BindingsRecord {
             .buttons
             .iter()
             .map(|b| {
-                let sources = b
-                    .sources
-                    .iter()
-                    .map(|s| match s {
-                        ButtonInput::Key(k) => ButtonRecord::Key(k.clone()),
-                        ButtonInput::Gamepad(g) => ButtonRecord::Gamepad(*g),
-                    })
-                    .collect();
-                (b.name.clone(), sources)
+                (
+                    b.name.clone(),
+                    b.sources.iter().map(button_record).collect(),
+                )
+            })
+            .collect(),
+        parameters: b
+            .parameters
+            .iter()
+            .map(|p| {
+                let sources = p.sources.iter().map(button_record).collect();
+                (p.name.clone(), p.parameter, sources)
             })
             .collect(),
     }

@@ -93,6 +93,8 @@ pub(super) enum Node {
     /// Parameter, operator (0 `>`, 1 `>=`, 2 `<`, 3 `<=`), value.
     Compare(usize, u8, f32),
     Held(usize),
+    /// A trigger parameter is set (format version 2).
+    Triggered(usize),
     StateTime(f64),
     ClipEnded,
     ClipRemaining(f64),
@@ -123,6 +125,10 @@ pub(super) enum SourceRecord {
     StickMagnitude,
     StickAngle,
     Button(usize),
+    /// Default, min, max (format version 2, as are `Bool` and `Trigger`).
+    Float(f32, f32, f32),
+    Bool(bool),
+    Trigger,
 }
 
 /// The input bindings.
@@ -131,6 +137,8 @@ pub(super) struct BindingsRecord {
     pub dead_zone: f32,
     pub stick: Vec<StickRecord>,
     pub buttons: Vec<(String, Vec<ButtonRecord>)>,
+    /// Name, parameter index, sources (format version 2).
+    pub parameters: Vec<(String, usize, Vec<ButtonRecord>)>,
 }
 
 /// A stick source.

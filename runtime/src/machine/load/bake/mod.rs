@@ -30,7 +30,9 @@ use std::path::{Path, PathBuf};
 pub const MAGIC: [u8; 8] = [0x89, b'C', b'G', b'B', b'\r', b'\n', 0x1a, b'\n'];
 
 /// The payload layout this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version 2 added the game's parameters (floats, bools, triggers), the
+/// `Triggered` condition and parameter key bindings.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The file extension of baked definitions.
 pub const EXTENSION: &str = "cgb";
