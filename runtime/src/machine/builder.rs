@@ -41,6 +41,10 @@ pub enum When {
     Lt(String, f32),
     /// A button held.
     Held(String),
+    /// A bool parameter on (or a button held).
+    Is(String),
+    /// A trigger fired and not yet consumed.
+    Triggered(String),
     /// At least this many seconds in the state.
     StateTime(f32),
     /// The state's clip has played to its end (or wrapped).
@@ -118,6 +122,40 @@ impl DefinitionBuilder {
         self.parameters
             .push(format!("{}: Button({})", quote(name), quote(name)));
         self.buttons.push(format!("{}: []", quote(name)));
+        self
+    }
+
+    /// A float parameter the game sets, starting at `default`, kept within
+    /// `range` when one is given.
+    #[must_use]
+    pub fn float(
+        mut self,
+        name: &str,
+        default: f32,
+        range: Option<(f32, f32)>,
+    ) -> DefinitionBuilder {
+        let range = range.map_or(String::new(), |(min, max)| {
+            format!(", min: {min:?}, max: {max:?}")
+        });
+        self.parameters.push(format!(
+            "{}: Float(default: {default:?}{range})",
+            quote(name)
+        ));
+        self
+    }
+
+    /// A bool parameter the game sets, starting at `default`.
+    #[must_use]
+    pub fn bool(mut self, name: &str, default: bool) -> DefinitionBuilder {
+        self.parameters
+            .push(format!("{}: Bool(default: {default})", quote(name)));
+        self
+    }
+
+    /// A trigger the game fires.
+    #[must_use]
+    pub fn trigger(mut self, name: &str) -> DefinitionBuilder {
+        self.parameters.push(format!("{}: Trigger", quote(name)));
         self
     }
 
@@ -232,6 +270,8 @@ fn condition(when: &When) -> String {
         When::Gt(p, v) => format!("Gt({}, {v:?})", quote(p)),
         When::Lt(p, v) => format!("Lt({}, {v:?})", quote(p)),
         When::Held(b) => format!("Held({})", quote(b)),
+        When::Is(b) => format!("Is({})", quote(b)),
+        When::Triggered(t) => format!("Triggered({})", quote(t)),
         When::StateTime(t) => format!("StateTime({t:?})"),
         When::ClipEnded => "ClipEnded".to_owned(),
         When::And(items) => format!("And([{}])", list(items)),

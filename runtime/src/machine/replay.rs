@@ -23,12 +23,14 @@ use super::events::{Event, EventKind};
 use super::foot_lock::FootChange;
 use super::hash::PoseHash;
 use super::input::InputFrame;
+use super::trace::{TraceError, TracePlayer};
 use crate::clip::Clip;
 use crate::pose::Pose;
 use crate::quality::{SeamFigures, seam_figures, seam_raw, source_percentiles};
 use crate::sampling::{Interp, Wrap, sample_frame};
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::convert::Infallible;
 
 /// Ticks of output kept for seam figures (8.5 s at 60 Hz).
 const RING: usize = 512;
@@ -149,13 +151,46 @@ struct SeamJob {
     trailing: u64,
 }
 
-/// Runs `controller` over `inputs`, one tick per input.
+/// Runs `controller` over `inputs`, one tick per input. The game's
+/// parameters keep the values they have; to replay a trace that sets them,
+/// use [`replay_trace`].
 pub fn replay(
     controller: &mut Controller,
     inputs: impl IntoIterator<Item = InputFrame>,
     options: ReplayOptions,
 ) -> ReplayOutput {
+    let mut inputs = inputs.into_iter();
+    match replay_with(controller, |_| Ok::<_, Infallible>(inputs.next()), options) {
+        Ok(out) => out,
+        Err(never) => match never {},
+    }
+}
+
+/// Runs `controller` over a trace's player ([`crate::machine::Trace::player_for`]),
+/// one tick per input, setting the trace's parameters and firing its
+/// triggers before the ticks they belong to. Fails only if the player was
+/// made for another definition.
+pub fn replay_trace(
+    controller: &mut Controller,
+    mut player: TracePlayer,
+    options: ReplayOptions,
+) -> Result<ReplayOutput, TraceError> {
+    replay_with(controller, |c| player.next_tick(c), options)
+}
+
+/// The replay loop: `next` gives each tick's input (having set whatever
+/// parameters it sets) until it gives `None`. With game parameters in the
+/// definition, their values after each tick go into the hash too.
+fn replay_with<E>(
+    controller: &mut Controller,
+    mut next: impl FnMut(&mut Controller) -> Result<Option<InputFrame>, E>,
+    options: ReplayOptions,
+) -> Result<ReplayOutput, E> {
     let joints = controller.skeleton().len();
+    let game: Vec<usize> = (controller.definition().parameters.iter().enumerate())
+        .filter(|(_, p)| p.source.is_game())
+        .map(|(i, _)| i)
+        .collect();
     let mut hash = PoseHash::new();
     let keep_timeline = options.timeline || options.seams;
     let mut timeline = Vec::new();
@@ -170,11 +205,13 @@ pub fn replay(
     let mut last_started = 0;
     let mut jobs: Vec<SeamJob> = Vec::new();
     let mut references: BTreeMap<(usize, usize), SeamFigures> = BTreeMap::new();
-    for input in inputs {
+    while let Some(input) = next(controller)? {
         let tick = controller.ticks();
         controller.tick(&input);
         let pose = controller.pose();
         hash.add(pose);
+        let values = controller.parameters();
+        hash.add_values(game.iter().map(|&i| values[i]));
         if options.keep_poses {
             poses.push(pose.clone());
         }
@@ -235,12 +272,12 @@ pub fn replay(
     for job in jobs {
         measure(controller, &ring, done, job, &mut timeline, &mut references);
     }
-    ReplayOutput {
+    Ok(ReplayOutput {
         hash,
         timeline,
         foot_timeline,
         poses,
-    }
+    })
 }
 
 /// A timeline entry for a foot lock or release.

@@ -14,7 +14,10 @@
 //! Words are the f64 bits, or two f32 bit patterns side by side. Four lanes
 //! keep four multiplies in flight, so hashing costs little next to the tick.
 //! Any change in any bit of any pose changes the hash (with overwhelming
-//! likelihood); nothing else goes in.
+//! likelihood). A replay of a definition with game parameters
+//! ([`crate::machine::params`]) also mixes in their values after each tick
+//! ([`PoseHash::add_values`]), in the same lanes; a definition without them
+//! hashes its poses alone, as it always has.
 
 use crate::pose::Pose;
 
@@ -78,6 +81,14 @@ impl PoseHash {
         self.poses += 1;
     }
 
+    /// Adds numbers other than a pose (the game's parameter values), as
+    /// their raw bits, one word each. It does not count as a pose.
+    pub fn add_values(&mut self, values: impl IntoIterator<Item = f32>) {
+        for v in values {
+            self.word(u64::from(v.to_bits()));
+        }
+    }
+
     /// Mixes one word into the next lane.
     fn word(&mut self, word: u64) {
         let lane = &mut self.lanes[self.next];
@@ -138,5 +149,19 @@ mod tests {
         ba.add(&pose);
         ba.add(&first);
         assert_ne!(ab.value(), ba.value());
+    }
+
+    #[test]
+    fn values_change_the_hash_but_not_the_pose_count() {
+        let pose = Pose::identity(2);
+        let (mut a, mut b, mut c) = (PoseHash::new(), PoseHash::new(), PoseHash::new());
+        for h in [&mut a, &mut b, &mut c] {
+            h.add(&pose);
+        }
+        b.add_values([0.0]);
+        c.add_values([1.0]);
+        assert_ne!(a.value(), b.value());
+        assert_ne!(b.value(), c.value());
+        assert_eq!(b.poses(), 1);
     }
 }
