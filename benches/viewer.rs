@@ -35,11 +35,13 @@ fn walking() -> Trace {
                 tick: 0,
                 stick: (0.0, 1.0),
                 buttons: vec![],
+                ..TraceEvent::default()
             },
             TraceEvent {
                 tick: 80,
                 stick: (1.0, 0.0),
                 buttons: vec![],
+                ..TraceEvent::default()
             },
         ],
     }

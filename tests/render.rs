@@ -44,6 +44,7 @@ fn demo_run(gpu: Gpu, count: usize, ticks: u64) -> (tempfile::TempDir, HeadlessR
             tick: 0,
             stick: (1.0, 0.0),
             buttons: vec![],
+            ..TraceEvent::default()
         }],
     };
     let names = simulation.bindings().button_names();

@@ -1,7 +1,8 @@
 //! `clipgraph check STATES.ron`: validate a states file and print its graph.
 
 use super::CliError;
-use clipgraph::machine::{BlendSpec, Definition};
+use clipgraph::machine::bindings::ButtonInput;
+use clipgraph::machine::{BlendSpec, Definition, ParameterSource};
 use clipgraph::machine::{SearchWindow, min_self_jump};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -45,6 +46,19 @@ fn describe(def: &Definition) -> String {
             s.speed,
             on_off(s.root_motion),
             on_off(s.steer)
+        );
+    }
+    if !def.parameters().is_empty() {
+        let _ = writeln!(out, "parameters:");
+    }
+    for (i, p) in def.parameters().iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  {:<12} {:<7} {}{}",
+            p.name,
+            p.source.kind().to_string(),
+            parameter_text(def, &p.source),
+            parameter_keys(def, i)
         );
     }
     if let Some(f) = def.foot_locking() {
@@ -114,6 +128,46 @@ fn describe(def: &Definition) -> String {
         }
     }
     out
+}
+
+/// Where a parameter comes from, in words.
+fn parameter_text(def: &Definition, source: &ParameterSource) -> String {
+    match *source {
+        ParameterSource::StickMagnitude => "stick magnitude".into(),
+        ParameterSource::StickAngle => "stick angle from the facing, degrees".into(),
+        ParameterSource::Button(b) => format!("button \"{}\"", def.button_names()[b]),
+        ParameterSource::Float { default, min, max } => {
+            let range = match (min.is_finite(), max.is_finite()) {
+                (false, false) => String::new(),
+                _ => format!(", range {min} to {max}"),
+            };
+            format!("set by the game, default {default}{range}")
+        }
+        ParameterSource::Bool { default } => {
+            format!("set by the game, default {}", on_off(default))
+        }
+        ParameterSource::Trigger => "fired by the game".into(),
+    }
+}
+
+/// The keys and gamepad buttons bound to parameter `index`, if any.
+fn parameter_keys(def: &Definition, index: usize) -> String {
+    let keys: Vec<String> = def
+        .bindings()
+        .parameters
+        .iter()
+        .filter(|b| b.parameter == index)
+        .flat_map(|b| &b.sources)
+        .map(|s| match s {
+            ButtonInput::Key(k) => k.clone(),
+            ButtonInput::Gamepad(g) => format!("{g:?}"),
+        })
+        .collect();
+    if keys.is_empty() {
+        String::new()
+    } else {
+        format!("; pressed by {}", keys.join(", "))
+    }
 }
 
 fn on_off(b: bool) -> &'static str {

@@ -3,19 +3,30 @@
 //! delay, knee rates), printed as text or written as JSON.
 
 use super::CliError;
-use clipgraph::machine::replay_figures::{ReplayFigures, measure_replay};
-use clipgraph::machine::{Controller, Definition, InputFrame};
+use clipgraph::machine::replay_figures::{FigureRecorder, ReplayFigures};
+use clipgraph::machine::{Controller, Definition, TracePlayer};
 use std::path::Path;
 use std::sync::Arc;
 
-/// Replays `inputs` on a fresh controller of `def`, prints the figures and,
-/// if `json` names a file, writes them there as JSON.
+/// Replays a trace (its parameters too) on a fresh controller of `def`,
+/// prints the figures and, if `json` names a file, writes them there as
+/// JSON.
 pub fn report(
     def: &Arc<Definition>,
-    inputs: impl IntoIterator<Item = InputFrame>,
+    mut player: TracePlayer,
     json: Option<&Path>,
 ) -> Result<(), CliError> {
-    let figures = measure_replay(&mut Controller::new(Arc::clone(def)), inputs);
+    let mut controller = Controller::new(Arc::clone(def));
+    let mut recorder = FigureRecorder::new(&controller);
+    while let Some(input) = player
+        .next_tick(&mut controller)
+        .map_err(|e| CliError::Input(e.to_string()))?
+    {
+        controller.tick(&input);
+        recorder.observe(&controller);
+        controller.clear_events();
+    }
+    let figures = recorder.figures();
     print!("{}", text(&figures));
     if let Some(path) = json {
         let json =

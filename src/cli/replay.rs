@@ -4,8 +4,8 @@
 use super::CliError;
 use super::clip_output::{self, Units};
 use clipgraph::Clip;
-use clipgraph::machine::replay::{ReplayOptions, replay};
-use clipgraph::machine::{Controller, Trace};
+use clipgraph::machine::replay::{ReplayOptions, replay_with};
+use clipgraph::machine::{Controller, Trace, TraceError};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -97,9 +97,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Controller::load(&args.states).map_err(|e| CliError::Input(e.to_string()))?;
     let trace = Trace::load(&args.trace).map_err(|e| CliError::Input(e.to_string()))?;
     let def = controller.definition().clone();
-    let inputs = trace
-        .player(&def.button_names(), def.tick_rate())
-        .map_err(|e| CliError::Input(format!("{}: {e}", args.trace.display())))?;
+    let trace_name = args.trace.display().to_string();
+    let player = trace.player_for(&def, &trace_name).map_err(|e| match e {
+        // Its message names the file already.
+        TraceError::Parameter { .. } => CliError::Input(e.to_string()),
+        e => CliError::Input(format!("{trace_name}: {e}")),
+    })?;
     if let Some(path) = args.output.as_ref().filter(|_| !args.allow_large_output) {
         let (bytes, format) = estimated_output(path, trace.ticks, def.skeleton().len());
         if bytes > LARGE_OUTPUT_BYTES {
@@ -120,10 +123,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
     };
     let progress = progress_bar(trace.ticks);
     let stop = interrupt_flag();
-    let inputs = inputs
-        .take_while(|_| !stop.load(Ordering::Relaxed))
-        .inspect(|_| progress.inc(1));
-    let out = replay(&mut controller, inputs, options);
+    let mut inputs = player.clone();
+    let next = |c: &mut Controller| {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        let input = inputs.next_tick(c);
+        progress.inc(1);
+        input
+    };
+    let out = replay_with(&mut controller, next, options)
+        .map_err(|e| CliError::Input(format!("{trace_name}: {e}")))?;
     progress.finish_and_clear();
     let interrupted = stop.load(Ordering::Relaxed);
     if let Some(path) = &args.output {
@@ -171,9 +181,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     println!("hash: {}", out.hash.hex());
     if args.figures || args.figures_json.is_some() {
-        let inputs = trace.player(&def.button_names(), def.tick_rate());
-        let inputs = inputs.map_err(|e| CliError::Input(e.to_string()))?;
-        super::figures::report(&def, inputs, args.figures_json.as_deref())?;
+        super::figures::report(&def, player, args.figures_json.as_deref())?;
     }
     Ok(())
 }

@@ -178,10 +178,12 @@ pub fn replay_trace(
     replay_with(controller, |c| player.next_tick(c), options)
 }
 
-/// The replay loop: `next` gives each tick's input (having set whatever
-/// parameters it sets) until it gives `None`. With game parameters in the
-/// definition, their values after each tick go into the hash too.
-fn replay_with<E>(
+/// The replay loop under [`replay`] and [`replay_trace`]: `next` gives each
+/// tick's input (having set whatever parameters it sets on the controller)
+/// until it gives `None`, and its first error ends the replay. With game
+/// parameters in the definition, their values after each tick go into the
+/// hash too.
+pub fn replay_with<E>(
     controller: &mut Controller,
     mut next: impl FnMut(&mut Controller) -> Result<Option<InputFrame>, E>,
     options: ReplayOptions,
