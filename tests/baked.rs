@@ -162,11 +162,11 @@ fn another_version_a_truncated_file_a_bad_magic_and_a_bad_checksum_are_named() {
     let message = Definition::from_baked_bytes(&newer)
         .unwrap_err()
         .to_string();
-    assert!(
-        message
-            .starts_with("<memory>: baked with format version 7, but this build reads version 1"),
-        "{message}"
+    let expected = format!(
+        "<memory>: baked with format version 7, but this build reads version {}",
+        clipgraph::machine::FORMAT_VERSION
     );
+    assert!(message.starts_with(&expected), "{message}");
     assert!(matches!(
         kind(&good[..good.len() - 1]),
         BakeErrorKind::Truncated(_)
