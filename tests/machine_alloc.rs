@@ -1,7 +1,8 @@
 //! `Controller::tick` does not allocate: a counting global allocator sees no
 //! allocation over thousands of ticks with crossfades, inertialization, cuts,
 //! interruptions, loops through the matrix and steering, nor once the event
-//! log is full.
+//! log is full; nor does setting the game's parameters and firing triggers,
+//! by name or by handle, or a trace player applying them.
 
 mod common;
 
@@ -103,6 +104,45 @@ fn ticks_never_allocate() {
     assert_eq!(count, 0, "a full log allocated {count} times");
     c.clear_events();
     assert_eq!((c.events().len(), c.dropped_events()), (0, 0));
+
+    // The game's parameters: a trace that sets them, played through its
+    // player, and every setter by name and by handle between ticks.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut p = Controller::load(root.join("tests/states/params.ron")).unwrap();
+    let params_def = p.definition().clone();
+    let mut player = Trace::load(&root.join("tests/traces/params.ron"))
+        .unwrap()
+        .player_for(&params_def, "params.ron")
+        .unwrap();
+    let pace = params_def.float_parameter("pace").unwrap();
+    let sprint = params_def.bool_parameter("sprint").unwrap();
+    let turn = params_def.trigger("turn").unwrap();
+    let mut events = 0;
+    ALLOCATIONS.store(0, Ordering::SeqCst);
+    COUNTING.store(true, Ordering::SeqCst);
+    while let Some(input) = player.next_tick(&mut p).unwrap() {
+        p.tick(&input);
+        events += p.events().len();
+        p.clear_events();
+    }
+    for k in 0..600u32 {
+        let on = (k / 50).is_multiple_of(2);
+        p.set_float(pace, if on { 0.9 } else { 0.1 }).unwrap();
+        p.set_float("pace", if on { 0.95 } else { 0.05 }).unwrap();
+        p.set_bool(sprint, !on).unwrap();
+        p.set_bool("sprint", on).unwrap();
+        if k.is_multiple_of(90) {
+            p.fire_trigger(turn).unwrap();
+            p.fire_trigger("turn").unwrap();
+        }
+        p.tick(&InputFrame::new(glam::Vec2::Y, Default::default()));
+        events += p.events().len();
+        p.clear_events();
+    }
+    COUNTING.store(false, Ordering::SeqCst);
+    assert!(events > 20, "only {events} events");
+    let count = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(count, 0, "parameters and triggers allocated {count} times");
 
     // What one more character costs on a shared definition: its buffers
     // and event logs (21 joints, two locked feet, nine transitions).

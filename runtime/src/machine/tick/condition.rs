@@ -139,12 +139,14 @@ mod tests {
         ]);
         assert!(c.names_trigger(2));
         assert!(!c.names_trigger(0) && !c.names_trigger(1));
-        let cx = |values: &[f32]| Context {
-            parameters: values,
-            state_time: 0.0,
-            clip_ended: false,
-            clip_remaining: 1.0,
-        };
+        fn cx(values: &[f32]) -> Context<'_> {
+            Context {
+                parameters: values,
+                state_time: 0.0,
+                clip_ended: false,
+                clip_remaining: 1.0,
+            }
+        }
         assert!(Condition::Triggered(1).holds(&cx(&[0.0, 1.0])));
         assert!(!Condition::Triggered(1).holds(&cx(&[1.0, 0.0])));
     }
