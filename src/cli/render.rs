@@ -89,9 +89,8 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
 pub fn run(args: Args) -> Result<(), CliError> {
     let simulation = Simulation::load(&args.states, args.characters as usize).map_err(input)?;
     let trace = Trace::load(&args.trace).map_err(input)?;
-    let names = simulation.bindings().button_names();
     let player = trace
-        .player(&names, simulation.definition().tick_rate())
+        .player_for(simulation.definition(), &args.trace.display().to_string())
         .map_err(input)?;
     let gpu = Gpu::headless().map_err(|e| {
         CliError::Input(format!(

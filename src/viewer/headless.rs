@@ -67,7 +67,14 @@ impl HeadlessRun {
     pub fn advance_to(&mut self, tick: u64) {
         let dt = self.simulation.dt();
         while self.simulation.tick_count() < tick {
-            let input = self.inputs.next().unwrap_or(InputFrame::NEUTRAL);
+            // A player made for this definition sets its parameters
+            // without fail.
+            let input = self
+                .inputs
+                .next_tick(self.simulation.lead_mut())
+                .ok()
+                .flatten()
+                .unwrap_or(InputFrame::NEUTRAL);
             let start = Instant::now();
             self.simulation.step(&input);
             self.tick_ms = start.elapsed().as_secs_f32() * 1e3;

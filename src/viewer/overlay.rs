@@ -2,7 +2,8 @@
 //! heatmap of the similarity matrix behind the transition in flight.
 
 use super::simulation::Status;
-use crate::machine::{Definition, InputFrame, TransitionInFlight};
+use crate::machine::bindings::ButtonInput;
+use crate::machine::{Definition, InputFrame, ParameterKind, TransitionInFlight};
 use crate::similarity::SimilarityMatrix;
 
 /// Everything the overlay shows for one frame.
@@ -71,6 +72,7 @@ fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
         ));
         stick_widget(ui, info.input.stick);
     });
+    parameters(ui, status);
     ui.label(format!(
         "frame {:.1} ms   simulation {:.3} ms/tick   tick #{}",
         info.frame_ms, info.tick_ms, info.tick
@@ -83,6 +85,42 @@ fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
             egui::Color32::from_rgb(220, 60, 50),
             format!("states file not reloaded:\n{error}"),
         );
+    }
+}
+
+/// Every parameter with its value: the derived ones as the last tick saw
+/// them, the game's as set, with the keys that press them.
+fn parameters(ui: &mut egui::Ui, status: &Status<'_>) {
+    let def = status.definition;
+    for (i, (p, value)) in def.parameters().iter().zip(status.parameters).enumerate() {
+        let shown = match p.source.kind() {
+            ParameterKind::Float => format!("{value:+.2}"),
+            ParameterKind::Bool => if *value >= 0.5 { "on" } else { "off" }.to_owned(),
+            ParameterKind::Trigger => if *value >= 0.5 { "set" } else { "-" }.to_owned(),
+        };
+        let keys: Vec<String> = def
+            .bindings()
+            .parameters
+            .iter()
+            .filter(|b| b.parameter == i)
+            .flat_map(|b| &b.sources)
+            .map(|s| match s {
+                ButtonInput::Key(k) => k.clone(),
+                ButtonInput::Gamepad(g) => format!("{g:?}"),
+            })
+            .collect();
+        let from = if p.source.is_game() { "game" } else { "input" };
+        let keys = if keys.is_empty() {
+            String::new()
+        } else {
+            format!("  [{}]", keys.join(", "))
+        };
+        ui.monospace(format!(
+            "{:<12} {:<7} {:>6}  {from}{keys}",
+            p.name,
+            p.source.kind().to_string(),
+            shown
+        ));
     }
 }
 

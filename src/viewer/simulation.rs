@@ -50,8 +50,10 @@ pub struct Status<'a> {
     pub speed: f32,
     /// The transition whose blend is on screen.
     pub transition: Option<TransitionInFlight<'a>>,
-    /// The definition, for state names.
+    /// The definition, for state and parameter names.
     pub definition: &'a Definition,
+    /// Every parameter's value, by index into the definition's.
+    pub parameters: &'a [f32],
 }
 
 /// N controllers stepped together at the definition's tick rate.
@@ -139,8 +141,20 @@ impl Simulation {
         self.definition().dt()
     }
 
-    /// Advances every controller by one step with the same input.
+    /// The first character's controller. The game's parameters set on it
+    /// (a key press, a trace) reach every character at the next step.
+    pub fn lead_mut(&mut self) -> &mut Controller {
+        &mut self.characters[0].controller
+    }
+
+    /// Advances every controller by one step with the same input and the
+    /// first one's game parameters.
     pub fn step(&mut self, input: &InputFrame) {
+        if let [lead, others @ ..] = &mut self.characters[..] {
+            for other in others {
+                other.controller.copy_game_parameters(&lead.controller);
+            }
+        }
         for c in &mut self.characters {
             c.controller.tick(input);
             c.controller.clear_events();
@@ -176,6 +190,7 @@ impl Simulation {
             speed: (step.x.hypot(step.z) / self.dt()) as f32,
             transition: c.controller.transition_in_flight(),
             definition: c.controller.definition(),
+            parameters: c.controller.parameters(),
         }
     }
 

@@ -88,7 +88,9 @@ pub fn run(options: PlayOptions) -> Result<(), PlayError> {
     let names = simulation.bindings().button_names();
     let tick_rate = simulation.definition().tick_rate();
     let replay = match &options.replay {
-        Some(path) => Some(Trace::load(path)?.player(&names, tick_rate)?),
+        Some(path) => Some(
+            Trace::load(path)?.player_for(simulation.definition(), &path.display().to_string())?,
+        ),
         None => None,
     };
     let recorder = TraceRecorder::new(&names, tick_rate.round() as u32);
@@ -131,6 +133,9 @@ struct App {
     scene: Scene,
     scratch: ModelPose,
     held: Vec<String>,
+    /// Whether each parameter binding was down at the last tick, so that a
+    /// press acts once.
+    pressed: Vec<bool>,
     mouse: Mouse,
     last_frame: Option<Instant>,
     accumulator: f64,
@@ -175,6 +180,7 @@ impl App {
             recorder,
             scene: Scene::default(),
             held: Vec::new(),
+            pressed: Vec::new(),
             mouse: Mouse::default(),
             last_frame: None,
             accumulator: 0.0,
@@ -222,8 +228,11 @@ impl App {
     /// The input for the next tick, from the trace or the devices.
     fn next_input(&mut self) -> InputFrame {
         if let Some(trace) = &mut self.replay {
-            return trace.next().unwrap_or(InputFrame::NEUTRAL);
+            // Made for this definition, so its parameters always apply.
+            let next = trace.next_tick(self.simulation.lead_mut());
+            return next.ok().flatten().unwrap_or(InputFrame::NEUTRAL);
         }
+        self.press_parameters();
         let lens = self.camera.lens;
         input::input_frame(
             self.simulation.bindings(),
@@ -231,6 +240,34 @@ impl App {
             self.pads.state(),
             |s| lens.screen_to_world_stick(s),
         )
+    }
+
+    /// Fires the triggers and flips the bools whose keys or gamepad buttons
+    /// went down since the last tick, on the simulation and in the
+    /// recording.
+    fn press_parameters(&mut self) {
+        let bindings = self.simulation.bindings().parameters.clone();
+        self.pressed.resize(bindings.len(), false);
+        for (binding, was) in bindings.iter().zip(&mut self.pressed) {
+            let pad = self.pads.state();
+            let down = binding.pressed(
+                |key| self.held.iter().any(|k| k == key),
+                |button| pad.is_some_and(|p| p.held(button)),
+            );
+            if down && !*was {
+                let lead = self.simulation.lead_mut();
+                if lead.fire_trigger(binding.name.as_str()).is_ok() {
+                    self.recorder.fire(&binding.name);
+                } else {
+                    let on = lead.parameters()[binding.parameter] < 0.5;
+                    if lead.set_bool(binding.name.as_str(), on).is_ok() {
+                        self.recorder
+                            .set_param(&binding.name, f32::from(u8::from(on)));
+                    }
+                }
+            }
+            *was = down;
+        }
     }
 
     /// Runs the ticks this frame owes; returns the interpolation fraction.

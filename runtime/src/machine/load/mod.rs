@@ -825,12 +825,7 @@ fn check_parameter_bindings(
                     parameters.iter().map(|p| p.name.as_str()),
                 ),
             ),
-            Some((parameter, source))
-                if matches!(
-                    source,
-                    ParameterSource::Bool { .. } | ParameterSource::Trigger
-                ) =>
-            {
+            Some((parameter, ParameterSource::Bool { .. } | ParameterSource::Trigger)) => {
                 bound.push(ParameterBinding {
                     name: name.value.clone(),
                     parameter,

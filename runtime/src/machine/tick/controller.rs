@@ -428,6 +428,27 @@ impl Controller {
         Ok(())
     }
 
+    /// Takes the game's parameter values (floats, bools, triggers as they
+    /// stand) from another controller of the same definition, as a crowd
+    /// driven by one game state does. Returns false, changing nothing, if
+    /// `from` runs another definition. Allocation-free.
+    pub fn copy_game_parameters(&mut self, from: &Controller) -> bool {
+        if !Arc::ptr_eq(&self.def, &from.def) {
+            return false;
+        }
+        for ((value, &theirs), p) in self
+            .parameters
+            .iter_mut()
+            .zip(&from.parameters)
+            .zip(&self.def.parameters)
+        {
+            if p.source.is_game() {
+                *value = theirs;
+            }
+        }
+        true
+    }
+
     /// Fires a trigger, by name or by [`TriggerParam`] handle: the next
     /// tick's conditions see it set. The transition it fires consumes it
     /// when it starts; otherwise the tick clears it at its end (see
