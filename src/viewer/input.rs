@@ -96,6 +96,7 @@ mod tests {
                     ButtonInput::Gamepad(GamepadButton::RightTrigger2),
                 ],
             }],
+            parameters: vec![],
         }
     }
 
@@ -167,6 +168,19 @@ mod tests {
         assert!(frame.buttons.is_held(0));
         let other = input_frame(&b, &["KeyQ".to_string()], None, |v| v);
         assert_eq!(other, InputFrame::NEUTRAL);
+    }
+
+    #[test]
+    fn keyboard_diagonals_are_clamped_to_the_unit_disc_before_turning() {
+        // W+D in a camera turned 30°: the recorded stick has length 1, not
+        // 1.41 (it was (-0.26, 1.39) before the clamp).
+        let b = bindings();
+        let keys = ["KeyW".to_string(), "KeyD".to_string()];
+        let (s, c) = 30f32.to_radians().sin_cos();
+        let frame = input_frame(&b, &keys, None, |v| {
+            Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+        });
+        assert!((frame.stick.length() - 1.0).abs() < 1e-6, "{}", frame.stick);
     }
 
     #[test]

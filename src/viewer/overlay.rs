@@ -80,6 +80,7 @@ fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
     ui.label(format!("{} character(s)   {}", info.characters, info.mode));
     ui.small(info.adapter);
     ui.small("WASD/arrows move, Shift run, P pause, N step, M slow, drag orbit, wheel zoom");
+    ui.small("parameter keys (in brackets) fire a trigger or flip a bool");
     if let Some(error) = info.error {
         ui.colored_label(
             egui::Color32::from_rgb(220, 60, 50),
