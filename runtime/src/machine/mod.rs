@@ -56,6 +56,7 @@
 //!   `foot_lock`, `events`, `hash`.
 //!
 //! Around them: [`input`] and [`bindings`] (what a player presses),
+//! [`params`] (what the game sets: floats, bools, triggers),
 //! [`trace`] (recorded input), [`replay`] and [`replay_figures`] (foot
 //! skating in and out of blends, response delay and knee rates of a
 //! replay).
