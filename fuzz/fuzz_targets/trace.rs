@@ -1,14 +1,16 @@
 //! The trace reader on arbitrary text: a parse error names a line and
 //! column; a trace that parses writes back to text that parses to the same
-//! trace, and one that also fits the shipped locomotion controller plays
-//! into it (at most [`TICKS`] ticks) with finite output and unit quaternions.
+//! trace, and one that also fits the shipped locomotion controller, or the
+//! game parameters' test controller (its params and triggers applied),
+//! plays into it (at most [`TICKS`] ticks) with finite output and unit
+//! quaternions; a parameter error names a place inside the text.
 #![no_main]
 
 use clipgraph::fk::ModelPose;
 use clipgraph::machine::{Controller, Trace, TraceError};
-use clipgraph_fuzz::{check_controller, locomotion};
+use clipgraph_fuzz::{check_controller, locomotion, params};
 use libfuzzer_sys::fuzz_target;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 /// The most ticks one input plays.
 const TICKS: usize = 120;
@@ -30,17 +32,28 @@ fuzz_target!(|data: &[u8]| {
         .unwrap_or_else(|e| panic!("{e}:\n{}", trace.to_ron()));
     assert_eq!(again.to_ron(), trace.to_ron(), "the written trace changed");
 
-    let def = locomotion();
-    static BUTTONS: OnceLock<Vec<String>> = OnceLock::new();
-    let buttons = BUTTONS.get_or_init(|| def.button_names());
-    let Ok(player) = trace.player(buttons, def.tick_rate()) else {
-        return;
-    };
-    let mut c = Controller::new(Arc::clone(def));
-    let mut model = ModelPose::new(c.skeleton().len());
-    for input in player.take(TICKS) {
-        c.tick(&input);
-        check_controller(&c, &mut model);
-        c.clear_events();
+    let lines = text.split('\n').count();
+    for def in [locomotion(), params()] {
+        let mut player = match trace.player_for(def, "fuzz.ron") {
+            Ok(player) => player,
+            Err(TraceError::Parameter { line, column, .. }) => {
+                assert!(
+                    line <= lines && (line == 0) == (column == 0),
+                    "{line}:{column}"
+                );
+                continue;
+            }
+            Err(_) => continue,
+        };
+        let mut c = Controller::new(Arc::clone(def));
+        let mut model = ModelPose::new(c.skeleton().len());
+        for _ in 0..TICKS {
+            let Some(input) = player.next_tick(&mut c).expect("made for this definition") else {
+                break;
+            };
+            c.tick(&input);
+            check_controller(&c, &mut model);
+            c.clear_events();
+        }
     }
 });

@@ -220,6 +220,19 @@ pub fn locomotion() -> &'static Arc<Definition> {
     })
 }
 
+/// The game parameters' test controller (`tests/states/params.ron`: the
+/// locomotion graph with a float, a bool and a trigger), loaded once.
+pub fn params() -> &'static Arc<Definition> {
+    static DEF: OnceLock<Arc<Definition>> = OnceLock::new();
+    DEF.get_or_init(|| {
+        let path = repo_root().join("tests/states/params.ron");
+        Arc::new(
+            clipgraph::machine::load::load(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display())),
+        )
+    })
+}
+
 /// Definitions a controller may be hot-reloaded into, loaded once: the
 /// shipped locomotion one, the same file on the fixture clips (same
 /// skeleton, other clip lengths), a variant with other speeds and blends
