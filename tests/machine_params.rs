@@ -448,3 +448,57 @@ fn check_prints_the_parameters() {
     assert_eq!(code, 0, "{err}");
     assert_eq!(out.trim(), format!("hash: {PARAMS_HASH}"));
 }
+
+#[test]
+fn a_definition_built_in_code_declares_and_tests_parameters() {
+    use clipgraph::blend::InertializeConfig;
+    use clipgraph::machine::{BlendSpec, DefinitionBuilder, When};
+    let asset = |file: &str| {
+        clipgraph::bvh::read_file(root().join("assets").join(file)).map_err(|e| e.to_string())
+    };
+    let spring = BlendSpec::Inertialize(InertializeConfig::spring(0.1));
+    let builder = DefinitionBuilder::new("idle")
+        .clip("idle", "idle.bvh", true)
+        .clip("walk", "walk.bvh", true)
+        .float("pace", 0.0, Some((0.0, 2.0)))
+        .bool("go", false)
+        .trigger("stop")
+        .state_in_place("idle", "idle")
+        .state("walk", "walk")
+        .transition(
+            Some("idle"),
+            "walk",
+            When::And(vec![When::Is("go".into()), When::Gt("pace".into(), 0.5)]),
+            spring,
+        )
+        .transition(Some("walk"), "idle", When::Triggered("stop".into()), spring);
+    let def = Arc::new(builder.build(asset).unwrap());
+    let mut c = Controller::new(Arc::clone(&def));
+    c.set_float("pace", 1.0).unwrap();
+    c.set_bool("go", true).unwrap();
+    for _ in 0..30 {
+        c.tick(&InputFrame::NEUTRAL);
+    }
+    assert_eq!(c.state_name(), "walk");
+    c.set_bool("go", false).unwrap();
+    c.fire_trigger("stop").unwrap();
+    for _ in 0..30 {
+        c.tick(&InputFrame::NEUTRAL);
+    }
+    assert_eq!(c.state_name(), "idle");
+    // Misuse is reported as in a file, in the builder's text.
+    let err = DefinitionBuilder::new("idle")
+        .clip("idle", "idle.bvh", true)
+        .trigger("stop")
+        .state_in_place("idle", "idle")
+        .state_in_place("other", "idle")
+        .transition(Some("idle"), "other", When::Gt("stop".into(), 0.5), spring)
+        .build(asset)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("<builder>:")
+            && err.contains("parameter \"stop\" is a trigger but is compared with a number"),
+        "{err}"
+    );
+}
