@@ -24,7 +24,7 @@ fn states() -> PathBuf {
 }
 
 /// The golden hash of `tests/traces/params.ron` on the test controller.
-const PARAMS_HASH: &str = "c9003f4499be617e";
+const PARAMS_HASH: &str = "30d66e95b9d6ed14";
 
 /// Replays a trace under `tests/traces/` with its parameters.
 fn replay_file(def: &Arc<Definition>, trace: &str) -> ReplayOutput {
@@ -50,16 +50,16 @@ fn visits(out: &ReplayOutput) -> Vec<(&str, u64)> {
 fn a_trace_with_params_and_triggers_replays_to_the_same_hash_twice() {
     let def = Arc::new(Definition::load(states()).unwrap());
     let out = replay_file(&def, "params.ron");
-    // The bool sprints (150) and stops (270), the trigger turns (390, back
-    // after its 0.8 s), the float runs (540) and walks (660); the trigger
+    // The bool sprints (150) and stops (270), the trigger turns (fired at
+    // 390, it waits for its best frame; back after its 0.8 s), the float runs (540) and walks (660); the trigger
     // fired while idle (820) changes nothing.
     let found = visits(&out);
     let expected = [
         ("walk", 30),
         ("run", 150),
         ("walk", 270),
-        ("turn_left", 390),
-        ("walk", 438),
+        ("turn_left", 411),
+        ("walk", 460),
         ("run", 540),
         ("walk", 660),
         ("idle", 760),
@@ -96,25 +96,20 @@ fn parameter_values_reach_the_hash_only_when_the_definition_has_them() {
     assert!(err.to_string().contains("Trace::player_for"), "{err}");
 }
 
-/// A controller of the test definition walking, with the trigger's index.
-fn walking() -> (Controller, usize) {
-    let mut c = Controller::load(states()).unwrap();
+/// Fires `turn` after `ticks` ticks of walking and ticks until the turn
+/// starts; returns the ticks it waited as a pending transition. While it
+/// waits the trigger stays set; starting consumes it.
+fn turn_after(def: &Arc<Definition>, ticks: usize) -> usize {
+    let mut c = Controller::new(Arc::clone(def));
     let forward = InputFrame::new(Vec2::Y, Default::default());
-    for _ in 0..90 {
+    for _ in 0..ticks {
         c.tick(&forward);
     }
     assert_eq!(c.state_name(), "walk");
-    let turn = c.definition().trigger("turn").unwrap().index();
-    (c, turn)
-}
-
-#[test]
-fn a_trigger_waits_with_its_pending_transition_and_is_consumed_when_it_starts() {
-    let (mut c, turn) = walking();
-    let forward = InputFrame::new(Vec2::Y, Default::default());
+    let turn = def.trigger("turn").unwrap().index();
     c.fire_trigger("turn").unwrap();
     assert_eq!(c.parameters()[turn], 1.0);
-    let mut pending_ticks = 0;
+    let mut waited = 0;
     for _ in 0..30 {
         c.tick(&forward);
         if c.state_name() == "turn_left" {
@@ -125,18 +120,28 @@ fn a_trigger_waits_with_its_pending_transition_and_is_consumed_when_it_starts() 
         let pending = c
             .pending_transition()
             .expect("the trigger requested the turn");
-        assert_eq!(c.definition().states()[pending.to].name, "turn_left");
+        assert_eq!(def.states()[pending.to].name, "turn_left");
         assert_eq!(c.parameters()[turn], 1.0);
-        pending_ticks += 1;
+        waited += 1;
     }
     assert_eq!(c.state_name(), "turn_left");
     assert_eq!(c.parameters()[turn], 0.0, "starting the turn consumes it");
-    println!("the turn waited {pending_ticks} ticks for its source frame");
     // Consumed: back in the walk, it does not turn again.
     for _ in 0..120 {
         c.tick(&forward);
     }
     assert_eq!(c.state_name(), "walk");
+    waited
+}
+
+#[test]
+fn a_trigger_waits_with_its_pending_transition_and_is_consumed_when_it_starts() {
+    let def = Arc::new(Definition::load(states()).unwrap());
+    // Fired at each phase of the walk cycle, the turn sometimes starts at
+    // once and sometimes waits for a better source frame.
+    let waits: Vec<usize> = (90..154).step_by(3).map(|t| turn_after(&def, t)).collect();
+    assert!(waits.iter().any(|&w| w > 0), "never waited: {waits:?}");
+    assert!(waits.contains(&0), "always waited: {waits:?}");
 }
 
 #[test]
@@ -157,8 +162,12 @@ fn a_trigger_that_fires_nothing_is_cleared_at_the_end_of_its_tick() {
 
 #[test]
 fn bools_and_floats_hold_until_set_again() {
-    let (mut c, _) = walking();
+    let mut c = Controller::load(states()).unwrap();
     let forward = InputFrame::new(Vec2::Y, Default::default());
+    for _ in 0..90 {
+        c.tick(&forward);
+    }
+    assert_eq!(c.state_name(), "walk");
     let pace = c.definition().float_parameter("pace").unwrap();
     c.set_float(pace, 0.9).unwrap();
     for _ in 0..30 {
