@@ -36,8 +36,11 @@ pub fn show(ctx: &egui::Context, info: &OverlayInfo<'_>, panel: &mut SimilarityP
         .resizable(false)
         .show(ctx, |ui| status_panel(ui, info));
     if let Some(transition) = &info.status.transition {
+        // At the top right: the status panel grows with the parameters.
+        let right = ctx.content_rect().right() - 12.0;
         egui::Window::new("similarity")
-            .default_pos([12.0, 260.0])
+            .pivot(egui::Align2::RIGHT_TOP)
+            .default_pos([right, 12.0])
             .resizable(false)
             .show(ctx, |ui| panel.show(ui, transition, info.status.definition));
     }
@@ -80,7 +83,7 @@ fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
     ui.label(format!("{} character(s)   {}", info.characters, info.mode));
     ui.small(info.adapter);
     ui.small("WASD/arrows move, Shift run, P pause, N step, M slow, drag orbit, wheel zoom");
-    ui.small("parameter keys (in brackets) fire a trigger or flip a bool");
+    ui.small("the keys after a game parameter fire its trigger or flip its bool");
     if let Some(error) = info.error {
         ui.colored_label(
             egui::Color32::from_rgb(220, 60, 50),
@@ -114,13 +117,12 @@ fn parameters(ui: &mut egui::Ui, status: &Status<'_>) {
         let keys = if keys.is_empty() {
             String::new()
         } else {
-            format!("  [{}]", keys.join(", "))
+            format!(": {}", keys.join("/"))
         };
         ui.monospace(format!(
-            "{:<12} {:<7} {:>6}  {from}{keys}",
+            "{:<10} {shown:>6}  {}, {from}{keys}",
             p.name,
-            p.source.kind().to_string(),
-            shown
+            p.source.kind()
         ));
     }
 }

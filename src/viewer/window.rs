@@ -246,27 +246,28 @@ impl App {
     /// went down since the last tick, on the simulation and in the
     /// recording.
     fn press_parameters(&mut self) {
-        let bindings = self.simulation.bindings().parameters.clone();
-        self.pressed.resize(bindings.len(), false);
-        for (binding, was) in bindings.iter().zip(&mut self.pressed) {
+        let count = self.simulation.bindings().parameters.len();
+        self.pressed.resize(count, false);
+        for k in 0..count {
+            let binding = &self.simulation.bindings().parameters[k];
             let pad = self.pads.state();
             let down = binding.pressed(
-                |key| self.held.iter().any(|k| k == key),
+                |key| self.held.iter().any(|h| h == key),
                 |button| pad.is_some_and(|p| p.held(button)),
             );
-            if down && !*was {
+            if down && !self.pressed[k] {
+                let (name, index) = (binding.name.clone(), binding.parameter);
                 let lead = self.simulation.lead_mut();
-                if lead.fire_trigger(binding.name.as_str()).is_ok() {
-                    self.recorder.fire(&binding.name);
+                if lead.fire_trigger(name.as_str()).is_ok() {
+                    self.recorder.fire(&name);
                 } else {
-                    let on = lead.parameters()[binding.parameter] < 0.5;
-                    if lead.set_bool(binding.name.as_str(), on).is_ok() {
-                        self.recorder
-                            .set_param(&binding.name, f32::from(u8::from(on)));
+                    let on = lead.parameters()[index] < 0.5;
+                    if lead.set_bool(name.as_str(), on).is_ok() {
+                        self.recorder.set_param(&name, f32::from(u8::from(on)));
                     }
                 }
             }
-            *was = down;
+            self.pressed[k] = down;
         }
     }
 
