@@ -18,7 +18,10 @@ use super::renderer::Renderer;
 use super::scene::Scene;
 use super::simulation::Simulation;
 use crate::fk::ModelPose;
-use crate::machine::{InputFrame, LoadErrors, Trace, TraceError, TracePlayer, TraceRecorder};
+use crate::machine::{
+    Controller, InputFrame, LoadErrors, ParameterKind, Trace, TraceError, TracePlayer,
+    TraceRecorder,
+};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
@@ -103,6 +106,21 @@ pub fn run(options: PlayOptions) -> Result<(), PlayError> {
     app.finish()
 }
 
+/// Records the game's parameters that changed from `before` (a value set,
+/// a trigger fired) for the next recorded tick.
+fn record_changes(recorder: &mut TraceRecorder, lead: &Controller, before: &[f32]) {
+    let def = lead.definition();
+    for ((p, &now), &was) in def.parameters().iter().zip(lead.parameters()).zip(before) {
+        if !p.source.is_game() || now.to_bits() == was.to_bits() {
+            continue;
+        }
+        match p.source.kind() {
+            ParameterKind::Trigger => recorder.fire(&p.name),
+            _ => recorder.set_param(&p.name, now),
+        }
+    }
+}
+
 /// The window's GPU side, created once the event loop is running.
 struct Graphics {
     window: Arc<Window>,
@@ -136,6 +154,9 @@ struct App {
     /// Whether each parameter binding was down at the last tick, so that a
     /// press acts once.
     pressed: Vec<bool>,
+    /// The parameter values before a replayed tick set its own, so that
+    /// `--record` keeps what the trace changed.
+    before: Vec<f32>,
     mouse: Mouse,
     last_frame: Option<Instant>,
     accumulator: f64,
@@ -181,6 +202,7 @@ impl App {
             scene: Scene::default(),
             held: Vec::new(),
             pressed: Vec::new(),
+            before: Vec::new(),
             mouse: Mouse::default(),
             last_frame: None,
             accumulator: 0.0,
@@ -228,8 +250,12 @@ impl App {
     /// The input for the next tick, from the trace or the devices.
     fn next_input(&mut self) -> InputFrame {
         if let Some(trace) = &mut self.replay {
+            let lead = self.simulation.lead_mut();
+            self.before.clear();
+            self.before.extend_from_slice(lead.parameters());
             // Made for this definition, so its parameters always apply.
-            let next = trace.next_tick(self.simulation.lead_mut());
+            let next = trace.next_tick(lead);
+            record_changes(&mut self.recorder, lead, &self.before);
             return next.ok().flatten().unwrap_or(InputFrame::NEUTRAL);
         }
         self.press_parameters();
