@@ -18,7 +18,10 @@ use super::renderer::Renderer;
 use super::scene::Scene;
 use super::simulation::Simulation;
 use crate::fk::ModelPose;
-use crate::machine::{InputFrame, LoadErrors, Trace, TraceError, TracePlayer, TraceRecorder};
+use crate::machine::{
+    Controller, InputFrame, LoadErrors, ParameterKind, Trace, TraceError, TracePlayer,
+    TraceRecorder,
+};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
@@ -88,7 +91,9 @@ pub fn run(options: PlayOptions) -> Result<(), PlayError> {
     let names = simulation.bindings().button_names();
     let tick_rate = simulation.definition().tick_rate();
     let replay = match &options.replay {
-        Some(path) => Some(Trace::load(path)?.player(&names, tick_rate)?),
+        Some(path) => Some(
+            Trace::load(path)?.player_for(simulation.definition(), &path.display().to_string())?,
+        ),
         None => None,
     };
     let recorder = TraceRecorder::new(&names, tick_rate.round() as u32);
@@ -99,6 +104,21 @@ pub fn run(options: PlayOptions) -> Result<(), PlayError> {
         .run_app(&mut app)
         .map_err(|e| PlayError::NoDisplay(e.to_string()))?;
     app.finish()
+}
+
+/// Records the game's parameters that changed from `before` (a value set,
+/// a trigger fired) for the next recorded tick.
+fn record_changes(recorder: &mut TraceRecorder, lead: &Controller, before: &[f32]) {
+    let def = lead.definition();
+    for ((p, &now), &was) in def.parameters().iter().zip(lead.parameters()).zip(before) {
+        if !p.source.is_game() || now.to_bits() == was.to_bits() {
+            continue;
+        }
+        match p.source.kind() {
+            ParameterKind::Trigger => recorder.fire(&p.name),
+            _ => recorder.set_param(&p.name, now),
+        }
+    }
 }
 
 /// The window's GPU side, created once the event loop is running.
@@ -131,6 +151,12 @@ struct App {
     scene: Scene,
     scratch: ModelPose,
     held: Vec<String>,
+    /// Whether each parameter binding was down at the last tick, so that a
+    /// press acts once.
+    pressed: Vec<bool>,
+    /// The parameter values before a replayed tick set its own, so that
+    /// `--record` keeps what the trace changed.
+    before: Vec<f32>,
     mouse: Mouse,
     last_frame: Option<Instant>,
     accumulator: f64,
@@ -175,6 +201,8 @@ impl App {
             recorder,
             scene: Scene::default(),
             held: Vec::new(),
+            pressed: Vec::new(),
+            before: Vec::new(),
             mouse: Mouse::default(),
             last_frame: None,
             accumulator: 0.0,
@@ -222,8 +250,15 @@ impl App {
     /// The input for the next tick, from the trace or the devices.
     fn next_input(&mut self) -> InputFrame {
         if let Some(trace) = &mut self.replay {
-            return trace.next().unwrap_or(InputFrame::NEUTRAL);
+            let lead = self.simulation.lead_mut();
+            self.before.clear();
+            self.before.extend_from_slice(lead.parameters());
+            // Made for this definition, so its parameters always apply.
+            let next = trace.next_tick(lead);
+            record_changes(&mut self.recorder, lead, &self.before);
+            return next.ok().flatten().unwrap_or(InputFrame::NEUTRAL);
         }
+        self.press_parameters();
         let lens = self.camera.lens;
         input::input_frame(
             self.simulation.bindings(),
@@ -231,6 +266,35 @@ impl App {
             self.pads.state(),
             |s| lens.screen_to_world_stick(s),
         )
+    }
+
+    /// Fires the triggers and flips the bools whose keys or gamepad buttons
+    /// went down since the last tick, on the simulation and in the
+    /// recording.
+    fn press_parameters(&mut self) {
+        let count = self.simulation.bindings().parameters.len();
+        self.pressed.resize(count, false);
+        for k in 0..count {
+            let binding = &self.simulation.bindings().parameters[k];
+            let pad = self.pads.state();
+            let down = binding.pressed(
+                |key| self.held.iter().any(|h| h == key),
+                |button| pad.is_some_and(|p| p.held(button)),
+            );
+            if down && !self.pressed[k] {
+                let (name, index) = (binding.name.clone(), binding.parameter);
+                let lead = self.simulation.lead_mut();
+                if lead.fire_trigger(name.as_str()).is_ok() {
+                    self.recorder.fire(&name);
+                } else {
+                    let on = lead.parameters()[index] < 0.5;
+                    if lead.set_bool(name.as_str(), on).is_ok() {
+                        self.recorder.set_param(&name, f32::from(u8::from(on)));
+                    }
+                }
+            }
+            self.pressed[k] = down;
+        }
     }
 
     /// Runs the ticks this frame owes; returns the interpolation fraction.

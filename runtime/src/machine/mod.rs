@@ -26,8 +26,9 @@
 //! * **Controller** — one character running a definition ([`Controller`]).
 //! * **Tick** — one fixed simulation step (1/60 s unless the file says
 //!   otherwise); [`Controller::tick`] advances exactly one.
-//! * **Parameter** — a number derived from input each tick (stick magnitude,
-//!   stick angle from the facing, a button) that conditions compare.
+//! * **Parameter** — a value conditions read: derived from input each tick
+//!   (stick magnitude, stick angle from the facing, a button), or set by
+//!   the game between ticks (a float, a bool, a trigger; [`params`]).
 //! * **Condition** — when a transition fires: comparisons, `Held`,
 //!   `StateTime`, `ClipEnded`, combined with `And`, `Or`, `Not`.
 //! * **Search** — picking the source frame (within the look-ahead) and the
@@ -58,6 +59,7 @@
 //!   `foot_lock`, `events`, `hash`.
 //!
 //! Around them: [`input`] and [`bindings`] (what a player presses),
+//! [`params`] (what the game sets: floats, bools, triggers),
 //! [`trace`] (recorded input), [`replay`] and [`replay_figures`] (foot
 //! skating in and out of blends, response delay and knee rates of a
 //! replay).
@@ -68,6 +70,7 @@ mod builder;
 mod definition;
 pub mod input;
 pub mod load;
+pub mod params;
 pub mod replay;
 pub mod replay_figures;
 mod tick;
@@ -99,5 +102,6 @@ pub use hash::PoseHash;
 pub use input::{Buttons, InputFrame};
 pub use markers::{FOOTSTEP_LEFT, FOOTSTEP_RIGHT};
 pub use notify::Notify;
+pub use params::{BoolParam, FloatParam, ParamError, ParamKey, ParameterKind, TriggerParam};
 pub use search::{Choice, SearchWindow, min_self_jump};
 pub use trace::{Trace, TraceError, TracePlayer, TraceRecorder};
