@@ -332,8 +332,14 @@ mod tests {
     use crate::machine::clips::clip_data;
     use std::path::Path;
 
+    /// A looping walk whose last frame is its first pose again (moved on by
+    /// the cycle's travel), so that the loop neither jumps nor turns.
     fn walk(frames: usize) -> ClipData {
-        let clip = crate::synthetic::walk(frames, 1.2, 0.3, 0.0, 0.4);
+        let mut clip = crate::synthetic::walk(frames, 1.2, 0.3, 0.0, 0.4);
+        let first = clip.rotations(0).to_vec();
+        clip.rotations_mut(frames - 1).copy_from_slice(&first);
+        let height = clip.root_position(0).y;
+        clip.root_positions_mut()[frames - 1].y = height;
         clip_data("walk", Path::new("walk.bvh"), clip, true)
     }
 
