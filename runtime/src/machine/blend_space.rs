@@ -183,7 +183,9 @@ impl BlendSpace {
         }
         let (m, x) = (&self.members, at.x);
         let last = m.len() - 1;
-        if !(x > m[0].position.x) {
+        // At or before the first clip, and for a position that is not a
+        // number.
+        if x.is_nan() || x <= m[0].position.x {
             return Weights::only(0);
         }
         if x >= m[last].position.x {
@@ -222,7 +224,7 @@ impl BlendSpace {
     /// smoothing halflife.
     #[must_use]
     pub fn follow(&self, position: Vec2, target: Vec2, dt: f32) -> Vec2 {
-        if !(self.smoothing > 0.0) || !position.is_finite() {
+        if self.smoothing <= 0.0 || self.smoothing.is_nan() || !position.is_finite() {
             return target;
         }
         let keep = (-dt / self.smoothing).exp2();
