@@ -9,6 +9,7 @@ use super::clip_source::ClipSource;
 use super::condition::Condition;
 use super::diagnostics::LoadErrors;
 use super::load::LoadOptions;
+use super::overlay::Overlay;
 use crate::blend::InertializeConfig;
 use crate::clip::Clip;
 use crate::root_frame::RootFrame;
@@ -257,6 +258,8 @@ pub struct Definition {
     pub(super) matrix_spreads: Vec<f32>,
     /// Foot locking, if the file turns it on.
     pub(super) foot_locking: Option<FootLocking>,
+    /// The animation layers over the base graph, bottom first.
+    pub(super) overlays: Vec<Overlay>,
 }
 
 /// One locked foot: its leg's joints, toe up to hip.
@@ -445,6 +448,13 @@ impl Definition {
     #[must_use]
     pub fn foot_locking(&self) -> Option<&FootLocking> {
         self.foot_locking.as_ref()
+    }
+
+    /// The animation layers (`layers:`) over the base graph, in the order
+    /// they blend (see [`crate::machine::overlay`]).
+    #[must_use]
+    pub fn overlays(&self) -> &[Overlay] {
+        &self.overlays
     }
 
     /// Sets every transition's wait penalty (cost per second waited, in

@@ -35,6 +35,9 @@
 //!   wait penalty (`search`).
 //! * **Layer** — a clip playing under a placement on the floor; crossfades
 //!   stack layers (`layer`).
+//! * **Overlay** — an animation layer (`layers:` in a states file): a clip
+//!   or small state machine blended over the base graph inside a bone
+//!   mask, by override or additively ([`overlay`]). Not a `layer`.
 //! * **Placement** — where a clip's root frame is put on the floor; root
 //!   motion and steering move it ([`RootFrame`](crate::root_frame::RootFrame)).
 //! * **Event** — requested, started, finished or interrupted, with frames
@@ -66,6 +69,7 @@ pub mod bindings;
 pub mod blend_space;
 mod builder;
 mod definition;
+pub mod overlay;
 pub mod input;
 pub mod load;
 pub mod replay;
@@ -80,6 +84,7 @@ use load::{
 use tick::{
     condition, controller, events, foot_lock, hash, layer, notify, search, settle, stack, steering,
 };
+pub use tick::overlay_player::OverlayPlayer;
 
 pub use bake::{BakeError, BakeErrorKind, EXTENSION as BAKED_EXTENSION, FORMAT_VERSION, is_baked};
 pub use bindings::Bindings;

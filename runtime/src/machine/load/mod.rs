@@ -18,6 +18,9 @@
 //!   chain above it;
 //! * clip events: named, inside their clip, not named like the footsteps
 //!   the clip's contacts make;
+//! * layers (`layers:`): clips, states, transitions and weights as above;
+//!   mask joints that exist, mask weights in 0..1, no mask reaching the
+//!   root, the hips or a leg (see [`crate::machine::overlay`]);
 //! * states that no chain of transitions reaches from the initial state.
 
 //!
@@ -36,6 +39,7 @@ pub(super) mod diagnostics;
 pub(super) mod foot_contacts;
 pub(super) mod markers;
 pub(super) mod matrices;
+mod overlays;
 pub mod paths;
 pub(super) mod schema;
 pub(super) mod source;
@@ -226,6 +230,7 @@ pub fn load_source_from(
     let parameters = check_parameters(&mut r, &file, &bindings);
     let state_index = NameIndex::of(&file.states);
     let states = check_states(&mut r, &file, &clips, &parameters);
+    let overlays = overlays::check(&mut r, &file, &clips, skeleton.as_deref(), &parameters);
     always_cycles(&mut r, &file, &state_index);
     let initial = find(&mut r, "state", &file.initial, (&file.states, &state_index));
     let transitions = check_transitions(
@@ -267,6 +272,7 @@ pub fn load_source_from(
     let mut transitions: Vec<Transition> = transitions.into_iter().flatten().collect();
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
+    let overlays = overlays.into_iter().map(|o| o.expect("no errors")).collect();
     let matching = file.matching.config();
     check_matrix_budget(
         path,
@@ -302,6 +308,7 @@ pub fn load_source_from(
         matrix_index,
         matrix_spreads,
         foot_locking,
+        overlays,
     })
 }
 

@@ -60,6 +60,10 @@ pub struct ControllerFile {
     pub parameters: Named<ParameterDef>,
     /// The states, by name.
     pub states: Named<StateDef>,
+    /// Animation layers played over the base graph's pose, bottom first
+    /// (see [`crate::machine::overlay`]).
+    #[serde(default)]
+    pub layers: Vec<LayerDef>,
     /// The transitions between states.
     #[serde(default)]
     pub transitions: Vec<TransitionDef>,
@@ -237,6 +241,113 @@ fn one_f32() -> Spanned<f32> {
 
 fn yes() -> bool {
     true
+}
+
+/// One animation layer over the base graph: a clip, or a small state
+/// machine of clips, blended onto the base pose inside a bone mask.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayerDef {
+    /// Its name, as `check` and the docs show it.
+    pub name: Spanned<String>,
+    /// The one clip it plays; a layer names a `clip` or has `states`.
+    #[serde(default)]
+    pub clip: Option<Spanned<String>>,
+    /// Its own states, by name, instead of one clip.
+    #[serde(default)]
+    pub states: Named<LayerStateDef>,
+    /// Transitions between its states.
+    #[serde(default)]
+    pub transitions: Vec<LayerTransitionDef>,
+    /// The state it starts in; left out, its first.
+    #[serde(default)]
+    pub initial: Option<Spanned<String>>,
+    /// How much it shows, from 0 to 1.
+    pub weight: LayerWeightDef,
+    /// The halflife, seconds, with which the shown weight follows `weight`
+    /// (default 0.1), so a button toggling it fades in and out.
+    #[serde(default = "default_smoothing")]
+    pub smoothing: Spanned<f32>,
+    /// The joints it moves.
+    pub mask: MaskDef,
+    /// How it blends onto the pose under it.
+    pub mode: LayerMode,
+    /// An additive layer's reference: the named clip's first frame; left
+    /// out, each of the layer's clips' own first frame.
+    #[serde(default)]
+    pub reference: Option<Spanned<String>>,
+}
+
+/// A layer's weight: a parameter's value (clamped to 0..1) or a constant.
+#[derive(Debug, Clone, Deserialize)]
+pub enum LayerWeightDef {
+    /// The named parameter's value.
+    Parameter(Spanned<String>),
+    /// A constant in 0..1.
+    Constant(Spanned<f32>),
+}
+
+/// How a layer blends onto the pose under it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+pub enum LayerMode {
+    /// Replaces the masked joints' rotations (and translations), by weight.
+    Override,
+    /// Adds the clip's difference from its reference pose, by weight.
+    Additive,
+}
+
+/// A bone mask: subtrees in, subtrees out, then single joints' weights.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaskDef {
+    /// Joints whose whole subtree the layer moves at weight 1.
+    #[serde(default)]
+    pub include: Vec<Spanned<String>>,
+    /// Joints whose whole subtree it leaves alone (after `include`).
+    #[serde(default)]
+    pub exclude: Vec<Spanned<String>>,
+    /// Single joints' weights in 0..1, last: `{"Spine": 0.5}`.
+    #[serde(default)]
+    pub weights: Named<Spanned<f32>>,
+}
+
+/// One state of a layer.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayerStateDef {
+    /// The clip it plays.
+    pub clip: Spanned<String>,
+    /// Playback speed (1 = as recorded).
+    #[serde(default = "one_f32")]
+    pub speed: Spanned<f32>,
+}
+
+/// A transition between two states of a layer. Taken as soon as its
+/// condition holds: layers do not search.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayerTransitionDef {
+    /// The source state, or `"*"` for any state but the target.
+    pub from: Spanned<String>,
+    /// The target state.
+    pub to: Spanned<String>,
+    /// When it fires.
+    pub when: ConditionDef,
+    /// `Cut` or `Crossfade(duration: s)`; left out, a crossfade of 0.2 s.
+    #[serde(default)]
+    pub blend: Option<LayerBlendDef>,
+}
+
+/// How a layer moves between its states.
+#[derive(Debug, Clone, Deserialize)]
+pub enum LayerBlendDef {
+    /// Switch at once.
+    Cut,
+    /// Both play while the weight moves from source to target.
+    Crossfade {
+        /// Seconds the fade lasts.
+        duration: Spanned<f32>,
+    },
 }
 
 /// One transition.

@@ -17,6 +17,9 @@
 //!           cut, push a crossfade layer, or restart the settling blend
 //!           (inertialization or dead blending, see [`crate::machine::settle`])
 //!        ─▶ blend done? ("finished")
+//!        ─▶ animation layers (`layers:`) play and blend onto a copy of the
+//!           base pose, inside their masks (see [`crate::machine::overlay`])
+//!        ─▶ foot locks, on the layered pose
 //! ```
 //!
 //! **A transition requested while another blends.** Transitions are always
@@ -54,6 +57,7 @@ use crate::machine::events::{Event, EventKind};
 use crate::machine::foot_lock::{FootChange, FootLocker};
 use crate::machine::input::{InputFrame, apply_dead_zone};
 use crate::machine::layer::{Layer, write_neighbour_pose};
+use crate::machine::OverlayPlayer;
 use crate::machine::notify::{Notify, covered, crossings, leading_layer};
 use crate::machine::search::{SearchWindow, min_self_jump};
 use crate::machine::settle::Settler;
@@ -167,6 +171,15 @@ pub struct Controller {
     notifies: Vec<Notify>,
     /// The root frame's motion over the last tick, in the frame it left.
     root_motion: RootFrame,
+    /// The animation layers (`layers:`) as they play.
+    overlays: Vec<OverlayPlayer>,
+    /// The base pose with the animation layers on it: what foot locking
+    /// takes (and, without it, what leaves the tick). `pose` stays the
+    /// base's, for the blends.
+    layered: Pose,
+    /// An overlay's clip poses (now, and the state fading out), before
+    /// they are blended on.
+    overlay_poses: [Pose; 2],
 }
 
 /// What a blend-space state is playing now: where on its axis, and each of
@@ -241,12 +254,20 @@ impl Controller {
             foot_events: Vec::with_capacity(EVENT_CAPACITY),
             notifies: Vec::with_capacity(EVENT_CAPACITY),
             root_motion: RootFrame::IDENTITY,
+            overlays: def
+                .overlays
+                .iter()
+                .map(|o| OverlayPlayer::new(o, &vec![0.0; def.parameters.len()]))
+                .collect(),
+            layered: Pose::identity(n),
+            overlay_poses: [Pose::identity(n), Pose::identity(n)],
             def,
         };
         let [m0, m1] = &mut controller.members;
         write_layer(&controller.def, &layer, (m0, m1), &mut controller.pose);
         controller.previous.clone_from(&controller.pose);
         controller.output.clone_from(&controller.pose);
+        controller.layered.clone_from(&controller.pose);
         controller
     }
 
@@ -277,6 +298,7 @@ impl Controller {
             self.start_transition(&def, pending.event);
         }
         self.check_finished();
+        self.apply_overlays(&def);
         self.lock_feet(&def);
         self.root_motion = before.relative(&self.root_frame());
         self.state_time += def.dt();
@@ -307,7 +329,12 @@ impl Controller {
         }
         // Exactly where asked, whatever the rounding of `by`.
         self.layers[self.layer_count - 1].placement = to;
-        for pose in [&mut self.pose, &mut self.previous, &mut self.output] {
+        for pose in [
+            &mut self.pose,
+            &mut self.previous,
+            &mut self.output,
+            &mut self.layered,
+        ] {
             pose.move_rigidly(&by);
         }
         self.source_motion.move_rigidly(&by);
@@ -337,20 +364,40 @@ impl Controller {
     }
 
     /// The pose on screen: local joint transforms, with the root's world
-    /// position and orientation, and the feet's locks applied.
+    /// position and orientation, the animation layers and the feet's locks
+    /// applied.
     #[must_use]
     pub fn pose(&self) -> &Pose {
         if self.def.foot_locking.is_some() {
             &self.output
         } else {
-            &self.pose
+            self.layered_pose()
         }
     }
 
-    /// The pose of the blends alone, before foot locking: what the seam
-    /// figures of a transition measure (a blend's quality), while
-    /// [`Controller::pose`] is what is shown. The same as `pose` without
-    /// foot locking.
+    /// The base pose with the animation layers (`layers:`) on it, before
+    /// foot locking; the base pose itself when there are none.
+    #[must_use]
+    pub fn layered_pose(&self) -> &Pose {
+        if self.overlays.is_empty() {
+            &self.pose
+        } else {
+            &self.layered
+        }
+    }
+
+    /// The animation layers (`layers:`) as they play, in the definition's
+    /// order: each one's state and shown weight.
+    #[must_use]
+    pub fn overlays(&self) -> &[OverlayPlayer] {
+        &self.overlays
+    }
+
+    /// The pose of the base graph's blends alone, before the animation
+    /// layers and foot locking: what the seam figures of a transition
+    /// measure (a blend's quality), and what transitions and the
+    /// inertializer blend from, while [`Controller::pose`] is what is
+    /// shown. The same as `pose` without layers or foot locking.
     #[must_use]
     pub fn blended_pose(&self) -> &Pose {
         &self.pose
@@ -575,11 +622,26 @@ impl Controller {
                 &self.target_motion,
                 &mut self.pose,
             );
+            self.layered.copy_from(&self.pose);
         } else {
             let [m0, m1] = &mut self.members;
             write_layer(&def, &layer, (m0, m1), &mut self.pose);
             self.previous.copy_from(&self.pose);
             self.output.copy_from(&self.pose);
+        }
+    }
+
+    /// Plays the animation layers one tick and blends them, in order, onto
+    /// the base pose, into `layered`.
+    fn apply_overlays(&mut self, def: &Definition) {
+        if def.overlays.is_empty() {
+            return;
+        }
+        self.layered.copy_from(&self.pose);
+        let [now, before] = &mut self.overlay_poses;
+        for (player, overlay) in self.overlays.iter_mut().zip(&def.overlays) {
+            player.advance(def, overlay, &self.parameters);
+            player.apply(def, overlay, &mut self.layered, [now, before]);
         }
     }
 
@@ -594,10 +656,15 @@ impl Controller {
             return;
         };
         let top = *self.top();
+        let animated = if self.overlays.is_empty() {
+            &self.pose
+        } else {
+            &self.layered
+        };
         self.foot_locker.apply(
             settings,
             &def.skeleton,
-            &self.pose,
+            animated,
             |k| settings.contact(top.clip, top.time, k),
             def.dt() as f32,
             &mut self.output,

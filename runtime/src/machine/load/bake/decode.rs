@@ -7,6 +7,7 @@
 //! ranges a states file is held to. What passes cannot make the tick panic.
 
 use super::format::{
+    OverlayRecord,
     Baked, BindingsRecord, BlendRecord, ButtonRecord, ClipRecord, FootLockingRecord, MatrixRecord,
     Node, SkeletonData, SourceRecord, StickRecord, TransitionRecord,
 };
@@ -21,6 +22,9 @@ use crate::machine::definition::{
     State, Transition,
 };
 use crate::machine::input::Buttons;
+use crate::machine::overlay::{
+    Mask, Overlay, OverlayMode, OverlayState, OverlayTransition, OverlayWeight, additive_clip,
+};
 use crate::machine::load::{MAX_CLIP_FRAMES, SPEEDS, TICK_RATES};
 use crate::root_frame::RootFrame;
 use crate::rotation::Axis;
@@ -84,6 +88,11 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
         .foot_locking
         .map(|f| foot_locking(f, &skeleton, &clips))
         .transpose()?;
+    let overlays = b
+        .overlays
+        .into_iter()
+        .map(|o| overlay(o, &clips, parameters.len()))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(Definition {
         path: path.to_path_buf(),
         tick_rate: b.tick_rate,
@@ -100,6 +109,85 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
         matrix_index: b.matrix_index,
         matrix_spreads: b.matrix_spreads,
         foot_locking,
+        overlays,
+    })
+}
+
+/// An animation layer, checked: states, clips and parameters in range,
+/// weights in 0..1; its additive clips made again.
+fn overlay(o: OverlayRecord, clips: &[ClipData], parameters: usize) -> Result<Overlay, Invalid> {
+    let unit = |w: f32| (0.0..=1.0).contains(&w);
+    let what = |m: &str| format!("layer {}: {m}", o.name);
+    ensure(!o.states.is_empty(), || what("it has no states"))?;
+    let reference = o
+        .reference
+        .map(|c| in_range(c, clips.len(), "a layer's reference clip"))
+        .transpose()?;
+    let states = o
+        .states
+        .into_iter()
+        .map(|(name, clip, speed)| {
+            let clip = in_range(clip, clips.len(), "a layer's clip")?;
+            ensure(SPEEDS.contains(&speed), || what("a state's speed is out of range"))?;
+            let additive = o.additive.then(|| {
+                let from = &clips[reference.unwrap_or(clip)].clip;
+                additive_clip(&clips[clip].clip, &from.pose(0))
+            });
+            Ok(OverlayState {
+                name,
+                clip,
+                speed,
+                additive,
+            })
+        })
+        .collect::<Result<Vec<_>, Invalid>>()?;
+    let transitions = o
+        .transitions
+        .into_iter()
+        .map(|t| {
+            if let Some(from) = t.from {
+                in_range(from, states.len(), "a layer transition's source")?;
+            }
+            ensure(t.duration.is_finite() && t.duration >= 0.0, || {
+                what("a transition's duration is negative")
+            })?;
+            Ok(OverlayTransition {
+                from: t.from,
+                to: in_range(t.to, states.len(), "a layer transition's target")?,
+                condition: condition(&t.condition, parameters)?,
+                duration: t.duration,
+            })
+        })
+        .collect::<Result<Vec<_>, Invalid>>()?;
+    let weight = match o.parameter {
+        Some(p) => OverlayWeight::Parameter(in_range(p, parameters, "a layer's parameter")?),
+        None => {
+            ensure(unit(o.constant), || what("its weight is out of 0..1"))?;
+            OverlayWeight::Constant(o.constant)
+        }
+    };
+    let joints = clips[0].clip.joint_count();
+    ensure(o.mask.len() == joints && o.mask.iter().all(|&w| unit(w)), || {
+        what("its mask does not hold a weight in 0..1 per joint")
+    })?;
+    ensure(o.mask[0] == 0.0, || what("its mask reaches the root"))?;
+    ensure(o.smoothing.is_finite() && o.smoothing >= 0.0, || {
+        what("its smoothing is negative")
+    })?;
+    Ok(Overlay {
+        name: o.name,
+        initial: in_range(o.initial, states.len(), "a layer's initial state")?,
+        states,
+        transitions,
+        weight,
+        smoothing: o.smoothing,
+        mask: Mask::new(o.mask),
+        mode: if o.additive {
+            OverlayMode::Additive
+        } else {
+            OverlayMode::Override
+        },
+        reference,
     })
 }
 

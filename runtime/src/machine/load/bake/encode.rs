@@ -2,7 +2,7 @@
 
 use super::format::{
     Baked, BindingsRecord, BlendRecord, BlendSpaceRecord, ButtonRecord, ClipRecord,
-    FootLockingRecord, FootRecord, MarkerRecord, MatrixRecord, MemberRecord, Node, Packed,
+    FootLockingRecord, FootRecord, MarkerRecord, MatrixRecord, MemberRecord, Node, OverlayRecord, OverlayTransitionRecord, Packed,
     ParameterRecord, SkeletonData, SourceRecord, StateRecord, StickRecord, TransitionRecord,
 };
 use crate::machine::bindings::{Bindings, ButtonInput, StickSource};
@@ -11,6 +11,7 @@ use crate::machine::condition::{Compare, Condition};
 use crate::machine::definition::{
     BlendSpec, ClipData, Definition, FootLocking, ParameterSource, Transition,
 };
+use crate::machine::overlay::{Overlay, OverlayMode, OverlayWeight};
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::{Channel, Skeleton};
 
@@ -69,6 +70,43 @@ pub(super) fn baked(def: &Definition) -> Baked {
         matrix_index: def.matrix_index.clone(),
         matrix_spreads: def.matrix_spreads.clone(),
         foot_locking: def.foot_locking.as_ref().map(foot_locking),
+        overlays: def.overlays.iter().map(overlay).collect(),
+    }
+}
+
+fn overlay(o: &Overlay) -> OverlayRecord {
+    let (parameter, constant) = match o.weight {
+        OverlayWeight::Parameter(p) => (Some(p), 0.0),
+        OverlayWeight::Constant(w) => (None, w),
+    };
+    OverlayRecord {
+        name: o.name.clone(),
+        states: o
+            .states
+            .iter()
+            .map(|s| (s.name.clone(), s.clip, s.speed))
+            .collect(),
+        transitions: o
+            .transitions
+            .iter()
+            .map(|t| {
+                let mut condition = Vec::new();
+                postfix(&t.condition, &mut condition);
+                OverlayTransitionRecord {
+                    from: t.from,
+                    to: t.to,
+                    condition,
+                    duration: t.duration,
+                }
+            })
+            .collect(),
+        initial: o.initial,
+        parameter,
+        constant,
+        smoothing: o.smoothing,
+        mask: o.mask.weights.clone(),
+        additive: o.mode == OverlayMode::Additive,
+        reference: o.reference,
     }
 }
 

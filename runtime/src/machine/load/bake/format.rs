@@ -33,6 +33,34 @@ pub(super) struct Baked {
     pub matrix_index: Vec<Option<usize>>,
     pub matrix_spreads: Vec<f32>,
     pub foot_locking: Option<FootLockingRecord>,
+    pub overlays: Vec<OverlayRecord>,
+}
+
+/// An animation layer (`layers:`). Additive clips are not stored: decoding
+/// makes them again from the clips and the reference, with the same bits.
+#[derive(Debug, Serialize, Deserialize)]
+pub(super) struct OverlayRecord {
+    pub name: String,
+    /// Name, clip, speed per state.
+    pub states: Vec<(String, usize, f32)>,
+    pub transitions: Vec<OverlayTransitionRecord>,
+    pub initial: usize,
+    /// `Some(parameter)` or the constant in `constant`.
+    pub parameter: Option<usize>,
+    pub constant: f32,
+    pub smoothing: f32,
+    pub mask: Vec<f32>,
+    pub additive: bool,
+    pub reference: Option<usize>,
+}
+
+/// A transition between a layer's states.
+#[derive(Debug, Serialize, Deserialize)]
+pub(super) struct OverlayTransitionRecord {
+    pub from: Option<usize>,
+    pub to: usize,
+    pub condition: Vec<Node>,
+    pub duration: f32,
 }
 
 /// The controller's skeleton. Channels are coded 0–2 for X, Y, Z position
