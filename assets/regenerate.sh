@@ -7,7 +7,9 @@
 set -e
 cd "$(dirname "$0")/.."
 synth() { cargo run --quiet --release -- synth "$@"; }
-for gait in idle walk run; do
+# wave: the right hand waving over a standing body, for the wave layer of
+# states/locomotion_wave.ron.
+for gait in idle walk run wave; do
     synth --gait "$gait" -o "assets/$gait.bvh" --preview "docs/$gait.png"
 done
 # Walking round a circle of 1.9 m radius, in 8 cycles: loops in place.

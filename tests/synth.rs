@@ -237,6 +237,13 @@ fn asset_recipes() -> Vec<(&'static str, Gait, Option<f64>, ClipOptions)> {
             ClipOptions::straight(Gait::Walk),
         ),
         ("run.bvh", Gait::Run, None, ClipOptions::straight(Gait::Run)),
+        // The upper-body gesture of the wave layer (states/locomotion_wave.ron).
+        (
+            "wave.bvh",
+            Gait::Wave,
+            None,
+            ClipOptions::straight(Gait::Wave),
+        ),
         ("walk_turn_left.bvh", Gait::Walk, None, turn(360.0)),
         ("walk_turn_right.bvh", Gait::Walk, None, turn(-360.0)),
         // The blend space's slower walk and its jog.

@@ -36,8 +36,8 @@ pub struct Args {
 
 /// Generates the clip and writes it (and the preview, if asked).
 pub fn run(args: Args) -> Result<(), CliError> {
-    if args.gait == Gait::Idle && args.speed.is_some_and(|s| s != 0.0) {
-        return Err(CliError::Usage("idle has no speed".to_owned()));
+    if matches!(args.gait, Gait::Idle | Gait::Wave) && args.speed.is_some_and(|s| s != 0.0) {
+        return Err(CliError::Usage(format!("{:?} has no speed", args.gait).to_lowercase()));
     }
     clip_output::check(&args.output)?;
     let params =

@@ -12,6 +12,11 @@
 //! All curves are sums of sinusoids in φ, so every one of them loops.
 
 use super::gait::{Gait, GaitParams, IDLE_BREATHS};
+
+/// Breaths per loop of a standing gait: idle's 8 s hold two, wave's 4 s one.
+fn breaths(gait: Gait) -> f64 {
+    if gait == Gait::Wave { 1.0 } else { IDLE_BREATHS }
+}
 use glam::{DVec3, Quat};
 use std::f64::consts::TAU;
 
@@ -20,7 +25,7 @@ fn mid_stance(params: &GaitParams) -> f64 {
     match params.gait {
         Gait::Walk => 0.3,
         Gait::Run => 0.5 * params.stance,
-        Gait::Idle => 0.25,
+        Gait::Idle | Gait::Wave => 0.25,
     }
 }
 
@@ -45,7 +50,7 @@ pub fn pelvis_offset(params: &GaitParams, phase: f64) -> DVec3 {
                 -surge * (2.0 * TAU * (phase - mid)).sin(),
             )
         }
-        Gait::Idle => DVec3::new(
+        Gait::Idle | Gait::Wave => DVec3::new(
             sway * (TAU * phase).sin(),
             bob * (2.0 * TAU * (phase - mid)).cos(),
             0.004 * (TAU * phase + 1.0).sin(),
@@ -69,7 +74,7 @@ pub fn pelvis_rotation(params: &GaitParams, phase: f64) -> Quat {
                 f64::from(params.pelvis_drop) * (TAU * (phase - drop_peak)).cos(),
             )
         }
-        Gait::Idle => (
+        Gait::Idle | Gait::Wave => (
             f64::from(params.pelvis_rotation) * (TAU * phase).sin(),
             f64::from(params.pelvis_drop) * (TAU * phase).sin(),
         ),
@@ -83,7 +88,7 @@ pub fn pelvis_rotation(params: &GaitParams, phase: f64) -> Quat {
 /// A breathing cycle in [−1, 1]: inhaling while rising (idle only).
 fn breath(params: &GaitParams, phase: f64) -> f32 {
     match params.gait {
-        Gait::Idle => (TAU * IDLE_BREATHS * phase).sin() as f32,
+        Gait::Idle | Gait::Wave => (TAU * breaths(params.gait) * phase).sin() as f32,
         Gait::Walk | Gait::Run => 0.0,
     }
 }
@@ -94,7 +99,7 @@ fn breath(params: &GaitParams, phase: f64) -> f32 {
 pub fn thorax_rotation(params: &GaitParams, phase: f64) -> Quat {
     let yaw = match params.gait {
         Gait::Walk | Gait::Run => f64::from(params.thorax_rotation) * (TAU * (phase - 0.02)).cos(),
-        Gait::Idle => f64::from(params.thorax_rotation) * (TAU * phase + 2.0).sin(),
+        Gait::Idle | Gait::Wave => f64::from(params.thorax_rotation) * (TAU * phase + 2.0).sin(),
     };
     let lean = params.trunk_lean - 1.5f32.to_radians() * breath(params, phase);
     Quat::from_rotation_y(yaw as f32) * Quat::from_rotation_x(lean)
@@ -106,7 +111,7 @@ pub fn thorax_rotation(params: &GaitParams, phase: f64) -> Quat {
 pub fn head_rotation(params: &GaitParams, phase: f64) -> Quat {
     match params.gait {
         Gait::Walk | Gait::Run => Quat::from_rotation_x(2f32.to_radians()),
-        Gait::Idle => {
+        Gait::Idle | Gait::Wave => {
             Quat::from_rotation_y(4f32.to_radians() * (TAU * phase + 1.3).sin() as f32)
                 * Quat::from_rotation_x(
                     2f32.to_radians() + 1f32.to_radians() * (2.0 * TAU * phase).sin() as f32,
@@ -136,12 +141,12 @@ pub fn arm_angles(params: &GaitParams, phase: f64, left: bool) -> ArmAngles {
     let forward_at = if left { 0.5 } else { 0.0 } + 0.03;
     let swing = match params.gait {
         Gait::Walk | Gait::Run => (TAU * (phase - forward_at)).cos() as f32,
-        Gait::Idle => (TAU * phase + if left { 0.0 } else { 0.7 }).sin() as f32,
+        Gait::Idle | Gait::Wave => (TAU * phase + if left { 0.0 } else { 0.7 }).sin() as f32,
     };
     let breath = breath(params, phase);
     let elevation = match params.gait {
         Gait::Run => 4f32.to_radians(),
-        Gait::Walk | Gait::Idle => 0.0,
+        Gait::Walk | Gait::Idle | Gait::Wave => 0.0,
     };
     ArmAngles {
         shoulder: params.arm_mean + params.arm_swing * swing,

@@ -22,6 +22,9 @@ pub enum Gait {
     Walk,
     /// Running, about 3.5 m/s by default.
     Run,
+    /// Standing as in idle, the right hand raised and waving (2 Hz): an
+    /// upper-body gesture for an animation layer over locomotion.
+    Wave,
 }
 
 impl Gait {
@@ -29,7 +32,7 @@ impl Gait {
     #[must_use]
     pub fn default_speed(self) -> f64 {
         match self {
-            Gait::Idle => 0.0,
+            Gait::Idle | Gait::Wave => 0.0,
             Gait::Walk => WALK_SPEED,
             Gait::Run => RUN_SPEED,
         }
@@ -40,7 +43,7 @@ impl Gait {
     #[must_use]
     pub fn default_cycles(self) -> usize {
         match self {
-            Gait::Idle => 1,
+            Gait::Idle | Gait::Wave => 1,
             Gait::Walk | Gait::Run => 2,
         }
     }
@@ -49,7 +52,7 @@ impl Gait {
     #[must_use]
     pub fn speed_range(self) -> (f64, f64) {
         match self {
-            Gait::Idle => (0.0, 0.0),
+            Gait::Idle | Gait::Wave => (0.0, 0.0),
             Gait::Walk => (0.6, 2.0),
             Gait::Run => (2.5, 5.0),
         }
@@ -147,6 +150,7 @@ impl GaitParams {
         }
         Ok(match gait {
             Gait::Idle => GaitParams::idle(),
+            Gait::Wave => GaitParams::wave(),
             Gait::Walk => GaitParams::walk(speed),
             Gait::Run => GaitParams::run(speed),
         })
@@ -272,6 +276,18 @@ impl GaitParams {
         }
     }
 
+    /// Standing as in [`GaitParams::idle`] over a loop of [`WAVE_PERIOD`]
+    /// (one breath), the right arm raised for [`WAVE_BEATS`] waves of the
+    /// hand (2 Hz, a brisk greeting).
+    #[must_use]
+    pub fn wave() -> GaitParams {
+        GaitParams {
+            gait: Gait::Wave,
+            cadence: 2.0 * 60.0 / WAVE_PERIOD,
+            ..GaitParams::idle()
+        }
+    }
+
     /// Seconds per cycle before rounding to whole frames: two steps.
     #[must_use]
     pub fn nominal_period(&self) -> f64 {
@@ -286,3 +302,8 @@ pub const DEFAULT_FPS: f64 = 60.0;
 pub const IDLE_PERIOD: f64 = 8.0;
 /// Breaths per idle loop.
 pub const IDLE_BREATHS: f64 = 2.0;
+
+/// The wave loop's length, in seconds.
+pub const WAVE_PERIOD: f64 = 4.0;
+/// Waves of the hand per wave loop.
+pub const WAVE_BEATS: f64 = 8.0;

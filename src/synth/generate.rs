@@ -3,7 +3,8 @@
 use super::SynthError;
 use super::body::{arm_angles, head_rotation, pelvis_offset, pelvis_rotation, thorax_rotation};
 use super::foot::{FootPlan, FootState};
-use super::gait::{DEFAULT_FPS, Gait, GaitParams};
+use super::gait::{DEFAULT_FPS, Gait, GaitParams, WAVE_BEATS};
+use std::f64::consts::TAU;
 use super::humanoid::{HEEL_BACK, HIP_HEIGHT, Joint, SHANK, THIGH, humanoid};
 use super::path::Path;
 use crate::clip::Clip;
@@ -56,7 +57,7 @@ fn start_phase(params: &GaitParams) -> f64 {
     match params.gait {
         Gait::Walk => 0.3,
         Gait::Run => params.stance - 0.05,
-        Gait::Idle => 0.0,
+        Gait::Idle | Gait::Wave => 0.0,
     }
 }
 
@@ -107,7 +108,7 @@ pub fn synthesize(params: &GaitParams, options: &ClipOptions) -> Result<Clip, Sy
         turn: turn / cycles as f64,
     };
     let radius = timing.stride * cycles as f64 / turn.abs();
-    if !turn.is_finite() || (turn != 0.0 && (params.gait == Gait::Idle || radius < MIN_TURN_RADIUS))
+    if !turn.is_finite() || (turn != 0.0 && (matches!(params.gait, Gait::Idle | Gait::Wave) || radius < MIN_TURN_RADIUS))
     {
         return Err(SynthError::Turn { radius });
     }
@@ -170,6 +171,9 @@ fn body_pose(
     for left in [true, false] {
         set_arm(&mut pose, params, phase, left);
     }
+    if params.gait == Gait::Wave {
+        wave_right_arm(&mut pose, phase);
+    }
     for knee in [Joint::LeftLeg, Joint::RightLeg] {
         pose.rotations[knee.index()] = Quat::from_rotation_x(5f32.to_radians());
     }
@@ -212,6 +216,20 @@ fn set_arm(pose: &mut Pose, params: &GaitParams, phase: f64, left: bool) {
     pose.rotations[forearm.index()] =
         Quat::from_rotation_y(-s * a.elbow) * Quat::from_rotation_x(s * FOREARM_PRONATION);
     pose.rotations[hand.index()] = Quat::from_rotation_y(-s * WRIST_FLEXION);
+}
+
+/// The right arm raised for a wave: the upper arm 20° below the horizontal
+/// and a little forward, the forearm up and swinging ±25° in the frontal
+/// plane [`WAVE_BEATS`] times a loop, the hand following it.
+fn wave_right_arm(pose: &mut Pose, phase: f64) {
+    let beat = (TAU * WAVE_BEATS * phase).sin() as f32;
+    pose.rotations[Joint::RightShoulder.index()] = Quat::from_rotation_z(-8f32.to_radians());
+    pose.rotations[Joint::RightArm.index()] =
+        Quat::from_rotation_y(-25f32.to_radians()) * Quat::from_rotation_z(20f32.to_radians());
+    pose.rotations[Joint::RightForeArm.index()] =
+        Quat::from_rotation_z(-(100f32 + 25.0 * beat).to_radians())
+            * Quat::from_rotation_x(-FOREARM_PRONATION);
+    pose.rotations[Joint::RightHand.index()] = Quat::from_rotation_z(-(12.0 * beat).to_radians());
 }
 
 /// Solves one leg onto a foot state: two-bone IK from the hip to the ankle,
