@@ -116,6 +116,7 @@ fn describe(def: &Definition) -> String {
             f.blend_out
         );
     }
+    write_layers(&mut out, def);
     let _ = writeln!(out, "transitions (in evaluation order):");
     for t in def.transitions() {
         let from = t.from.map_or("*", |f| def.states()[f].name.as_str());
@@ -186,5 +187,68 @@ fn blend_text(b: &BlendSpec) -> String {
         BlendSpec::Dead { duration, halflife } => {
             format!("dead blend {duration} s, velocity halflife {halflife} s")
         }
+    }
+}
+
+/// The animation layers (`layers:`): mode, weight, states and mask (the
+/// joints it moves, with their weights where not 1).
+fn write_layers(out: &mut String, def: &Definition) {
+    use clipgraph::machine::overlay::OverlayWeight;
+    if def.overlays().is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "layers (bottom first):");
+    for o in def.overlays() {
+        let weight = match o.weight {
+            OverlayWeight::Parameter(p) => format!("parameter {}", def.parameters()[p].name),
+            OverlayWeight::Constant(w) => format!("constant {w}"),
+        };
+        let reference = o
+            .reference
+            .map(|c| format!(", reference {} frame 0", def.clips()[c].name))
+            .unwrap_or_default();
+        let _ = writeln!(
+            out,
+            "  {:<12} {}, weight {weight} (smoothing {} s){reference}",
+            o.name,
+            o.mode.name(),
+            o.smoothing
+        );
+        for (k, s) in o.states.iter().enumerate() {
+            let initial = if k == o.initial { " (initial)" } else { "" };
+            let clip = &def.clips()[s.clip].name;
+            let _ = writeln!(
+                out,
+                "      state {:<10} clip {clip}, speed {}{initial}",
+                s.name, s.speed
+            );
+        }
+        for t in &o.transitions {
+            let from = t.from.map_or("*", |f| o.states[f].name.as_str());
+            let blend = if t.duration > 0.0 {
+                format!("crossfade {} s", t.duration)
+            } else {
+                "cut".to_owned()
+            };
+            let _ = writeln!(out, "      {from} -> {} {blend}", o.states[t.to].name);
+        }
+        let names: Vec<String> = o
+            .mask
+            .joints
+            .iter()
+            .map(|&j| {
+                let name = &def.skeleton().names[j];
+                match o.mask.weights[j] {
+                    1.0 => name.clone(),
+                    w => format!("{name} ×{w}"),
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "      mask: {} joints: {}",
+            o.mask.joints.len(),
+            names.join(", ")
+        );
     }
 }

@@ -37,7 +37,9 @@ pub struct Args {
 /// Generates the clip and writes it (and the preview, if asked).
 pub fn run(args: Args) -> Result<(), CliError> {
     if matches!(args.gait, Gait::Idle | Gait::Wave) && args.speed.is_some_and(|s| s != 0.0) {
-        return Err(CliError::Usage(format!("{:?} has no speed", args.gait).to_lowercase()));
+        return Err(CliError::Usage(
+            format!("{:?} has no speed", args.gait).to_lowercase(),
+        ));
     }
     clip_output::check(&args.output)?;
     let params =

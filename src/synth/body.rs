@@ -15,7 +15,11 @@ use super::gait::{Gait, GaitParams, IDLE_BREATHS};
 
 /// Breaths per loop of a standing gait: idle's 8 s hold two, wave's 4 s one.
 fn breaths(gait: Gait) -> f64 {
-    if gait == Gait::Wave { 1.0 } else { IDLE_BREATHS }
+    if gait == Gait::Wave {
+        1.0
+    } else {
+        IDLE_BREATHS
+    }
 }
 use glam::{DVec3, Quat};
 use std::f64::consts::TAU;

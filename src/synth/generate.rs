@@ -4,7 +4,6 @@ use super::SynthError;
 use super::body::{arm_angles, head_rotation, pelvis_offset, pelvis_rotation, thorax_rotation};
 use super::foot::{FootPlan, FootState};
 use super::gait::{DEFAULT_FPS, Gait, GaitParams, WAVE_BEATS};
-use std::f64::consts::TAU;
 use super::humanoid::{HEEL_BACK, HIP_HEIGHT, Joint, SHANK, THIGH, humanoid};
 use super::path::Path;
 use crate::clip::Clip;
@@ -13,6 +12,7 @@ use crate::ik::TwoBone;
 use crate::pose::Pose;
 use crate::skeleton::Skeleton;
 use glam::{DVec3, Quat, Vec3};
+use std::f64::consts::TAU;
 use std::sync::Arc;
 
 /// How a clip is laid out in time.
@@ -108,7 +108,9 @@ pub fn synthesize(params: &GaitParams, options: &ClipOptions) -> Result<Clip, Sy
         turn: turn / cycles as f64,
     };
     let radius = timing.stride * cycles as f64 / turn.abs();
-    if !turn.is_finite() || (turn != 0.0 && (matches!(params.gait, Gait::Idle | Gait::Wave) || radius < MIN_TURN_RADIUS))
+    if !turn.is_finite()
+        || (turn != 0.0
+            && (matches!(params.gait, Gait::Idle | Gait::Wave) || radius < MIN_TURN_RADIUS))
     {
         return Err(SynthError::Turn { radius });
     }

@@ -69,9 +69,9 @@ pub mod bindings;
 pub mod blend_space;
 mod builder;
 mod definition;
-pub mod overlay;
 pub mod input;
 pub mod load;
+pub mod overlay;
 pub mod replay;
 pub mod replay_figures;
 mod tick;
@@ -81,10 +81,10 @@ pub use load::paths;
 use load::{
     bake, clip_source, clips, diagnostics, foot_contacts, markers, matrices, schema, source,
 };
+pub use tick::overlay_player::OverlayPlayer;
 use tick::{
     condition, controller, events, foot_lock, hash, layer, notify, search, settle, stack, steering,
 };
-pub use tick::overlay_player::OverlayPlayer;
 
 pub use bake::{BakeError, BakeErrorKind, EXTENSION as BAKED_EXTENSION, FORMAT_VERSION, is_baked};
 pub use bindings::Bindings;

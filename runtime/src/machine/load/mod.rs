@@ -272,7 +272,10 @@ pub fn load_source_from(
     let mut transitions: Vec<Transition> = transitions.into_iter().flatten().collect();
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
-    let overlays = overlays.into_iter().map(|o| o.expect("no errors")).collect();
+    let overlays = overlays
+        .into_iter()
+        .map(|o| o.expect("no errors"))
+        .collect();
     let matching = file.matching.config();
     check_matrix_budget(
         path,

@@ -62,7 +62,12 @@ pub fn check(
             let transitions = check_transitions(r, layer, parameters);
             let initial = match &layer.initial {
                 None => Some(0),
-                Some(name) => find(r, "layer state", name, (&layer.states, &NameIndex::of(&layer.states))),
+                Some(name) => find(
+                    r,
+                    "layer state",
+                    name,
+                    (&layer.states, &NameIndex::of(&layer.states)),
+                ),
             };
             Some(Overlay {
                 name: layer.name.value.clone(),
@@ -121,7 +126,10 @@ fn check_weight(
 fn in_unit(r: &mut Reporter<'_>, what: &str, v: &Spanned<f32>) -> bool {
     let ok = (0.0..=1.0).contains(&v.value);
     if !ok {
-        r.error(v.offset, format!("{what} must be 0 to 1, found {}", v.value));
+        r.error(
+            v.offset,
+            format!("{what} must be 0 to 1, found {}", v.value),
+        );
     }
     ok
 }
@@ -238,7 +246,10 @@ fn check_states(
     let single = [(
         layer.name.clone(),
         crate::machine::schema::LayerStateDef {
-            clip: layer.clip.clone().unwrap_or_else(|| Spanned::bare(String::new())),
+            clip: layer
+                .clip
+                .clone()
+                .unwrap_or_else(|| Spanned::bare(String::new())),
             speed: Spanned::bare(1.0),
         },
     )];
@@ -326,7 +337,10 @@ fn check_transitions(
                     if !ok {
                         r.error(
                             duration.offset,
-                            format!("crossfade duration must be positive, found {}", duration.value),
+                            format!(
+                                "crossfade duration must be positive, found {}",
+                                duration.value
+                            ),
                         );
                     }
                     ok.then_some(duration.value)

@@ -50,6 +50,7 @@
 //! [`Controller::clear_events`]).
 
 use crate::blend::{Crossfade, InertialForm, InertializeConfig, MotionState};
+use crate::machine::OverlayPlayer;
 use crate::machine::condition::Context;
 use crate::machine::definition::{BlendSpec, Definition, ParameterSource};
 use crate::machine::diagnostics::LoadErrors;
@@ -57,7 +58,6 @@ use crate::machine::events::{Event, EventKind};
 use crate::machine::foot_lock::{FootChange, FootLocker};
 use crate::machine::input::{InputFrame, apply_dead_zone};
 use crate::machine::layer::{Layer, write_neighbour_pose};
-use crate::machine::OverlayPlayer;
 use crate::machine::notify::{Notify, covered, crossings, leading_layer};
 use crate::machine::search::{SearchWindow, min_self_jump};
 use crate::machine::settle::Settler;

@@ -102,9 +102,11 @@ impl OverlayPlayer {
             clip_remaining: (last - self.current.time) * def.dt() / f64::from(state.speed),
         };
         let from = self.current.state;
-        let Some(t) = overlay.transitions.iter().find(|t| {
-            t.from.map_or(t.to != from, |f| f == from) && t.condition.holds(&cx)
-        }) else {
+        let Some(t) = overlay
+            .transitions
+            .iter()
+            .find(|t| t.from.map_or(t.to != from, |f| f == from) && t.condition.holds(&cx))
+        else {
             return;
         };
         self.previous = (t.duration > 0.0).then_some(self.current);

@@ -7,9 +7,8 @@
 //! ranges a states file is held to. What passes cannot make the tick panic.
 
 use super::format::{
-    OverlayRecord,
     Baked, BindingsRecord, BlendRecord, ButtonRecord, ClipRecord, FootLockingRecord, MatrixRecord,
-    Node, SkeletonData, SourceRecord, StickRecord, TransitionRecord,
+    Node, OverlayRecord, SkeletonData, SourceRecord, StickRecord, TransitionRecord,
 };
 use crate::blend::{Crossfade, DeadBlend, Inertializer};
 use crate::bvh::MAX_MAGNITUDE;
@@ -22,10 +21,10 @@ use crate::machine::definition::{
     State, Transition,
 };
 use crate::machine::input::Buttons;
+use crate::machine::load::{MAX_CLIP_FRAMES, SPEEDS, TICK_RATES};
 use crate::machine::overlay::{
     Mask, Overlay, OverlayMode, OverlayState, OverlayTransition, OverlayWeight, additive_clip,
 };
-use crate::machine::load::{MAX_CLIP_FRAMES, SPEEDS, TICK_RATES};
 use crate::root_frame::RootFrame;
 use crate::rotation::Axis;
 use crate::similarity::SimilarityMatrix;
@@ -128,7 +127,9 @@ fn overlay(o: OverlayRecord, clips: &[ClipData], parameters: usize) -> Result<Ov
         .into_iter()
         .map(|(name, clip, speed)| {
             let clip = in_range(clip, clips.len(), "a layer's clip")?;
-            ensure(SPEEDS.contains(&speed), || what("a state's speed is out of range"))?;
+            ensure(SPEEDS.contains(&speed), || {
+                what("a state's speed is out of range")
+            })?;
             let additive = o.additive.then(|| {
                 let from = &clips[reference.unwrap_or(clip)].clip;
                 additive_clip(&clips[clip].clip, &from.pose(0))
@@ -167,9 +168,10 @@ fn overlay(o: OverlayRecord, clips: &[ClipData], parameters: usize) -> Result<Ov
         }
     };
     let joints = clips[0].clip.joint_count();
-    ensure(o.mask.len() == joints && o.mask.iter().all(|&w| unit(w)), || {
-        what("its mask does not hold a weight in 0..1 per joint")
-    })?;
+    ensure(
+        o.mask.len() == joints && o.mask.iter().all(|&w| unit(w)),
+        || what("its mask does not hold a weight in 0..1 per joint"),
+    )?;
     ensure(o.mask[0] == 0.0, || what("its mask reaches the root"))?;
     ensure(o.smoothing.is_finite() && o.smoothing >= 0.0, || {
         what("its smoothing is negative")

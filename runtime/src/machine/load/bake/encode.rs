@@ -2,8 +2,9 @@
 
 use super::format::{
     Baked, BindingsRecord, BlendRecord, BlendSpaceRecord, ButtonRecord, ClipRecord,
-    FootLockingRecord, FootRecord, MarkerRecord, MatrixRecord, MemberRecord, Node, OverlayRecord, OverlayTransitionRecord, Packed,
-    ParameterRecord, SkeletonData, SourceRecord, StateRecord, StickRecord, TransitionRecord,
+    FootLockingRecord, FootRecord, MarkerRecord, MatrixRecord, MemberRecord, Node, OverlayRecord,
+    OverlayTransitionRecord, Packed, ParameterRecord, SkeletonData, SourceRecord, StateRecord,
+    StickRecord, TransitionRecord,
 };
 use crate::machine::bindings::{Bindings, ButtonInput, StickSource};
 use crate::machine::blend_space::BlendSpace;
