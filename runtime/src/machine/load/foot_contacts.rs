@@ -139,18 +139,26 @@ fn leg(skeleton: &Skeleton, toe: usize) -> Option<LockedFoot> {
 
 /// Foot locking with every clip's contacts computed.
 #[must_use]
-pub fn prepare(settings: FootSettings, clips: &[ClipData]) -> FootLocking {
+pub fn prepare(settings: FootSettings, clips: &[ClipData], played: &[bool]) -> FootLocking {
     let contacts = clips
         .iter()
         .map(|c| clip_contacts(c, &settings.feet))
         .collect();
+    // Floors and knee rates come from the clips the base graph plays: the
+    // legs are the base graph's, never an animation layer's.
+    let graph: Vec<&ClipData> = clips
+        .iter()
+        .zip(played)
+        .filter(|c| *c.1)
+        .map(|c| c.0)
+        .collect();
     let floors = settings
         .feet
         .iter()
-        .map(|foot| floor(clips, foot.toe))
+        .map(|foot| floor(&graph, foot.toe))
         .collect();
     FootLocking {
-        knee_rate: knee_rate(clips, &settings.feet),
+        knee_rate: knee_rate(&graph, &settings.feet),
         floors,
         feet: settings.feet,
         release_distance: settings.release_distance,
@@ -163,7 +171,7 @@ pub fn prepare(settings: FootSettings, clips: &[ClipData]) -> FootLocking {
 /// The largest change of a locked leg's knee angle from one frame to the
 /// next in any clip, radians (a loop's wrap from its last frame to its first
 /// is not a step: they are one pose).
-fn knee_rate(clips: &[ClipData], feet: &[LockedFoot]) -> f32 {
+fn knee_rate(clips: &[&ClipData], feet: &[LockedFoot]) -> f32 {
     let joints = clips.first().map_or(0, |c| c.clip.joint_count());
     let mut model = ModelPose::new(joints);
     let mut fastest = 0.0f32;
@@ -196,7 +204,7 @@ pub fn knee_angle(hip: Vec3, knee: Vec3, ankle: Vec3) -> f32 {
 }
 
 /// The lowest a joint goes in any of the clips, in world y.
-fn floor(clips: &[ClipData], joint: usize) -> f32 {
+fn floor(clips: &[&ClipData], joint: usize) -> f32 {
     let joints = clips.first().map_or(0, |c| c.clip.joint_count());
     let mut model = ModelPose::new(joints);
     let mut lowest = f64::INFINITY;

@@ -1,7 +1,8 @@
 //! The similarity matrices a controller precomputes at load: one per
 //! (source clip, target clip) pair that some transition can use, over whole
-//! clips, with features normalised over all of the controller's clips so
-//! that costs compare across pairs.
+//! clips, with features normalised over the clips the states play, so
+//! that costs compare across pairs. Clips that only animation layers play
+//! are never searched and do not count.
 
 use crate::machine::definition::{ClipData, State, Transition};
 use crate::matching::{MatchConfig, MatchFeatures, feature_bytes_per_frame};
@@ -61,18 +62,28 @@ pub fn build(
     config: &MatchConfig,
 ) -> Result<(Vec<SimilarityMatrix>, Vec<Option<usize>>), String> {
     let n = clips.len();
-    let all: Vec<&crate::Clip> = clips.iter().map(|c| &c.clip).collect();
-    let features = MatchFeatures::build(&all, config).map_err(|e| format!("matching: {e}"))?;
+    let mut played = vec![false; n];
+    for c in states.iter().flat_map(State::clips) {
+        played[c] = true;
+    }
+    let graph: Vec<usize> = (0..n).filter(|&c| played[c]).collect();
+    let all: Vec<&crate::Clip> = graph.iter().map(|&c| &clips[c].clip).collect();
+    let built = MatchFeatures::build(&all, config).map_err(|e| format!("matching: {e}"))?;
+    // Per clip, its features (none for a clip no state plays).
+    let mut features: Vec<Option<MatchFeatures>> = (0..n).map(|_| None).collect();
+    for (k, f) in graph.into_iter().zip(built) {
+        features[k] = Some(f);
+    }
+    let of = |c: usize| {
+        features[c]
+            .as_ref()
+            .expect("a transition's clips are played")
+    };
     let mut matrices = Vec::new();
     let mut index = vec![None; n * n];
     for (a, b) in pairs(n, states, transitions) {
-        let m = SimilarityMatrix::compute(
-            &features[a],
-            0..clips[a].frames(),
-            &features[b],
-            0..clips[b].frames(),
-        )
-        .map_err(|e| format!("similarity {} → {}: {e}", clips[a].name, clips[b].name))?;
+        let m = SimilarityMatrix::compute(of(a), 0..clips[a].frames(), of(b), 0..clips[b].frames())
+            .map_err(|e| format!("similarity {} → {}: {e}", clips[a].name, clips[b].name))?;
         index[a * n + b] = Some(matrices.len());
         matrices.push(m);
     }

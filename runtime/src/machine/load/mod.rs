@@ -260,8 +260,12 @@ pub fn load_source_from(
     r.finish()?;
     let skeleton = skeleton.expect("no errors means the clips loaded");
     let mut clips: Vec<ClipData> = clips.into_iter().map(|c| c.expect("no errors")).collect();
+    let mut played = vec![false; clips.len()];
+    for c in states.iter().flatten().flat_map(State::clips) {
+        played[c] = true;
+    }
     let foot_locking =
-        feet.map(|settings| crate::machine::foot_contacts::prepare(settings, &clips));
+        feet.map(|settings| crate::machine::foot_contacts::prepare(settings, &clips, &played));
     let footsteps: Vec<bool> = file.clips.0.iter().map(|(_, c)| c.footsteps).collect();
     crate::machine::markers::add_footsteps(
         &mut clips,
