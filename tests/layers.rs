@@ -261,6 +261,8 @@ fn bad_layers_are_all_reported_with_positions() {
         "unknown parameter \"wav\"",
         "unknown clip \"wavy\"",
         "unknown clip \"idel\"",
+        "reaches Hips, which belongs to the base graph",
+        "reaches LeftLeg",
     ] {
         let line = lines
             .iter()

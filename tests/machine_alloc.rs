@@ -1,7 +1,8 @@
 //! `Controller::tick` does not allocate: a counting global allocator sees no
 //! allocation over thousands of ticks with crossfades, inertialization, cuts,
 //! interruptions, loops through the matrix and steering, notifies (clip
-//! markers and footsteps) fired, nor once the event logs are full.
+//! markers and footsteps) fired, animation layers (additive and masked
+//! override) fading in and out, nor once the event logs are full.
 
 mod common;
 
@@ -113,6 +114,31 @@ fn ticks_never_allocate() {
     let (count, events, _) = allocations_in_ticks(&mut b, &sweep);
     assert!(events > 5, "only {events} events");
     assert_eq!(count, 0, "a blend-space tick allocated {count} times");
+
+    // Animation layers (an additive one and a masked override, each on a
+    // button) fading in and out over locomotion, with foot locking.
+    let wave = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("states/locomotion_wave.ron");
+    let mut w = Controller::load(wave).unwrap();
+    let def = w.definition().clone();
+    let (wave_bit, look_bit) = (
+        def.bindings().button_index("wave").unwrap(),
+        def.bindings().button_index("look").unwrap(),
+    );
+    let layered: Vec<InputFrame> = frames
+        .iter()
+        .enumerate()
+        .map(|(t, f)| {
+            let buttons = f
+                .buttons
+                .with(wave_bit, t % 300 < 200)
+                .with(look_bit, t % 170 > 40);
+            InputFrame::new(f.stick, buttons)
+        })
+        .collect();
+    let (count, events, _) = allocations_in_ticks(&mut w, &layered);
+    assert!(events > 50, "only {events} events");
+    assert!(w.overlays().iter().any(|o| o.weight > 0.0));
+    assert_eq!(count, 0, "a layered tick allocated {count} times");
 
     // A caller that never clears the logs: they fill, then it counts what
     // they drop.

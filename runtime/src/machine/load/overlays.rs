@@ -180,9 +180,9 @@ fn check_mask(
             by[j] = name.offset;
         }
     }
-    if !ok || unknown_joints {
-        return None;
-    }
+    // Base joints are reported too when other entries are wrong: every
+    // problem at once.
+    ok &= !unknown_joints;
     let mut reported: Vec<Option<usize>> = Vec::new();
     for j in (0..skeleton.len()).filter(|&j| base[j] && weights[j] > 0.0) {
         ok = false;
