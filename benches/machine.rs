@@ -57,8 +57,19 @@ const EDINBURGH_BLEND: &str = r#"Controller(
     },
     transitions: [],
     initial: "move",
+    bindings: (),
 )
 "#;
+
+/// Two animation layers for [`EDINBURGH_BLEND`], in place of its empty
+/// transitions: a masked override (22 joints) and an additive layer (26).
+const EDINBURGH_LAYERS: &str = r#"    transitions: [],
+    layers: [
+        (name: "upper", clip: "run", weight: Constant(0.7),
+         mask: (include: ["Spine1"], weights: {"Spine": 0.5}), mode: Override),
+        (name: "lean", clip: "run", weight: Constant(0.5), reference: "walk",
+         mask: (include: ["LowerBack"]), mode: Additive),
+    ],"#;
 
 /// Ticks `iters` times with the stick's magnitude sweeping 0 to 1 and back
 /// every 4 s; returns the time spent in `tick`.
@@ -122,6 +133,20 @@ fn bench_tick(c: &mut Criterion) {
     assert!(edinburgh_blend.blend_playback().is_some());
     group.bench_function("31_joints_edinburgh_blend_space_2_clips", |b| {
         b.iter_custom(|iters| tick_sweeping(&mut edinburgh_blend, iters));
+    });
+    // The same blend space under two animation layers: a masked override
+    // of the upper body (Spine1 down, the Spine at half weight) and an
+    // additive layer of the run's difference from the walk on the spine.
+    let layered = dir.path().join("edinburgh_layers.ron");
+    std::fs::write(
+        &layered,
+        EDINBURGH_BLEND.replace("    transitions: [],", EDINBURGH_LAYERS),
+    )
+    .unwrap();
+    let mut edinburgh_layers = Controller::load(&layered).unwrap();
+    assert_eq!(edinburgh_layers.definition().overlays().len(), 2);
+    group.bench_function("31_joints_edinburgh_blend_space_2_clips_2_layers", |b| {
+        b.iter_custom(|iters| tick_sweeping(&mut edinburgh_layers, iters));
     });
     let mut games105 = Controller::load(root().join("states/games105.ron")).unwrap();
     group.bench_function("20_joints_games105_walk_run", |b| {
