@@ -222,8 +222,14 @@ pub fn blend_onto(pose: &mut Pose, layer: &Pose, mask: &Mask, w: f32, mode: Over
                 pose.translations[j] = lerp(pose.translations[j], layer.translations[j], t);
             }
             OverlayMode::Additive => {
-                let delta = slerp.apply(Quat::IDENTITY, layer.rotations[j]);
-                pose.rotations[j] = (pose.rotations[j] * delta).normalize();
+                // A product of unit quaternions: no renormalising needed,
+                // and nothing accumulates (the pose is rebuilt every tick).
+                let delta = if t == 1.0 {
+                    layer.rotations[j]
+                } else {
+                    slerp.apply(Quat::IDENTITY, layer.rotations[j])
+                };
+                pose.rotations[j] *= delta;
                 pose.translations[j] += layer.translations[j] * t;
             }
         }

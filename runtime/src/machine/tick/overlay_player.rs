@@ -8,7 +8,7 @@ use crate::machine::condition::Context;
 use crate::machine::definition::Definition;
 use crate::machine::overlay::{Overlay, OverlayWeight, blend_onto};
 use crate::pose::Pose;
-use crate::sampling::{Interp, Wrap, sample_frame, split_frame};
+use crate::sampling::split_frame;
 
 /// Where one state of an overlay is in its clip.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,14 +168,38 @@ fn step(def: &Definition, overlay: &Overlay, playing: &mut Playing) {
     }
 }
 
-/// A state's pose at its time: the clip's, or its differences from the
-/// reference in an additive overlay.
+/// A state's pose at its time, on the overlay's masked joints only (the
+/// rest of `out` is left as it was): the clip's, or its differences from
+/// the reference in an additive overlay. Rotations slerp and translations
+/// lerp between the two frames around the time.
 fn sample(def: &Definition, overlay: &Overlay, playing: &Playing, out: &mut Pose) {
     let state = &overlay.states[playing.state];
     let clip = state
         .additive
         .as_ref()
         .unwrap_or(&def.clips[state.clip].clip);
+    let last = clip.frame_count() - 1;
     let (frame, alpha) = split_frame(playing.time);
-    sample_frame(clip, frame, alpha, Interp::Slerp, Wrap::Clamp, out);
+    let a = (frame.max(0) as usize).min(last);
+    let b = (a + 1).min(last);
+    let (ra, rb) = (clip.rotations(a), clip.rotations(b));
+    // Masks never hold the root, so every joint's translation is its
+    // animated one or its rest offset.
+    let offsets = &clip.skeleton().offsets;
+    let (ta, tb) = (
+        clip.translations(a).unwrap_or(offsets),
+        clip.translations(b).unwrap_or(offsets),
+    );
+    if alpha == 0.0 {
+        for &j in &overlay.mask.joints {
+            out.rotations[j] = ra[j];
+            out.translations[j] = ta[j];
+        }
+        return;
+    }
+    let slerp = SlerpWeights::new(alpha);
+    for &j in &overlay.mask.joints {
+        out.rotations[j] = slerp.apply(ra[j], rb[j]);
+        out.translations[j] = lerp(ta[j], tb[j], alpha);
+    }
 }
