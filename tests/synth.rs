@@ -27,6 +27,7 @@ fn load(gait: Gait) -> (Clip, usize) {
         Gait::Idle => "idle.bvh",
         Gait::Walk => "walk.bvh",
         Gait::Run => "run.bvh",
+        Gait::Wave => "wave.bvh",
     };
     let clip = bvh::read_file(asset(name)).expect("asset loads through the BVH reader");
     let params = GaitParams::new(gait, None).unwrap();
@@ -152,7 +153,7 @@ fn within(value: f64, target: f64, tolerance: f64) -> bool {
 
 #[test]
 fn assets_load_and_keep_their_feet_planted() {
-    for gait in [Gait::Idle, Gait::Walk, Gait::Run] {
+    for gait in [Gait::Idle, Gait::Walk, Gait::Run, Gait::Wave] {
         let (clip, cycle) = load(gait);
         assert_eq!(clip.joint_count(), 22);
         let s = skating(&clip);
@@ -425,7 +426,7 @@ fn real_mocap_skates_more_than_the_assets() {
 /// The knees the leg IK produced bend one way only, about their hinge axis.
 #[test]
 fn knees_are_hinges_that_bend_forward() {
-    for gait in [Gait::Idle, Gait::Walk, Gait::Run] {
+    for gait in [Gait::Idle, Gait::Walk, Gait::Run, Gait::Wave] {
         let (clip, _) = load(gait);
         for knee in ["LeftLeg", "RightLeg"].map(|n| joint(&clip, n)) {
             for f in 0..clip.frame_count() {
@@ -595,7 +596,7 @@ fn stance_skating(clip: &Clip) -> f64 {
 #[test]
 fn swing_toes_clear_the_floor_and_stance_feet_stay_put() {
     for (name, gait, speed, options) in asset_recipes() {
-        if gait == Gait::Idle {
+        if matches!(gait, Gait::Idle | Gait::Wave) {
             continue;
         }
         let fresh = synthesize(&GaitParams::new(gait, speed).unwrap(), &options).unwrap();
