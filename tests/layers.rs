@@ -361,3 +361,29 @@ fn base_joints_are_the_root_hips_and_legs() {
         ]
     );
 }
+
+#[test]
+fn the_readme_example_loads_and_waves() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let section = readme
+        .split("### Animation layers")
+        .nth(1)
+        .expect("the README has the layers section");
+    let ron = section
+        .split("```ron\n")
+        .nth(1)
+        .and_then(|s| s.split("```").next())
+        .unwrap();
+    let at = states("readme.ron");
+    let def =
+        Definition::from_str_named(&at, ron, FileClips::new(&at)).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(def.overlays().len(), 2);
+    let def = Arc::new(def);
+    let bit = def.bindings().button_index("wave").unwrap();
+    let mut c = Controller::new(Arc::clone(&def));
+    let press = InputFrame::new(Vec2::ZERO, Buttons::NONE.with(bit, true));
+    for _ in 0..30 {
+        c.tick(&press);
+    }
+    assert_eq!(c.overlays()[1].state(), 1, "the wave layer is up");
+}
