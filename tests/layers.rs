@@ -387,3 +387,49 @@ fn the_readme_example_loads_and_waves() {
     }
     assert_eq!(c.overlays()[1].state(), 1, "the wave layer is up");
 }
+
+/// The games105 controller (real mocap, 20 joints) under a masked override
+/// of the torso by the run and an additive arm layer: the root and the legs
+/// stay the base graph's through a replay, and the layers show.
+#[test]
+#[ignore = "needs ../shared/mocap"]
+fn masked_layers_leave_the_games105_legs_alone() {
+    let path = states("games105.ron");
+    let text = std::fs::read_to_string(&path).unwrap().replacen(
+        "    transitions: [",
+        r#"    layers: [
+        (name: "torso", clip: "run", weight: Constant(1.0), mode: Override,
+         mask: (include: ["lowerback_torso"], weights: {"pelvis_lowerback": 0.5})),
+        (name: "arm", clip: "walk_and_turn_left", weight: Constant(0.5), mode: Additive,
+         reference: "idle", mask: (include: ["rTorso_Clavicle"])),
+    ],
+    transitions: ["#,
+        1,
+    );
+    let layered = Definition::from_str_named(&path, &text, FileClips::new(&path)).unwrap();
+    let mut layered = Controller::new(Arc::new(layered));
+    let mut plain = Controller::load(&path).unwrap();
+    let def = Arc::clone(layered.definition());
+    let skeleton = def.skeleton();
+    let base = base_joints(skeleton, &contact_joints(skeleton));
+    let torso = skeleton.find("lowerback_torso").unwrap();
+    let (mut worst_base, mut most_torso) = (0.0f32, 0.0f32);
+    for input in trace(&def, "walk_run.ron") {
+        plain.tick(&input);
+        layered.tick(&input);
+        let (a, b) = (plain.pose(), layered.pose());
+        assert_eq!(a.root, b.root);
+        for j in (0..skeleton.len()).filter(|&j| base[j]) {
+            worst_base = worst_base.max(angle(a.rotations[j], b.rotations[j]));
+        }
+        most_torso = most_torso.max(angle(a.rotations[torso], b.rotations[torso]));
+    }
+    println!(
+        "games105: base joints differ by {worst_base:e} at most, the torso by {most_torso} rad"
+    );
+    assert!(worst_base <= 1e-6, "a base joint moved by {worst_base}");
+    assert!(
+        most_torso > 0.05,
+        "the torso layer moved it only {most_torso} rad"
+    );
+}
