@@ -235,3 +235,89 @@ pub fn blend_onto(pose: &mut Pose, layer: &Pose, mask: &Mask, w: f32, mode: Over
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::walk;
+
+    #[test]
+    fn an_additive_clip_is_its_difference_from_the_reference() {
+        let clip = walk(40, 1.2, 0.3, 0.0, 0.6);
+        let reference = walk(40, 0.0, 0.0, 1.0, 0.2).pose(7);
+        let delta = additive_clip(&clip, &reference);
+        for f in [0, 13, 39] {
+            for j in 0..clip.joint_count() {
+                let back = reference.rotations[j] * delta.rotations(f)[j];
+                assert!(
+                    back.dot(clip.rotations(f)[j]).abs() > 1.0 - 1e-6,
+                    "frame {f} joint {j}"
+                );
+            }
+        }
+        // Against its own first frame, frame 0 adds nothing.
+        let own = additive_clip(&clip, &clip.pose(0));
+        assert!(
+            own.rotations(0)
+                .iter()
+                .all(|q| q.abs_diff_eq(Quat::IDENTITY, 1e-6))
+        );
+    }
+
+    #[test]
+    fn blends_touch_only_the_mask_and_scale_with_weight() {
+        let clip = walk(20, 1.0, 0.0, 0.0, 0.8);
+        let base = clip.pose(3);
+        let layer = clip.pose(11);
+        let mask = Mask::new(vec![0.0, 1.0, 0.5, 0.0, 0.0]);
+        for mode in [OverlayMode::Override, OverlayMode::Additive] {
+            let mut off = base.clone();
+            blend_onto(&mut off, &layer, &mask, 0.0, mode);
+            assert_eq!(off, base, "{mode:?} at weight 0");
+            let mut on = base.clone();
+            blend_onto(&mut on, &layer, &mask, 1.0, mode);
+            for j in [0, 3, 4] {
+                assert_eq!(on.rotations[j], base.rotations[j], "{mode:?} joint {j}");
+            }
+            let full = match mode {
+                OverlayMode::Override => layer.rotations[1],
+                OverlayMode::Additive => base.rotations[1] * layer.rotations[1],
+            };
+            assert!(on.rotations[1].dot(full).abs() > 1.0 - 1e-6, "{mode:?}");
+            let half = base.rotations[2].angle_between(on.rotations[2]);
+            let target = match mode {
+                OverlayMode::Override => base.rotations[2].angle_between(layer.rotations[2]),
+                OverlayMode::Additive => Quat::IDENTITY.angle_between(layer.rotations[2]),
+            };
+            assert!(
+                (half - 0.5 * target).abs() < 1e-3,
+                "{mode:?}: {half} vs {target}"
+            );
+        }
+    }
+
+    #[test]
+    fn base_joints_reach_up_the_legs_to_the_branch() {
+        // root ─ hip joint ─ thigh ─ foot ─ toe, and root ─ spine ─ arm.
+        let skeleton = Skeleton {
+            names: [
+                "Hips",
+                "LHipJoint",
+                "LeftUpLeg",
+                "LeftFoot",
+                "LeftToe",
+                "Spine",
+                "Arm",
+            ]
+            .map(String::from)
+            .to_vec(),
+            parents: vec![None, Some(0), Some(1), Some(2), Some(3), Some(0), Some(5)],
+            offsets: vec![glam::Vec3::Y; 7],
+            end_sites: vec![],
+            channels: vec![Default::default(); 7],
+        };
+        let base = base_joints(&skeleton, &[4]);
+        assert_eq!(base, [true, true, true, true, true, false, false]);
+        assert!(is_below(&skeleton, 6, 5) && !is_below(&skeleton, 5, 6));
+    }
+}
