@@ -1,6 +1,6 @@
 //! Animation layers over the base graph, called *overlays* in the code so
 //! that they are not confused with the crossfade stack's
-//! [`Layer`](crate::machine::tick) (a clip playing under a placement).
+//! `Layer` (a clip playing under a placement, in the tick's layer module).
 //! A states file writes them under `layers:`.
 //!
 //! An overlay is one clip, or a small state machine of clips whose

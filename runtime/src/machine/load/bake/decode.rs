@@ -24,6 +24,7 @@ use crate::machine::input::Buttons;
 use crate::machine::load::{MAX_CLIP_FRAMES, SPEEDS, TICK_RATES};
 use crate::machine::overlay::{
     Mask, Overlay, OverlayMode, OverlayState, OverlayTransition, OverlayWeight, additive_clip,
+    base_joints,
 };
 use crate::root_frame::RootFrame;
 use crate::rotation::Axis;
@@ -90,7 +91,16 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
     let overlays = b
         .overlays
         .into_iter()
-        .map(|o| overlay(o, &clips, parameters.len()))
+        .map(|o| {
+            let mut feet = crate::body_parts::contact_joints(&skeleton);
+            feet.extend(
+                foot_locking
+                    .iter()
+                    .flat_map(|f| f.feet.iter().map(|k| k.toe)),
+            );
+            let base = base_joints(&skeleton, &feet);
+            overlay(o, &clips, parameters.len(), &base)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Definition {
         path: path.to_path_buf(),
@@ -113,8 +123,13 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
 }
 
 /// An animation layer, checked: states, clips and parameters in range,
-/// weights in 0..1; its additive clips made again.
-fn overlay(o: OverlayRecord, clips: &[ClipData], parameters: usize) -> Result<Overlay, Invalid> {
+/// weights in 0..1, no weight on a base joint (`base`); its additive clips made again.
+fn overlay(
+    o: OverlayRecord,
+    clips: &[ClipData],
+    parameters: usize,
+    base: &[bool],
+) -> Result<Overlay, Invalid> {
     let unit = |w: f32| (0.0..=1.0).contains(&w);
     let what = |m: &str| format!("layer {}: {m}", o.name);
     ensure(!o.states.is_empty(), || what("it has no states"))?;
@@ -172,7 +187,10 @@ fn overlay(o: OverlayRecord, clips: &[ClipData], parameters: usize) -> Result<Ov
         o.mask.len() == joints && o.mask.iter().all(|&w| unit(w)),
         || what("its mask does not hold a weight in 0..1 per joint"),
     )?;
-    ensure(o.mask[0] == 0.0, || what("its mask reaches the root"))?;
+    ensure(
+        o.mask.iter().zip(base).all(|(&w, &b)| w == 0.0 || !b),
+        || what("its mask reaches the root, the hips or a leg"),
+    )?;
     ensure(o.smoothing.is_finite() && o.smoothing >= 0.0, || {
         what("its smoothing is negative")
     })?;
