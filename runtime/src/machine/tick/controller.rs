@@ -254,11 +254,11 @@ impl Controller {
             foot_events: Vec::with_capacity(EVENT_CAPACITY),
             notifies: Vec::with_capacity(EVENT_CAPACITY),
             root_motion: RootFrame::IDENTITY,
-            overlays: def
-                .overlays
-                .iter()
-                .map(|o| OverlayPlayer::new(o, &vec![0.0; def.parameters.len()]))
-                .collect(),
+            overlays: {
+                let parameters = vec![0.0; def.parameters.len()];
+                let start = |o| OverlayPlayer::new(o, &parameters);
+                def.overlays.iter().map(start).collect()
+            },
             layered: Pose::identity(n),
             overlay_poses: [Pose::identity(n), Pose::identity(n)],
             def,
