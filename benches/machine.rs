@@ -91,6 +91,16 @@ const EDINBURGH_2D: &str = r#"Controller(
 )
 "#;
 
+/// Two animation layers for [`EDINBURGH_BLEND`], in place of its empty
+/// transitions: a masked override (22 joints) and an additive layer (26).
+const EDINBURGH_LAYERS: &str = r#"    transitions: [],
+    layers: [
+        (name: "upper", clip: "run", weight: Constant(0.7),
+         mask: (include: ["Spine1"], weights: {"Spine": 0.5}), mode: Override),
+        (name: "lean", clip: "run", weight: Constant(0.5), reference: "walk",
+         mask: (include: ["LowerBack"]), mode: Additive),
+    ],"#;
+
 /// Ticks `iters` times with the stick's magnitude sweeping 0 to 1 and back
 /// every 4 s; returns the time spent in `tick`.
 fn tick_sweeping(c: &mut Controller, iters: u64) -> Duration {
@@ -177,6 +187,20 @@ fn bench_tick(c: &mut Criterion) {
     assert!(edinburgh_2d.blend_playback().is_some());
     group.bench_function("31_joints_edinburgh_2d_blend_space_5_clips", |b| {
         b.iter_custom(|iters| tick_circling(&mut edinburgh_2d, iters));
+    });
+    // The same blend space under two animation layers: a masked override
+    // of the upper body (Spine1 down, the Spine at half weight) and an
+    // additive layer of the run's difference from the walk on the spine.
+    let layered = dir.path().join("edinburgh_layers.ron");
+    std::fs::write(
+        &layered,
+        EDINBURGH_BLEND.replace("    transitions: [],", EDINBURGH_LAYERS),
+    )
+    .unwrap();
+    let mut edinburgh_layers = Controller::load(&layered).unwrap();
+    assert_eq!(edinburgh_layers.definition().overlays().len(), 2);
+    group.bench_function("31_joints_edinburgh_blend_space_2_clips_2_layers", |b| {
+        b.iter_custom(|iters| tick_sweeping(&mut edinburgh_layers, iters));
     });
     let mut games105 = Controller::load(root().join("states/games105.ron")).unwrap();
     group.bench_function("20_joints_games105_walk_run", |b| {

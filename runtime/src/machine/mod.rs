@@ -36,6 +36,9 @@
 //!   wait penalty (`search`).
 //! * **Layer** — a clip playing under a placement on the floor; crossfades
 //!   stack layers (`layer`).
+//! * **Overlay** — an animation layer (`layers:` in a states file): a clip
+//!   or small state machine blended over the base graph inside a bone
+//!   mask, by override or additively ([`overlay`]). Not a `layer`.
 //! * **Placement** — where a clip's root frame is put on the floor; root
 //!   motion and steering move it ([`RootFrame`](crate::root_frame::RootFrame)).
 //! * **Event** — requested, started, finished or interrupted, with frames
@@ -70,6 +73,7 @@ mod builder;
 mod definition;
 pub mod input;
 pub mod load;
+pub mod overlay;
 pub mod params;
 pub mod replay;
 pub mod replay_figures;
@@ -80,6 +84,7 @@ pub use load::paths;
 use load::{
     bake, clip_source, clips, diagnostics, foot_contacts, markers, matrices, schema, source,
 };
+pub use tick::overlay_player::OverlayPlayer;
 use tick::{
     condition, controller, events, foot_lock, hash, layer, notify, search, settle, stack, steering,
 };

@@ -21,6 +21,9 @@
 //!   chain above it;
 //! * clip events: named, inside their clip, not named like the footsteps
 //!   the clip's contacts make;
+//! * layers (`layers:`): clips, states, transitions and weights as above;
+//!   mask joints that exist, mask weights in 0..1, no mask reaching the
+//!   root, the hips or a leg (see [`crate::machine::overlay`]);
 //! * states that no chain of transitions reaches from the initial state.
 
 //!
@@ -39,6 +42,7 @@ pub(super) mod diagnostics;
 pub(super) mod foot_contacts;
 pub(super) mod markers;
 pub(super) mod matrices;
+mod overlays;
 pub mod paths;
 pub(super) mod schema;
 pub(super) mod source;
@@ -234,6 +238,7 @@ pub fn load_source_from(
     bindings.parameters = check_parameter_bindings(&mut r, &file, &parameters);
     let state_index = NameIndex::of(&file.states);
     let states = check_states(&mut r, &file, &clips, &parameters);
+    let overlays = overlays::check(&mut r, &file, &clips, skeleton.as_deref(), &parameters);
     always_cycles(&mut r, &file, &state_index);
     let initial = find(&mut r, "state", &file.initial, (&file.states, &state_index));
     let transitions = check_transitions(
@@ -263,8 +268,12 @@ pub fn load_source_from(
     r.finish()?;
     let skeleton = skeleton.expect("no errors means the clips loaded");
     let mut clips: Vec<ClipData> = clips.into_iter().map(|c| c.expect("no errors")).collect();
+    let mut played = vec![false; clips.len()];
+    for c in states.iter().flatten().flat_map(State::clips) {
+        played[c] = true;
+    }
     let foot_locking =
-        feet.map(|settings| crate::machine::foot_contacts::prepare(settings, &clips));
+        feet.map(|settings| crate::machine::foot_contacts::prepare(settings, &clips, &played));
     let footsteps: Vec<bool> = file.clips.0.iter().map(|(_, c)| c.footsteps).collect();
     crate::machine::markers::add_footsteps(
         &mut clips,
@@ -275,6 +284,10 @@ pub fn load_source_from(
     let mut transitions: Vec<Transition> = transitions.into_iter().flatten().collect();
     transitions.sort_by_key(|t| (std::cmp::Reverse(t.priority), t.index));
     let states: Vec<State> = states.into_iter().map(|s| s.expect("no errors")).collect();
+    let overlays = overlays
+        .into_iter()
+        .map(|o| o.expect("no errors"))
+        .collect();
     let matching = file.matching.config();
     check_matrix_budget(
         path,
@@ -311,6 +324,7 @@ pub fn load_source_from(
         matrix_index,
         matrix_spreads,
         foot_locking,
+        overlays,
     })
 }
 
