@@ -80,6 +80,30 @@ impl Decay {
         }
     }
 
+    /// [`Decay::at`] reusing `e^{−yt}` across decays of one damping `y`:
+    /// `cache` holds the last `(y, e^{−yt})` at this `t` (start it at
+    /// `(f32::NAN, 0.0)`). The same bits as [`Decay::at`], one `exp` per
+    /// damping instead of one per joint.
+    #[inline]
+    pub(crate) fn at_cached(&self, t: f32, cache: &mut (f32, f32)) -> Vec3 {
+        match *self {
+            Decay::Spring {
+                x0,
+                v0,
+                damping,
+                handoff,
+                ..
+            } if t < handoff => {
+                if cache.0 != damping {
+                    *cache = (damping, (-damping * t).exp());
+                }
+                let j = v0 + damping * x0;
+                cache.1 * (x0 + j * t)
+            }
+            _ => self.at(t),
+        }
+    }
+
     /// The offset `t` seconds after the switch.
     #[inline]
     pub(crate) fn at(&self, t: f32) -> Vec3 {

@@ -351,10 +351,14 @@ impl Inertializer {
             position + (yaw * self.root_position.at(t)).as_dvec3(),
             from_rotation_vector(yaw * self.root_rotation.at(t)) * rotation,
         );
+        // The joints share one damping: one `exp` for all of them.
+        let mut cache = (f32::NAN, 0.0);
         for j in (1..n).filter(|&j| j != self.hips) {
-            out.rotations[j] = from_rotation_vector(self.rotations[j].at(t)) * dst.rotations[j];
+            let offset = self.rotations[j].at_cached(t, &mut cache);
+            out.rotations[j] = from_rotation_vector(offset) * dst.rotations[j];
             if !matches!(self.translations[j], Decay::None) {
-                out.translations[j] = dst.translations[j] + self.translations[j].at(t);
+                out.translations[j] =
+                    dst.translations[j] + self.translations[j].at_cached(t, &mut cache);
             }
         }
         out.translations[0] = dst.translations[0];
