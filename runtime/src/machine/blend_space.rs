@@ -1,6 +1,7 @@
-//! One-dimensional blend spaces: looping clips placed along one parameter
-//! (a walk at 0.3, a run at 1.0 on stick magnitude) and played at one shared
-//! phase, so that their feet strike together while the blend moves.
+//! Blend spaces: looping clips placed along one parameter (a walk at 0.3, a
+//! run at 1.0 on stick magnitude) or in the plane of two (stick angle and
+//! magnitude, triangulated), played at one shared phase, so that their feet
+//! strike together while the blend moves.
 //!
 //! ```text
 //!   axis    walk ●──────────x────────● run        x: the parameter, smoothed
@@ -17,6 +18,11 @@
 //! `(1 − w)·T_walk + w·T_run`, and both clips reach each footfall on the same
 //! tick. Markers come from the feet's contacts at load; a clip whose feet
 //! cannot be found falls back to one marker at frame 0 (normalised time).
+//!
+//! In a plane the clips are Delaunay-triangulated ([`triangulate`]); a
+//! position blends the three corners of its triangle by barycentric weights,
+//! or, outside, the two ends of the nearest edge of the outline
+//! ([`BlendSpace::weights`]). At most three clips blend at once.
 
 use glam::Vec2;
 
