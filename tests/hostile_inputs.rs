@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{STATES, controller_dir, locomotion};
+use common::{STATES, controller_dir, locomotion, position};
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
@@ -42,15 +42,6 @@ fn refused_at(text: &str, needle: &str, n: usize, message: &str) {
         "expected {place}{message} in:\n{}",
         &err[..err.len().min(2000)]
     );
-}
-
-/// The 1-based line and column of the `n`-th occurrence of `needle`.
-fn position(text: &str, needle: &str, n: usize) -> (usize, usize) {
-    let offset = text.match_indices(needle).nth(n).expect("needle in text").0;
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, column)
 }
 
 fn with_walk_speed(speed: &str) -> String {

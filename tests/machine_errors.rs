@@ -5,7 +5,7 @@ mod common;
 
 use clipgraph::machine::Controller;
 use clipgraph::machine::load::load_source;
-use common::{STATES, controller_dir};
+use common::{STATES, assert_reported, controller_dir, position};
 use std::path::Path;
 use std::process::Command;
 
@@ -19,24 +19,6 @@ fn problems(text: &str) -> Vec<(usize, usize, String)> {
         .into_iter()
         .map(|d| (d.line, d.column, d.message))
         .collect()
-}
-
-/// The 1-based line and column of the `n`-th occurrence of `needle`.
-fn position(text: &str, needle: &str, n: usize) -> (usize, usize) {
-    let offset = text.match_indices(needle).nth(n).expect("needle in text").0;
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, column)
-}
-
-fn assert_reported(found: &[(usize, usize, String)], at: (usize, usize), message: &str) {
-    assert!(
-        found
-            .iter()
-            .any(|(l, c, m)| (*l, *c) == at && m.contains(message)),
-        "expected {at:?} {message:?} among {found:#?}"
-    );
 }
 
 #[test]

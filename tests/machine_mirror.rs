@@ -7,7 +7,7 @@ mod common;
 use clipgraph::machine::load::load_source;
 use clipgraph::machine::{Controller, Definition};
 use clipgraph::mirror::{MirrorMap, mirror_clip};
-use common::{STATES, controller_dir};
+use common::{STATES, assert_reported, controller_dir, position};
 
 /// The test file with a mirrored walk and a state that plays it.
 fn with_mirror(clip: &str) -> String {
@@ -33,24 +33,6 @@ fn load(text: &str) -> Result<Definition, Vec<(usize, usize, String)>> {
             .map(|d| (d.line, d.column, d.message))
             .collect()
     })
-}
-
-/// The 1-based line and column of the first `needle`.
-fn position(text: &str, needle: &str) -> (usize, usize) {
-    let offset = text.find(needle).expect("needle in text");
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, column)
-}
-
-fn assert_reported(found: &[(usize, usize, String)], at: (usize, usize), message: &str) {
-    assert!(
-        found
-            .iter()
-            .any(|(l, c, m)| (*l, *c) == at && m.contains(message)),
-        "expected {at:?} {message:?} among {found:#?}"
-    );
 }
 
 #[test]
@@ -100,22 +82,22 @@ fn unknown_sources_chains_and_fields_of_the_source_are_reported_at_their_place()
     let found = load(&text).unwrap_err();
     assert_reported(
         &found,
-        position(&text, "\"wlak\""),
+        position(&text, "\"wlak\"", 0),
         "unknown clip \"wlak\"; did you mean \"walk\"?",
     );
     assert_reported(
         &found,
-        position(&text, "0.0, 1.0)"),
+        position(&text, "0.0, 1.0)", 0),
         "clip walk_mirrored is a mirror: its trim is its source's (wlak); write it there",
     );
     assert_reported(
         &found,
-        position(&text, "\"walk_mirrored\")"),
+        position(&text, "\"walk_mirrored\")", 0),
         "clip walk_mirrored is itself a mirror (of wlak), and a mirror of a mirror is the clip itself: use wlak instead",
     );
     assert_reported(
         &found,
-        position(&text, "\"walk.bvh\", mirror_of"),
+        position(&text, "\"walk.bvh\", mirror_of", 0),
         "clip both is a mirror: its file is its source's (walk)",
     );
 }
@@ -128,7 +110,7 @@ fn unknown_and_mismatched_joints_in_a_pair_table_are_reported_at_their_place() {
     let found = load(&text).unwrap_err();
     assert_reported(
         &found,
-        position(&text, "\"rKnea\""),
+        position(&text, "\"rKnea\"", 0),
         "unknown joint \"rKnea\"; did you mean \"rKnee\"?",
     );
     // lHip with rKnee: their parents are not a pair.
@@ -138,7 +120,7 @@ fn unknown_and_mismatched_joints_in_a_pair_table_are_reported_at_their_place() {
     let found = load(&text).unwrap_err();
     assert_reported(
         &found,
-        position(&text, "\"lHip\": \"rKnee\""),
+        position(&text, "\"lHip\": \"rKnee\"", 0),
         "mirror pair lHip/rKnee does not match: their parents RootJoint and rHip are not a mirror pair",
     );
     // Pairs on a clip that mirrors nothing.
@@ -149,7 +131,7 @@ fn unknown_and_mismatched_joints_in_a_pair_table_are_reported_at_their_place() {
     let found = load(&text).unwrap_err();
     assert_reported(
         &found,
-        position(&text, "\"lHip\": \"rHip\""),
+        position(&text, "\"lHip\": \"rHip\"", 0),
         "mirror_pairs belong to a clip with mirror_of",
     );
 }
@@ -184,7 +166,7 @@ fn bones_that_are_not_mirror_images_are_reported_at_the_mirror() {
         .collect();
     assert_reported(
         &found,
-        position(&text, "\"walk\"),"),
+        position(&text, "\"walk\"),", 0),
         "mirror pair lKnee/rKnee does not match: their offsets (0.0000 -0.4000 0.0000) from lHip and (0.0000 -0.5200 0.0000) from rHip are not mirror images",
     );
 }

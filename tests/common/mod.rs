@@ -222,3 +222,23 @@ pub fn run_cli<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// The 1-based line and column of the `n`-th occurrence of `needle`.
+pub fn position(text: &str, needle: &str, n: usize) -> (usize, usize) {
+    let offset = text.match_indices(needle).nth(n).expect("needle in text").0;
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, column)
+}
+
+/// Asserts that some diagnostic `(line, column, message)` sits at `at` and
+/// says `message`.
+pub fn assert_reported(found: &[(usize, usize, String)], at: (usize, usize), message: &str) {
+    assert!(
+        found
+            .iter()
+            .any(|(l, c, m)| (*l, *c) == at && m.contains(message)),
+        "expected {at:?} {message:?} among {found:#?}"
+    );
+}
