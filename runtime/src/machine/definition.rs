@@ -9,6 +9,7 @@ use super::clip_source::ClipSource;
 use super::condition::Condition;
 use super::diagnostics::LoadErrors;
 use super::load::LoadOptions;
+use super::motion_matching::MatchingState;
 use super::overlay::Overlay;
 use crate::blend::InertializeConfig;
 use crate::clip::Clip;
@@ -125,6 +126,9 @@ pub struct State {
     pub clip: usize,
     /// The blend space it plays instead of one clip, if it does.
     pub blend: Option<BlendSpace>,
+    /// The motion-matching database it searches instead, if it does; then
+    /// `clip` is the database's first clip.
+    pub matching: Option<Box<MatchingState>>,
     /// Playback speed.
     pub speed: f32,
     /// Whether root motion moves the character.
@@ -134,15 +138,22 @@ pub struct State {
 }
 
 impl State {
-    /// Every clip the state can show: its blend space's members, or its
-    /// clip.
+    /// Every clip the state can show: its blend space's members, its
+    /// database's clips, or its clip.
     pub fn clips(&self) -> impl Iterator<Item = usize> + '_ {
         let members = self
             .blend
             .iter()
             .flat_map(|s| s.members.iter().map(|m| m.clip));
-        let single = self.blend.is_none().then_some(self.clip);
-        members.chain(single)
+        let matched = self.matching.iter().flat_map(|m| m.clips.iter().copied());
+        let single = (self.blend.is_none() && self.matching.is_none()).then_some(self.clip);
+        members.chain(matched).chain(single)
+    }
+
+    /// The clips a transition's similarity search may enter the state on:
+    /// none for a matching state, which searches its own database.
+    pub fn entry_clips(&self) -> impl Iterator<Item = usize> + '_ {
+        self.clips().filter(|_| self.matching.is_none())
     }
 }
 

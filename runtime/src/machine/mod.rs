@@ -71,8 +71,10 @@ pub mod bindings;
 pub mod blend_space;
 mod builder;
 mod definition;
+pub mod following;
 pub mod input;
 pub mod load;
+pub mod motion_matching;
 pub mod overlay;
 pub mod params;
 pub mod replay;
@@ -94,7 +96,8 @@ pub use bindings::Bindings;
 pub use builder::{DefinitionBuilder, When};
 pub use clip_source::{ClipSource, FileClips};
 pub use controller::{
-    BlendPlayback, Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, TransitionInFlight,
+    BlendPlayback, Controller, EVENT_CAPACITY, FootEvent, MAX_LAYERS, MatchSearch,
+    TransitionInFlight,
 };
 pub use definition::{
     BlendSpec, ClipData, Definition, FootLocking, LockedFoot, Marker, Parameter, ParameterSource,

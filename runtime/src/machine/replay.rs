@@ -17,7 +17,7 @@
 //! frames (the source from its leaving frame on, the target from its entry
 //! frame on): ordinary motion is not perfectly smooth either.
 
-use super::controller::{Controller, FootEvent};
+use super::controller::{Controller, FootEvent, MatchSearch};
 use super::definition::ClipData;
 use super::events::{Event, EventKind};
 use super::foot_lock::FootChange;
@@ -127,6 +127,26 @@ pub struct NotifyEntry {
     pub frame: usize,
 }
 
+/// One search of a matching state, in the JSON timeline:
+/// `{"tick", "event": "match", "state", "clip", "frame", "cost", "jumped"}`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MatchEntry {
+    /// The tick it ran in.
+    pub tick: u64,
+    /// Always `match`.
+    pub event: &'static str,
+    /// The matching state.
+    pub state: String,
+    /// The clip chosen (the one playing on, when it stayed).
+    pub clip: String,
+    /// The frame of that clip.
+    pub frame: usize,
+    /// The chosen frame's cost.
+    pub cost: f32,
+    /// Whether the layer jumped there (or entered the state there).
+    pub jumped: bool,
+}
+
 /// What a replay produced.
 #[derive(Debug, Clone)]
 pub struct ReplayOutput {
@@ -138,6 +158,8 @@ pub struct ReplayOutput {
     pub foot_timeline: Vec<FootEntry>,
     /// Every marker fired (footsteps and written events), in order.
     pub notify_timeline: Vec<NotifyEntry>,
+    /// Every search of a matching state, in order.
+    pub match_timeline: Vec<MatchEntry>,
     /// Every pose, if asked for.
     pub poses: Vec<Pose>,
 }
@@ -145,7 +167,7 @@ pub struct ReplayOutput {
 impl ReplayOutput {
     /// The timeline as JSON: transition, foot and notify events in one
     /// list, in tick order (within a tick, transitions, then feet, then
-    /// notifies).
+    /// notifies, then matching searches).
     #[must_use]
     pub fn timeline_json(&self) -> serde_json::Value {
         let mut entries: Vec<(u64, serde_json::Value)> = self
@@ -159,6 +181,11 @@ impl ReplayOutput {
             )
             .chain(
                 self.notify_timeline
+                    .iter()
+                    .map(|e| (e.tick, serde_json::to_value(e).expect("plain data"))),
+            )
+            .chain(
+                self.match_timeline
                     .iter()
                     .map(|e| (e.tick, serde_json::to_value(e).expect("plain data"))),
             )
@@ -225,6 +252,7 @@ pub fn replay_with<E>(
     let mut timeline = Vec::new();
     let mut foot_timeline = Vec::new();
     let mut notify_timeline = Vec::new();
+    let mut match_timeline = Vec::new();
     let mut poses = Vec::new();
     let mut ring: Vec<Pose> = if options.seams {
         vec![Pose::identity(joints); RING]
@@ -286,6 +314,12 @@ pub fn replay_with<E>(
                     .iter()
                     .map(|n| notify_entry(controller, n)),
             );
+            match_timeline.extend(
+                controller
+                    .match_searches()
+                    .iter()
+                    .map(|m| match_entry(controller, m)),
+            );
         }
         controller.clear_events();
         let done = tick;
@@ -313,8 +347,23 @@ pub fn replay_with<E>(
         timeline,
         foot_timeline,
         notify_timeline,
+        match_timeline,
         poses,
     })
+}
+
+/// A timeline entry for a matching state's search.
+fn match_entry(controller: &Controller, m: &MatchSearch) -> MatchEntry {
+    let def = controller.definition();
+    MatchEntry {
+        tick: m.tick,
+        event: "match",
+        state: def.states[m.state].name.clone(),
+        clip: def.clips[m.clip].name.clone(),
+        frame: m.frame,
+        cost: m.cost,
+        jumped: m.jumped,
+    }
 }
 
 /// A timeline entry for a marker fired.

@@ -526,7 +526,13 @@ impl FigureRecorder {
         }
         let blending = started || controller.transition_in_flight().is_some();
         let def = controller.definition();
-        self.clip_ticks[def.states[controller.state()].clip] += 1;
+        // A matching state counts the database clip it shows.
+        let state = &def.states[controller.state()];
+        let clip = match state.matching {
+            Some(_) => controller.playing_clip(),
+            None => state.clip,
+        };
+        self.clip_ticks[clip] += 1;
         let (feet_before, knees_before) = self.read_pose(controller);
         let sum = if blending {
             self.blend_ticks += 1;

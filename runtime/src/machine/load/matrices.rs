@@ -13,7 +13,7 @@ use crate::similarity::SimilarityMatrix;
 pub fn pairs(clips: usize, states: &[State], transitions: &[Transition]) -> Vec<(usize, usize)> {
     let mut needed = vec![false; clips * clips];
     for t in transitions {
-        for target in states[t.to].clips() {
+        for target in states[t.to].entry_clips() {
             for (s, state) in states.iter().enumerate() {
                 let leaves = t.from.map_or(s != t.to, |f| f == s);
                 for source in state.clips().filter(|_| leaves) {

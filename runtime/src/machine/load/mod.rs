@@ -41,6 +41,7 @@ pub(super) mod clips;
 pub(super) mod diagnostics;
 pub(super) mod foot_contacts;
 pub(super) mod markers;
+mod matching;
 pub(super) mod matrices;
 mod overlays;
 pub mod paths;
@@ -63,8 +64,8 @@ use crate::machine::diagnostics::{Diagnostic, LoadErrors, Reporter, unknown_name
 use crate::machine::markers::written;
 use crate::machine::params::ParameterKind;
 use crate::machine::schema::{
-    BlendDef, ButtonSource, ClipDef, ConditionDef, ControllerFile, Named, ParameterDef,
-    StickBinding, TransitionDef,
+    BlendDef, ButtonSource, ClipDef, ConditionDef, ControllerFile, MotionMatchingDef, Named,
+    ParameterDef, StateDef, StickBinding, TransitionDef,
 };
 use crate::machine::source::{Spanned, with_scanner};
 use crate::similarity::SimilarityMatrix;
@@ -237,7 +238,7 @@ pub fn load_source_from(
     let parameters = check_parameters(&mut r, &file, &bindings);
     bindings.parameters = check_parameter_bindings(&mut r, &file, &parameters);
     let state_index = NameIndex::of(&file.states);
-    let states = check_states(&mut r, &file, &clips, &parameters);
+    let states = check_states(&mut r, &file, &clips, (&parameters, tick_rate));
     let overlays = overlays::check(&mut r, &file, &clips, skeleton.as_deref(), &parameters);
     always_cycles(&mut r, &file, &state_index);
     let initial = find(&mut r, "state", &file.initial, (&file.states, &state_index));
@@ -441,7 +442,7 @@ fn first_transition_using(
 ) -> Option<usize> {
     transitions
         .iter()
-        .filter(|t| states[t.to].clips().any(|c| c == b))
+        .filter(|t| states[t.to].entry_clips().any(|c| c == b))
         .filter(|t| {
             states.iter().enumerate().any(|(s, state)| {
                 state.clips().any(|c| c == a) && t.from.map_or(s != t.to, |f| f == s)
@@ -1036,11 +1037,53 @@ fn check_parameter_bindings(
 
 /// Compiles the states: their clips (or blend spaces) exist and their
 /// speeds are positive.
+/// A matching state: only `matching:` names its clips, its root moves by
+/// root motion and speed is 1 (the database is at the tick rate).
+fn matched_state(
+    r: &mut Reporter<'_>,
+    (name, def, matching): (&Spanned<String>, &StateDef, &MotionMatchingDef),
+    (file, clip_index): (&ControllerFile, &NameIndex<'_>),
+    clips: &[Option<ClipData>],
+    (parameters, tick_rate): (&[Parameter], f64),
+) -> Option<State> {
+    let state = &name.value;
+    if def.clip.is_some() || def.blend.is_some() {
+        r.error(
+            name.offset,
+            format!(
+                "state \"{state}\" names `matching` and a `clip` or `blend`: it plays one of them"
+            ),
+        );
+    }
+    if !def.root_motion || def.steer.is_some() || def.speed.value != 1.0 {
+        r.error(
+            name.offset,
+            format!("matching state \"{state}\" moves by its clips' root motion at speed 1, steered by its trajectory: leave out root_motion, steer and speed"),
+        );
+    }
+    let matching = matching::check(
+        r,
+        matching,
+        (&file.clips, clip_index),
+        clips,
+        (parameters, tick_rate, name.offset),
+    )?;
+    Some(State {
+        name: state.clone(),
+        clip: matching.clips[0],
+        blend: None,
+        matching: Some(Box::new(matching)),
+        speed: 1.0,
+        root_motion: true,
+        steer: false,
+    })
+}
+
 fn check_states(
     r: &mut Reporter<'_>,
     file: &ControllerFile,
     clips: &[Option<ClipData>],
-    parameters: &[Parameter],
+    (parameters, tick_rate): (&[Parameter], f64),
 ) -> Vec<Option<State>> {
     let clip_index = NameIndex::of(&file.clips);
     file.states
@@ -1057,6 +1100,9 @@ fn check_states(
                         SPEEDS.end()
                     ),
                 );
+            }
+            if let Some(matching) = &def.matching {
+                return matched_state(r, (name, def, matching), (file, &clip_index), clips, (parameters, tick_rate));
             }
             let (clip, blend) = match (&def.clip, &def.blend) {
                 (Some(clip), None) => (find(r, "clip", clip, (&file.clips, &clip_index))?, None),
@@ -1086,6 +1132,7 @@ fn check_states(
                 name: name.value.clone(),
                 clip,
                 blend,
+                matching: None,
                 speed,
                 root_motion: def.root_motion,
                 steer: def.steer.unwrap_or(def.root_motion),

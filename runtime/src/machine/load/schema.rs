@@ -218,6 +218,10 @@ pub struct StateDef {
     /// The blend space this state plays instead of one clip.
     #[serde(default)]
     pub blend: Option<BlendSpaceDef>,
+    /// A motion-matching database this state searches instead of playing
+    /// one clip (see [`crate::machine::motion_matching`]).
+    #[serde(default)]
+    pub matching: Option<MotionMatchingDef>,
     /// Playback speed (1 = as recorded).
     #[serde(default = "one_f32")]
     pub speed: Spanned<f32>,
@@ -285,6 +289,184 @@ fn one_f32() -> Spanned<f32> {
 
 fn yes() -> bool {
     true
+}
+
+/// A motion-matching state as written: the database's clips, the
+/// features' weights, how often it searches, and the stick's trajectory.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionMatchingDef {
+    /// The database's clips, names from the file's `clips:`.
+    pub clips: Vec<DatabaseClipDef>,
+    /// Feature group weights; each left out keeps Holden's default.
+    #[serde(default)]
+    pub weights: GroupWeightsDef,
+    /// Ticks between searches (default 6).
+    #[serde(default = "default_interval")]
+    pub interval: Spanned<u32>,
+    /// How much less than playing on the best frame must cost for a jump
+    /// (default 0.1, in the normalised cost's units).
+    #[serde(default = "default_margin")]
+    pub margin: Spanned<f32>,
+    /// Searches at once, whatever the interval, while this holds.
+    #[serde(default)]
+    pub force_search: Option<ConditionDef>,
+    /// The stick trajectory's spring halflives, seconds.
+    #[serde(default)]
+    pub halflives: HalflivesDef,
+    /// The speed a full stick asks for, metres per second: the desired
+    /// velocity is the stick (after the dead zone, length 0..1) times it.
+    pub max_speed: Spanned<f32>,
+    /// How a jump inside the database is hidden; left out, an
+    /// inertialization of 0.1 s halflife.
+    #[serde(default)]
+    pub blend: Option<BlendDef>,
+    /// Frames this close to the end of a clip that does not loop are not
+    /// jumped to, seconds (default 0.333: Holden's 20 frames at 60 Hz).
+    #[serde(default = "default_end_margin")]
+    pub end_margin: Spanned<f64>,
+    /// How the played root is pulled toward the simulated trajectory.
+    #[serde(default)]
+    pub steering: MatchSteeringDef,
+}
+
+fn default_interval() -> Spanned<u32> {
+    Spanned::bare(6)
+}
+
+fn default_margin() -> Spanned<f32> {
+    Spanned::bare(0.1)
+}
+
+fn default_end_margin() -> Spanned<f64> {
+    Spanned::bare(1.0 / 3.0)
+}
+
+/// One database clip: a clip of the file and the times never jumped to.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DatabaseClipDef {
+    /// The clip's name in `clips:`.
+    pub clip: Spanned<String>,
+    /// Time ranges `(start, end)` in seconds (of the clip as it plays,
+    /// after `trim`) that the search never lands in.
+    #[serde(default)]
+    pub exclude: Vec<(Spanned<f64>, Spanned<f64>)>,
+}
+
+/// Motion-matching feature weights as written (see
+/// [`crate::motion_db::GroupWeights`]).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct GroupWeightsDef {
+    pub foot_position: Option<Spanned<f32>>,
+    pub foot_velocity: Option<Spanned<f32>>,
+    pub hips_velocity: Option<Spanned<f32>>,
+    pub trajectory_position: Option<Spanned<f32>>,
+    pub trajectory_facing: Option<Spanned<f32>>,
+}
+
+impl GroupWeightsDef {
+    /// The weights written, with their names.
+    #[must_use]
+    pub fn written(&self) -> [(&'static str, Option<&Spanned<f32>>); 5] {
+        [
+            ("foot_position", self.foot_position.as_ref()),
+            ("foot_velocity", self.foot_velocity.as_ref()),
+            ("hips_velocity", self.hips_velocity.as_ref()),
+            ("trajectory_position", self.trajectory_position.as_ref()),
+            ("trajectory_facing", self.trajectory_facing.as_ref()),
+        ]
+    }
+}
+
+/// The stick trajectory's halflives as written, seconds.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HalflivesDef {
+    /// How fast the simulated velocity follows the stick (default 0.2).
+    #[serde(default = "default_velocity_halflife")]
+    pub velocity: Spanned<f32>,
+    /// How fast the simulated facing follows the stick (default 0.1).
+    #[serde(default = "default_facing_halflife")]
+    pub facing: Spanned<f32>,
+}
+
+impl Default for HalflivesDef {
+    fn default() -> Self {
+        HalflivesDef {
+            velocity: default_velocity_halflife(),
+            facing: default_facing_halflife(),
+        }
+    }
+}
+
+fn default_velocity_halflife() -> Spanned<f32> {
+    Spanned::bare(0.2)
+}
+
+fn default_facing_halflife() -> Spanned<f32> {
+    Spanned::bare(0.1)
+}
+
+/// How a matching state's root is pulled toward the simulated trajectory
+/// (see [`crate::machine::motion_matching::MatchSteering`]).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatchSteeringDef {
+    /// Halflife, seconds, of the pull toward the simulated position
+    /// (default 0.1).
+    #[serde(default = "default_pull_halflife")]
+    pub position_halflife: Spanned<f32>,
+    /// The most the position pull may move the root per tick, as a fraction
+    /// of the animation's own step (default 0.5).
+    #[serde(default = "default_speed_ratio")]
+    pub speed_ratio: Spanned<f32>,
+    /// Halflife, seconds, of the pull toward the simulated facing (default
+    /// 0.05).
+    #[serde(default = "default_turn_halflife")]
+    pub facing_halflife: Spanned<f32>,
+    /// The fastest the facing pull may turn the root beyond the
+    /// animation's own turn, degrees per second (default 360).
+    #[serde(default = "default_turn_rate_matched")]
+    pub turn_rate: Spanned<f32>,
+    /// The most metres the simulated root may lie from the character's
+    /// (default 0.3); it is clamped back inside.
+    #[serde(default = "default_radius")]
+    pub radius: Spanned<f32>,
+}
+
+impl Default for MatchSteeringDef {
+    fn default() -> Self {
+        MatchSteeringDef {
+            position_halflife: default_pull_halflife(),
+            speed_ratio: default_speed_ratio(),
+            facing_halflife: default_turn_halflife(),
+            turn_rate: default_turn_rate_matched(),
+            radius: default_radius(),
+        }
+    }
+}
+
+fn default_pull_halflife() -> Spanned<f32> {
+    Spanned::bare(0.1)
+}
+
+fn default_speed_ratio() -> Spanned<f32> {
+    Spanned::bare(0.5)
+}
+
+fn default_turn_halflife() -> Spanned<f32> {
+    Spanned::bare(0.05)
+}
+
+fn default_turn_rate_matched() -> Spanned<f32> {
+    Spanned::bare(360.0)
+}
+
+fn default_radius() -> Spanned<f32> {
+    Spanned::bare(0.3)
 }
 
 /// One animation layer over the base graph: a clip, or a small state

@@ -76,6 +76,10 @@ use glam::Vec2;
 use std::path::Path;
 use std::sync::Arc;
 
+mod matcher;
+pub use matcher::MatchSearch;
+use matcher::Matcher;
+
 /// The most layers a controller blends at once.
 pub const MAX_LAYERS: usize = 4;
 
@@ -185,6 +189,8 @@ pub struct Controller {
     /// An overlay's clip poses (now, and the state fading out), before
     /// they are blended on.
     overlay_poses: [Pose; 2],
+    /// A matching state's simulated root, search countdown and searches.
+    matcher: Matcher,
 }
 
 /// What a blend-space state is playing now: where in its space, and each
@@ -279,8 +285,10 @@ impl Controller {
             },
             layered: Pose::identity(n),
             overlay_poses: [Pose::identity(n), Pose::identity(n)],
+            matcher: Matcher::new(n),
             def,
         };
+        controller.reset_matcher(&Arc::clone(&controller.def));
         let [m0, m1] = &mut controller.members;
         write_layer(&controller.def, &layer, (m0, m1), &mut controller.pose);
         controller.previous.clone_from(&controller.pose);
@@ -304,6 +312,7 @@ impl Controller {
             self.stick,
             &mut self.turning,
         );
+        self.steer_matched(&def, &played_from[self.layer_count - 1]);
         self.write_output(&def);
         self.fire_notifies(&def, &played_from);
         let starts = self.pending.as_mut().is_some_and(|p| {
@@ -314,6 +323,8 @@ impl Controller {
         if starts {
             let pending = self.pending.take().expect("checked above");
             self.start_transition(&def, pending.event);
+        } else {
+            self.search_matched(&def);
         }
         self.check_finished();
         self.apply_overlays(&def);
@@ -360,6 +371,7 @@ impl Controller {
         self.target_motion.move_rigidly(&by);
         self.settle.move_rigidly(&by);
         self.foot_locker.move_rigidly(&by);
+        self.matcher.move_rigidly(&by);
     }
 
     /// The blend space the current state plays, if it plays one: the
@@ -626,6 +638,7 @@ impl Controller {
         self.events.clear();
         self.foot_events.clear();
         self.notifies.clear();
+        self.matcher.clear();
         self.dropped_events = 0;
     }
 
@@ -713,6 +726,7 @@ impl Controller {
         }
         self.state = state;
         self.layers[0] = layer;
+        self.reset_matcher(&def);
         self.fill_target_motion(&layer);
         if same_skeleton {
             self.source_motion = source_motion;
@@ -913,6 +927,9 @@ impl Controller {
     /// pair (a self-transition whose pairs are all too close to be a jump).
     fn search(&self, def: &Definition, index: usize, top: &Layer) -> Option<Pending> {
         let t = &def.transitions[index];
+        if def.states[t.to].matching.is_some() {
+            return Some(self.matched_request(def, index, top));
+        }
         let source = &def.clips[top.clip];
         let speed = def.states[self.state].speed;
         let target_clip = self.target_clip(def, t.to);
@@ -1104,6 +1121,7 @@ impl Controller {
     /// Starts a requested transition this tick: the output so far is the
     /// source's pose on screen.
     fn start_transition(&mut self, def: &Definition, requested: Event) {
+        let requested = self.enter_matched(def, requested);
         // The target's root frame lands on the current state's: the heading
         // the character walks along, not the sway of one step.
         let placement = self.top().placement;
@@ -1123,13 +1141,7 @@ impl Controller {
             other => Some(other),
         };
         match blend {
-            Some(BlendSpec::Cut) => {
-                self.layers[0] = target;
-                self.layer_count = 1;
-                self.settle.stop();
-                let [m0, m1] = &mut self.members;
-                write_layer(def, &target, (m0, m1), &mut self.pose);
-            }
+            Some(BlendSpec::Cut) => self.cut_to(def, target),
             Some(BlendSpec::Crossfade { duration }) => {
                 let mut layer = target;
                 let mut fade = Crossfade::new(duration)
@@ -1140,25 +1152,11 @@ impl Controller {
                 self.layers[self.layer_count] = layer;
                 self.layer_count += 1;
             }
-            Some(BlendSpec::Inertialize(_) | BlendSpec::Dead { .. }) | None => {
-                let next = self.speculate_next(def);
-                self.source_motion.set_from_samples(
-                    &self.previous,
-                    &self.pose,
-                    &self.scratch[next],
-                    def.dt() as f32,
-                );
-                self.layers[0] = target;
-                self.layer_count = 1;
-                self.fill_target_motion(&target);
-                let settle = match blend {
-                    Some(b @ (BlendSpec::Inertialize(_) | BlendSpec::Dead { .. })) => b,
-                    // A crossfade with the layer stack full.
-                    _ => RELOAD,
-                };
-                let (src, dst) = (&self.source_motion, &self.target_motion);
-                self.settle.start(settle, src, dst, &mut self.pose);
+            Some(b @ (BlendSpec::Inertialize(_) | BlendSpec::Dead { .. })) => {
+                self.settle_into(def, target, b);
             }
+            // A crossfade with the layer stack full.
+            None => self.settle_into(def, target, RELOAD),
         }
         if let Some(old) = self.in_flight.take() {
             self.push_event(Event {
@@ -1183,6 +1181,33 @@ impl Controller {
                 *value = 0.0;
             }
         }
+    }
+
+    /// Drops every layer for `target` at once: a cut.
+    fn cut_to(&mut self, def: &Definition, target: Layer) {
+        self.layers[0] = target;
+        self.layer_count = 1;
+        self.settle.stop();
+        let [m0, m1] = &mut self.members;
+        write_layer(def, &target, (m0, m1), &mut self.pose);
+    }
+
+    /// Drops every layer for `target` and restarts the settling blend
+    /// (inertialization or dead blending, `settle`) from the pose on screen
+    /// and its velocity to the target's.
+    fn settle_into(&mut self, def: &Definition, target: Layer, settle: BlendSpec) {
+        let next = self.speculate_next(def);
+        self.source_motion.set_from_samples(
+            &self.previous,
+            &self.pose,
+            &self.scratch[next],
+            def.dt() as f32,
+        );
+        self.layers[0] = target;
+        self.layer_count = 1;
+        self.fill_target_motion(&target);
+        let (src, dst) = (&self.source_motion, &self.target_motion);
+        self.settle.start(settle, src, dst, &mut self.pose);
     }
 
     /// Ends finished crossfades (dropping the layers under them) and reports

@@ -413,6 +413,7 @@ fn states(
                 name: s.name,
                 clip: s.clip,
                 blend,
+                matching: None,
                 speed: s.speed,
                 root_motion: s.root_motion,
                 steer: s.steer,
