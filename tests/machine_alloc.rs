@@ -4,7 +4,8 @@
 //! markers and footsteps) fired, animation layers (additive and masked
 //! override) fading in and out, nor once the event logs are full; nor does
 //! setting the game's parameters and firing triggers, by name or by handle,
-//! or a trace player applying them.
+//! or a trace player applying them; nor does a motion-matching state's
+//! tick (its simulation, searches and inertialized jumps).
 
 mod common;
 mod counting;
@@ -89,6 +90,38 @@ fn ticks_never_allocate() {
     assert!(events > 5, "only {events} events");
     assert_eq!(count, 0, "a blend-space tick allocated {count} times");
 
+    // A motion-matching state, entered from and left for a clip state: it
+    // searches every few ticks and when the stick swings, and jumps
+    // through the inertializer, with foot locking on.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut m = Controller::load(root.join("states/locomotion_matched.ron")).unwrap();
+    let matched_def = m.definition().clone();
+    let (mut searches, mut jumps) = (0, 0);
+    ALLOCATIONS.store(0, Ordering::SeqCst);
+    for trace in ["square.ron", "reversals.ron", "figure_eight.ron"] {
+        let frames: Vec<InputFrame> = Trace::load(&root.join("tests/traces").join(trace))
+            .unwrap()
+            .player(&matched_def.button_names(), matched_def.tick_rate())
+            .unwrap()
+            .collect();
+        for input in &frames {
+            COUNTING.store(true, Ordering::SeqCst);
+            m.tick(input);
+            let body = m.root_frame().compose(&m.root_motion().scaled(0.01));
+            m.teleport(body);
+            COUNTING.store(false, Ordering::SeqCst);
+            searches += m.match_searches().len();
+            jumps += m.match_searches().iter().filter(|s| s.jumped).count();
+            m.clear_events();
+        }
+    }
+    assert!(
+        searches > 300 && jumps > 100,
+        "{searches} searches, {jumps} jumps"
+    );
+    let count = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(count, 0, "a matching state's tick allocated {count} times");
+
     // Animation layers (an additive one and a masked override, each on a
     // button) fading in and out over locomotion, with foot locking.
     let wave = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("states/locomotion_wave.ron");
@@ -136,7 +169,6 @@ fn ticks_never_allocate() {
 
     // The game's parameters: a trace that sets them, played through its
     // player, and every setter by name and by handle between ticks.
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut p = Controller::load(root.join("tests/states/params.ron")).unwrap();
     let params_def = p.definition().clone();
     let mut player = Trace::load(&root.join("tests/traces/params.ron"))

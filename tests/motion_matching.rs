@@ -1,31 +1,53 @@
 //! Motion-matching states (`matching:` in a states file) on the project's
-//! own clips: `states/locomotion_matched.ron`.
+//! own clips, `states/locomotion_matched.ron`: loading, validation with
+//! positions, deterministic replays (a pinned hash, the same in debug and
+//! release), inertialized jumps, and trajectory following over the square,
+//! figure-eight and reversal traces.
 
+mod common;
+
+use clipgraph::fk::{ModelPose, local_to_model};
 use clipgraph::machine::following::{FollowingFigures, FollowingRecorder};
+use clipgraph::machine::load::load_source;
+use clipgraph::machine::replay::{ReplayOptions, replay};
 use clipgraph::machine::replay_figures::{FigureRecorder, ReplayFigures};
-use clipgraph::machine::{Controller, InputFrame, Trace};
-use std::path::{Path, PathBuf};
+use clipgraph::machine::{Controller, EventKind, InputFrame, Trace};
+use common::{assert_reported, position};
+use std::path::PathBuf;
+use std::sync::Arc;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn matched() -> Controller {
-    Controller::load(root().join("states/locomotion_matched.ron")).unwrap()
+fn states_path() -> PathBuf {
+    root().join("states/locomotion_matched.ron")
 }
 
-fn inputs(c: &Controller, trace: &Path) -> Vec<InputFrame> {
+fn matched() -> Controller {
+    Controller::load(states_path()).unwrap()
+}
+
+fn inputs(c: &Controller, trace: &str) -> Vec<InputFrame> {
     let def = c.definition();
-    Trace::load(trace)
+    Trace::load(&root().join("tests/traces").join(trace))
         .unwrap()
         .player(&def.button_names(), def.tick_rate())
         .unwrap()
         .collect()
 }
 
-/// Replays a trace, with the trajectory-following and the player's figures.
-fn follow(mut c: Controller, trace: &str) -> (FollowingFigures, ReplayFigures, usize, usize) {
-    let frames = inputs(&c, &root().join("tests/traces").join(trace));
+/// What one replay of a trace measured.
+struct Followed {
+    following: FollowingFigures,
+    figures: ReplayFigures,
+    searches: usize,
+    jumps: usize,
+}
+
+/// Replays a trace with the trajectory-following and the player's figures.
+fn follow(mut c: Controller, trace: &str) -> Followed {
+    let frames = inputs(&c, trace);
     let mut following = FollowingRecorder::new(&c);
     let mut figures = FigureRecorder::new(&c);
     let (mut searches, mut jumps) = (0, 0);
@@ -37,21 +59,285 @@ fn follow(mut c: Controller, trace: &str) -> (FollowingFigures, ReplayFigures, u
         jumps += c.match_searches().iter().filter(|m| m.jumped).count();
         c.clear_events();
     }
-    (following.figures(), figures.figures(), searches, jumps)
+    Followed {
+        following: following.figures(),
+        figures: figures.figures(),
+        searches,
+        jumps,
+    }
+}
+
+/// The trajectory-following traces.
+const FOLLOWING: [&str; 3] = ["square.ron", "figure_eight.ron", "reversals.ron"];
+
+#[test]
+fn the_matched_controller_loads_its_database() {
+    let c = matched();
+    let def = c.definition();
+    assert_eq!(c.state_name(), "idle");
+    let s = &def.states()[def.state_index("move").unwrap()];
+    let m = s.matching.as_ref().expect("a matching state");
+    assert_eq!(m.clips.len(), 9);
+    assert_eq!(m.database.clip_count(), 9);
+    let frames: usize = m.clips.iter().map(|&k| def.clips()[k].frames()).sum();
+    assert_eq!(m.database.frames(), frames);
+    // Every clip loops: nothing is cut from the ends.
+    assert_eq!(m.database.searchable_count(), frames);
+    assert_eq!((m.interval, m.max_speed), (6, 3.5));
+    // Leaving for idle searches a matrix from every database clip.
+    let idle = def.clips().iter().position(|c| c.name == "idle").unwrap();
+    for &k in &m.clips {
+        assert!(def.matrix(k, idle).is_some(), "{}", def.clips()[k].name);
+    }
 }
 
 #[test]
-fn explore() {
-    for trace in [
-        "square.ron",
-        "figure_eight.ron",
-        "reversals.ron",
-        "sharp_turns.ron",
-    ] {
-        let (f, r, s, j) = follow(matched(), trace);
-        println!(
-            "{trace}: {f:?}\n  searches {s} jumps {j} skating {:.2} (clips {:.2}) sliding {:.2} (clips {:.2})",
-            r.skating, r.skating_clips, r.sliding, r.sliding_clips
-        );
+fn a_matched_replay_is_deterministic_and_pinned() {
+    // The same in debug and release (`.ci/run` runs the tests in both).
+    const GOLDEN: &str = "b731ef29ae4d8f10";
+    let run = |trace: &str| {
+        let mut c = matched();
+        let frames = inputs(&c, trace);
+        replay(&mut c, frames, ReplayOptions::default())
+    };
+    let a = run("reversals.ron");
+    let b = run("reversals.ron");
+    assert_eq!(a.hash.hex(), b.hash.hex());
+    assert_eq!(a.timeline_json(), b.timeline_json());
+    let json = a.timeline_json();
+    let matches: Vec<&serde_json::Value> = json
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["event"] == "match")
+        .collect();
+    assert!(matches.len() > 100, "{} searches", matches.len());
+    for m in &matches {
+        for key in ["tick", "state", "clip", "frame", "cost", "jumped"] {
+            assert!(!m[key].is_null(), "{key} missing in {m}");
+        }
     }
+    assert!(matches.iter().any(|m| m["jumped"] == true));
+    assert!(matches.iter().any(|m| m["jumped"] == false));
+    assert_eq!(a.hash.hex(), GOLDEN, "golden hash of reversals.ron");
+}
+
+/// The largest change of velocity (second difference of world positions,
+/// over every joint) from tick to tick of the blended output.
+fn jerks(mut c: Controller, trace: &str) -> (Vec<f64>, Vec<bool>) {
+    let frames = inputs(&c, trace);
+    let n = c.skeleton().len();
+    let mut models = [ModelPose::new(n), ModelPose::new(n), ModelPose::new(n)];
+    let (mut out, mut jumped) = (Vec::new(), Vec::new());
+    for (t, input) in frames.iter().enumerate() {
+        c.tick(input);
+        models.rotate_left(1);
+        local_to_model(c.skeleton(), c.blended_pose(), &mut models[2]);
+        let jump = c.match_searches().iter().any(|m| m.jumped);
+        c.clear_events();
+        if t < 2 {
+            continue;
+        }
+        let worst = (0..n)
+            .map(|j| {
+                let [a, b, d] = [0, 1, 2].map(|k| models[k].world_position(j));
+                (d - 2.0 * b + a).length()
+            })
+            .fold(0.0, f64::max);
+        out.push(worst);
+        jumped.push(jump);
+    }
+    (out, jumped)
+}
+
+/// The states file with the jumps' blend replaced.
+fn with_blend(blend: &str) -> Controller {
+    let text = std::fs::read_to_string(states_path()).unwrap();
+    let text = text.replace(
+        "blend: Inertialize(halflife: 0.1),\n                steering",
+        &format!("blend: {blend},\n                steering"),
+    );
+    let def = load_source(&states_path(), &text).unwrap();
+    Controller::new(Arc::new(def))
+}
+
+#[test]
+fn jumps_are_inertialized_without_a_seam() {
+    let (smooth, jumps) = jerks(matched(), "figure_eight.ron");
+    let (cut, cut_jumps) = jerks(with_blend("Cut"), "figure_eight.ron");
+    let at_jumps = |v: &[f64], j: &[bool]| -> Vec<f64> {
+        v.iter()
+            .zip(j)
+            .filter(|(_, j)| **j)
+            .map(|(x, _)| *x)
+            .collect()
+    };
+    let (s, c) = (at_jumps(&smooth, &jumps), at_jumps(&cut, &cut_jumps));
+    assert!(
+        s.len() > 20 && c.len() > 20,
+        "{} and {} jumps",
+        s.len(),
+        c.len()
+    );
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let others: Vec<f64> = smooth
+        .iter()
+        .zip(&jumps)
+        .filter(|(_, j)| !**j)
+        .map(|(x, _)| *x)
+        .collect();
+    let (ms, mc, mo) = (median(s.clone()), median(c.clone()), median(others));
+    println!(
+        "velocity change at jumps: inertialized {ms:.4} m/tick, cut {mc:.4}, other ticks {mo:.4}"
+    );
+    assert!(
+        ms <= 1.5 * mo,
+        "inertialized jumps {ms} against {mo} elsewhere"
+    );
+    assert!(
+        mc >= 3.0 * ms,
+        "a cut {mc} should show the seam the inertializer hides ({ms})"
+    );
+}
+
+#[test]
+fn the_character_follows_the_stick_on_the_synthetic_database() {
+    for trace in FOLLOWING {
+        let f = follow(matched(), trace);
+        let g = &f.following;
+        println!(
+            "{trace}: turn median {:.3} s over {} turns ({} unreached), distance median {:.3} m (p90 {:.3}) over {} ticks, {} searches, {} jumps, skating {:.2} cm/s (clips {:.2}), sliding {:.2} (clips {:.2})",
+            g.turn_median,
+            g.turns,
+            g.turns_unreached,
+            g.distance_median,
+            g.distance_p90,
+            g.distance_ticks,
+            f.searches,
+            f.jumps,
+            f.figures.skating,
+            f.figures.skating_clips,
+            f.figures.sliding,
+            f.figures.sliding_clips
+        );
+        assert!(g.turns >= 7 && g.distance_ticks > 600, "{trace}: {g:?}");
+        assert!(
+            g.turn_median <= 0.3,
+            "{trace}: facing took {} s",
+            g.turn_median
+        );
+        assert!(
+            g.distance_median < 0.3,
+            "{trace}: {} m off",
+            g.distance_median
+        );
+        assert!(f.jumps > 10, "{trace}: {} jumps", f.jumps);
+    }
+}
+
+/// Loads the shipped file with `edit` applied and returns its diagnostics.
+fn problems(edit: impl Fn(String) -> String) -> (String, Vec<(usize, usize, String)>) {
+    let text = edit(std::fs::read_to_string(states_path()).unwrap());
+    let err = load_source(&states_path(), &text).expect_err("the file is bad");
+    let found = err
+        .0
+        .into_iter()
+        .map(|d| (d.line, d.column, d.message))
+        .collect();
+    (text, found)
+}
+
+#[test]
+fn matching_problems_are_reported_at_once_with_positions() {
+    let (text, found) = problems(|t| {
+        t.replace("(clip: \"jog\")", "(clip: \"jgo\")")
+            .replace("(clip: \"run\")", "(clip: \"run\", exclude: [(0.5, 9.0)])")
+            .replace("interval: 6,", "interval: 0,")
+            .replace("max_speed: 3.5,", "max_speed: -2.0,")
+            .replace("radius: 0.3,", "radius: 0.0,")
+            .replace("foot_velocity: 1.0,", "foot_velocity: -1.0,")
+    });
+    assert_reported(
+        &found,
+        position(&text, "\"jgo\"", 0),
+        "unknown clip \"jgo\"",
+    );
+    assert_reported(&found, position(&text, "0.5, 9.0", 0), "exclude (0.5, 9)");
+    let (line, column) = position(&text, "interval: 0", 0);
+    assert_reported(
+        &found,
+        (line, column + 10),
+        "interval must be 1 tick or more",
+    );
+    assert_reported(
+        &found,
+        position(&text, "-2.0", 0),
+        "max_speed must be positive",
+    );
+    assert_reported(
+        &found,
+        position(&text, "0.0,\n                ),", 0),
+        "radius must be positive",
+    );
+    assert_reported(&found, position(&text, "-1.0", 0), "weight foot_velocity");
+    // An empty database, and a matching state that also names a clip.
+    let (text, found) = problems(|t| {
+        let start = t
+            .find("clips: [\n                    (clip: \"idle\")")
+            .unwrap();
+        let end = t[start..].find("],").unwrap() + start + 2;
+        let mut t = t.clone();
+        t.replace_range(start..end, "clips: [],");
+        t.replace(
+            "\"move\": (\n",
+            "\"move\": (\n            clip: \"walk\",\n",
+        )
+    });
+    let at = position(&text, "\"move\"", 0);
+    assert_reported(&found, at, "needs at least one clip");
+    assert_reported(&found, at, "names `matching` and a `clip`");
+}
+
+#[test]
+fn entering_searches_the_database_from_the_pose_on_screen() {
+    // Standing, then the stick pushed ahead: the idle clip state hands over
+    // to the matching state, which enters where the search says (logged as
+    // a jump on the tick the transition starts), and letting go goes back.
+    let mut c = matched();
+    let mut entered = None;
+    for t in 0..240 {
+        let stick = if (20..160).contains(&t) {
+            glam::Vec2::Y
+        } else {
+            glam::Vec2::ZERO
+        };
+        c.tick(&InputFrame {
+            stick,
+            ..InputFrame::default()
+        });
+        let started = c.events().iter().find(|e| e.kind == EventKind::Started);
+        if let Some(e) = started.filter(|e| c.definition().states()[e.to].name == "move") {
+            let search = c
+                .match_searches()
+                .first()
+                .expect("the entry search is logged");
+            assert!(search.jumped && search.tick == e.tick);
+            assert_eq!((search.clip, search.frame), (e.target_clip, e.target_frame));
+            entered = Some(e.tick);
+        }
+        c.clear_events();
+        if t == 150 {
+            assert_eq!(c.state_name(), "move");
+            assert!(
+                c.root_frame().origin.z > 1.0,
+                "walked {}",
+                c.root_frame().origin.z
+            );
+        }
+    }
+    assert!(entered.is_some_and(|t| t < 30), "entered at {entered:?}");
+    assert_eq!(c.state_name(), "idle");
 }
