@@ -11,6 +11,7 @@ pub use clipgraph_runtime::*;
 pub mod blend_space_plot;
 pub mod foot_trail_plot;
 pub mod heatmap;
+pub mod path_plot;
 pub mod preview;
 pub mod synth;
 pub mod testdata;

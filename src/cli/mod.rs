@@ -15,6 +15,7 @@ mod fk;
 mod inspect;
 mod keyframe;
 mod mirror;
+mod paths;
 mod remap;
 mod replay;
 mod resample;
@@ -83,6 +84,8 @@ enum Command {
     Blendspace(blendspace::Args),
     /// Draw the toes' paths from above over some ticks, without and with foot locking.
     Trails(trails::Args),
+    /// Draw matched locomotion from above: the stick's path, the simulated root, the character's.
+    Paths(paths::Args),
     /// Generate a procedural idle, walk or run clip as BVH.
     Synth(synth::Args),
     /// Write a demo controller (procedural clips, states file, trace) to try without mocap.
@@ -143,6 +146,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Tradeoff(args)) => tradeoff::run(args),
         Some(Command::Blendspace(args)) => blendspace::run(args),
         Some(Command::Trails(args)) => trails::run(args),
+        Some(Command::Paths(args)) => paths::run(args),
         #[cfg(feature = "viewer")]
         Some(Command::Demo(args)) => demo::run(args),
         #[cfg(feature = "viewer")]

@@ -28,6 +28,7 @@
 use super::controller::Controller;
 use super::definition::Definition;
 use super::events::{Event, EventKind};
+use super::following::{FollowingFigures, FollowingRecorder};
 use super::input::InputFrame;
 use crate::body_parts::{BodyPart, contact_joints};
 use crate::clip::Clip;
@@ -76,6 +77,11 @@ pub struct ReplayFigures {
     pub delays: Vec<u64>,
     /// Knee angles: the replay's fastest change and the clips' own.
     pub knee: KneeFigures,
+    /// How the matching states followed the stick
+    /// ([`crate::machine::following`]); `None` for a definition without
+    /// one, and for pooled figures (medians do not pool).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub following: Option<FollowingFigures>,
 }
 
 impl ReplayFigures {
@@ -119,6 +125,7 @@ impl ReplayFigures {
                 min_from_straight: extreme(|r| r.knee.min_from_straight, f64::min),
                 clips_min_from_straight: extreme(|r| r.knee.clips_min_from_straight, f64::min),
             },
+            following: None,
         })
     }
 }
@@ -467,6 +474,8 @@ pub struct FigureRecorder {
     delays: DelayTracker,
     knee_rate: f64,
     knee_from_straight: f64,
+    /// Trajectory following, for a definition with a matching state.
+    following: Option<FollowingRecorder>,
 }
 
 impl FigureRecorder {
@@ -490,6 +499,11 @@ impl FigureRecorder {
             delays: DelayTracker::default(),
             knee_rate: 0.0,
             knee_from_straight: f64::INFINITY,
+            following: def
+                .states
+                .iter()
+                .any(|s| s.matching.is_some())
+                .then(|| FollowingRecorder::new(controller)),
         };
         recorder.read_pose(controller);
         recorder
@@ -525,6 +539,9 @@ impl FigureRecorder {
             self.delays.observe(event);
         }
         let blending = started || controller.transition_in_flight().is_some();
+        if let Some(following) = &mut self.following {
+            following.observe(controller);
+        }
         let def = controller.definition();
         // A matching state counts the database clip it shows.
         let state = &def.states[controller.state()];
@@ -579,6 +596,7 @@ impl FigureRecorder {
                 clips_min_from_straight: finite_or_zero(self.reference.knee_from_straight)
                     .to_degrees(),
             },
+            following: self.following.as_ref().map(FollowingRecorder::figures),
         }
     }
 }
