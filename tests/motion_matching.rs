@@ -341,3 +341,60 @@ fn entering_searches_the_database_from_the_pose_on_screen() {
     assert!(entered.is_some_and(|t| t < 30), "entered at {entered:?}");
     assert_eq!(c.state_name(), "idle");
 }
+
+fn games105() -> Controller {
+    assert!(
+        std::path::Path::new(&clipgraph::testdata::mocap_dir())
+            .join("games105")
+            .is_dir()
+    );
+    Controller::load(root().join("states/games105_matched.ron")).unwrap()
+}
+
+#[test]
+#[ignore = "needs ../shared/mocap"]
+fn games105_follows_the_stick_and_replays_deterministically() {
+    for trace in FOLLOWING {
+        let f = follow(games105(), trace);
+        let g = &f.following;
+        println!(
+            "games105 {trace}: turn median {:.3} s over {} turns ({} unreached), distance median {:.3} m (p90 {:.3}) over {} ticks, {} searches, {} jumps, skating {:.2} cm/s (clips {:.2}), sliding {:.2} (clips {:.2})",
+            g.turn_median,
+            g.turns,
+            g.turns_unreached,
+            g.distance_median,
+            g.distance_p90,
+            g.distance_ticks,
+            f.searches,
+            f.jumps,
+            f.figures.skating,
+            f.figures.skating_clips,
+            f.figures.sliding,
+            f.figures.sliding_clips
+        );
+        assert!(g.turns >= 7 && g.distance_ticks > 600, "{trace}: {g:?}");
+        assert!(
+            g.turn_median <= 0.3,
+            "{trace}: facing took {} s",
+            g.turn_median
+        );
+        assert!(
+            g.distance_median < 0.3,
+            "{trace}: {} m off",
+            g.distance_median
+        );
+    }
+    const GOLDEN: &str = "845ec3c34980504b";
+    let run = || {
+        let mut c = games105();
+        let frames = inputs(&c, "figure_eight.ron");
+        replay(&mut c, frames, ReplayOptions::default())
+    };
+    let (a, b) = (run(), run());
+    assert_eq!(a.hash.hex(), b.hash.hex());
+    assert_eq!(
+        a.hash.hex(),
+        GOLDEN,
+        "golden hash of figure_eight.ron on games105"
+    );
+}

@@ -234,18 +234,28 @@ impl Controller {
     /// the best frame beats playing on by the margin.
     pub(super) fn search_matched(&mut self, def: &Definition) {
         let Some(m) = self.matching(def) else { return };
+        let top = *self.top();
+        let data = &def.clips[top.clip];
+        // A clip that does not loop must be left before it stops: within an
+        // interval of its last frame, search now and jump whatever it costs.
+        let must_leave =
+            !data.looping && top.time + f64::from(m.interval) >= (data.frames() - 1) as f64;
         self.matcher.countdown = self.matcher.countdown.saturating_sub(1);
-        if self.matcher.countdown > 0 && !self.force_search(def, m) {
+        if self.matcher.countdown > 0 && !must_leave && !self.force_search(def, m) {
             return;
         }
         self.matcher.countdown = m.interval;
-        let top = *self.top();
         let Some(current) = m.database_frame(top.clip, top.time) else {
             return;
         };
         let trajectory = self.matcher.trajectory(m, def.dt() as f32, &top.placement);
         let query = m.database.query_from_frame(current, &trajectory);
-        let (frame, cost, jumped) = match m.database.decide(&query, current, m.margin) {
+        let margin = if must_leave {
+            f32::NEG_INFINITY
+        } else {
+            m.margin
+        };
+        let (frame, cost, jumped) = match m.database.decide(&query, current, margin) {
             Decision::Jump(best) => (best.frame, best.cost, true),
             Decision::Stay { cost } => (current, cost, false),
         };
