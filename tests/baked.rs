@@ -57,6 +57,22 @@ fn a_baked_locomotion_replays_to_the_ron_hash() {
 }
 
 #[test]
+fn a_baked_matched_controller_rebuilds_its_database_and_replays_to_the_ron_hash() {
+    let states = root().join("states/locomotion_matched.ron");
+    assert_bake_matches(
+        &states,
+        &["reversals.ron", "square.ron", "figure_eight.ron"],
+        "b731ef29ae4d8f10",
+    );
+    // The database is built again from the baked clips, to the same rows,
+    // searchable frames and search structures.
+    let ron = Definition::load(&states).unwrap();
+    let baked = Definition::from_baked_bytes(&ron.to_baked_bytes()).unwrap();
+    let matching = |d: &Definition| d.states().iter().find_map(|s| s.matching.clone()).unwrap();
+    assert_eq!(matching(&baked), matching(&ron));
+}
+
+#[test]
 #[ignore = "needs ../shared/mocap"]
 fn a_baked_games105_replays_to_the_ron_hash() {
     let games105 = Path::new(&clipgraph::testdata::mocap_dir()).join("games105");

@@ -78,7 +78,11 @@ fn describe(def: &Definition) -> String {
             out,
             "  {:<12} clip {:<20} {:>4} frames{}, speed {}, root motion {}, steer {}",
             s.name,
-            clip.name,
+            if s.matching.is_some() {
+                "(database below)"
+            } else {
+                clip.name.as_str()
+            },
             clip.frames(),
             if clip.looping { ", looping" } else { "" },
             s.speed,
@@ -87,6 +91,9 @@ fn describe(def: &Definition) -> String {
         );
         if let Some(space) = &s.blend {
             describe_blend_space(&mut out, def, space);
+        }
+        if let Some(m) = &s.matching {
+            super::check_matching::describe(&mut out, def, m);
         }
     }
     let _ = writeln!(out, "clip events (notifies, at frame and second):");

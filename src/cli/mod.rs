@@ -6,6 +6,7 @@
 mod bake;
 mod blendspace;
 mod check;
+mod check_matching;
 mod clip_output;
 mod concat;
 mod convert;

@@ -7,8 +7,9 @@
 //! ranges a states file is held to. What passes cannot make the tick panic.
 
 use super::format::{
-    Baked, BindingsRecord, BlendRecord, ButtonRecord, ClipRecord, FootLockingRecord, MatrixRecord,
-    Node, OverlayRecord, SkeletonData, SourceRecord, StickRecord, TransitionRecord,
+    Baked, BindingsRecord, BlendRecord, ButtonRecord, ClipRecord, FootLockingRecord,
+    MatchingRecord, MatrixRecord, Node, OverlayRecord, SkeletonData, SourceRecord, StickRecord,
+    TransitionRecord,
 };
 use crate::blend::{Crossfade, DeadBlend, Inertializer};
 use crate::bvh::MAX_MAGNITUDE;
@@ -24,11 +25,13 @@ use crate::machine::definition::{
 };
 use crate::machine::input::Buttons;
 use crate::machine::load::{MAX_CLIP_FRAMES, SPEEDS, TICK_RATES};
+use crate::machine::motion_matching::{MatchSteering, MatchingState};
 use crate::machine::overlay::{
     Mask, Overlay, OverlayMode, OverlayState, OverlayTransition, OverlayWeight, additive_clip,
     base_joints,
 };
 use crate::machine::params::ParameterKind;
+use crate::motion_db::{Database, DatabaseClip};
 use crate::root_frame::RootFrame;
 use crate::rotation::Axis;
 use crate::similarity::SimilarityMatrix;
@@ -79,7 +82,7 @@ pub(super) fn definition(b: Baked, path: &Path) -> Result<Definition, Invalid> {
         parameters: parameter_bindings(bound, &parameters)?,
         ..bindings
     };
-    let states = states(b.states, &clips, parameters.len())?;
+    let states = states(b.states, &clips, &parameters)?;
     let transitions = b
         .transitions
         .into_iter()
@@ -386,7 +389,7 @@ fn mirrors_name_clips(clips: &[ClipData]) -> Result<(), Invalid> {
 fn states(
     records: Vec<super::format::StateRecord>,
     clips: &[ClipData],
-    parameters: usize,
+    parameters: &[Parameter],
 ) -> Result<Vec<State>, Invalid> {
     ensure(!records.is_empty(), || "there are no states".into())?;
     records
@@ -395,8 +398,16 @@ fn states(
             in_range(s.clip, clips.len(), "a state's clip")?;
             let blend = s
                 .blend
-                .map(|b| blend_space(b, clips, parameters))
+                .map(|b| blend_space(b, clips, parameters.len()))
                 .transpose()?;
+            let matching = s
+                .matching
+                .map(|m| matching(m, clips, parameters).map(Box::new))
+                .transpose()?;
+            ensure(
+                matching.as_ref().is_none_or(|m| m.clips[0] == s.clip),
+                || format!("state \"{}\": its clip is not its database's first", s.name),
+            )?;
             ensure(
                 blend.as_ref().is_none_or(|b| b.members[0].clip == s.clip),
                 || {
@@ -413,7 +424,7 @@ fn states(
                 name: s.name,
                 clip: s.clip,
                 blend,
-                matching: None,
+                matching,
                 speed: s.speed,
                 root_motion: s.root_motion,
                 steer: s.steer,
@@ -608,6 +619,81 @@ fn parameters(
             })
         })
         .collect()
+}
+
+/// A matching state: clips in range, settings in range, and its database
+/// built again from the clips (which checks the rest).
+fn matching(
+    m: MatchingRecord,
+    clips: &[ClipData],
+    parameters: &[Parameter],
+) -> Result<MatchingState, Invalid> {
+    ensure(
+        !m.clips.is_empty() && m.unsearchable.len() == m.clips.len(),
+        || "a matching state's database has no clips, or exclusions for other clips".into(),
+    )?;
+    let mut list = Vec::with_capacity(m.clips.len());
+    for (&c, runs) in m.clips.iter().zip(&m.unsearchable) {
+        let data = &clips[in_range(c, clips.len(), "a matching state's clip")?];
+        let wrap = if data.looping {
+            crate::sampling::Wrap::Loop
+        } else {
+            crate::sampling::Wrap::Clamp
+        };
+        list.push(DatabaseClip {
+            clip: &data.clip,
+            wrap,
+            excluded: runs.iter().map(|&(a, b)| a..b).collect(),
+        });
+    }
+    let [
+        position_halflife,
+        speed_ratio,
+        facing_halflife,
+        turn_rate,
+        radius,
+    ] = m.steering;
+    let positive = |v: f32| v.is_finite() && v > 0.0;
+    let some = |v: f32| v.is_finite() && v >= 0.0;
+    ensure(
+        m.interval >= 1
+            && some(m.margin)
+            && positive(m.max_speed)
+            && positive(m.halflives.velocity)
+            && positive(m.halflives.facing)
+            && positive(position_halflife)
+            && some(speed_ratio)
+            && positive(facing_halflife)
+            && some(turn_rate)
+            && positive(radius),
+        || "a matching state's settings are out of range".into(),
+    )?;
+    let blend = blend(m.blend)?;
+    ensure(!matches!(blend, BlendSpec::Crossfade { .. }), || {
+        "a matching state's blend is a crossfade".into()
+    })?;
+    let database = Database::build(&list, &m.config)
+        .map_err(|e| format!("a matching state's database: {e}"))?;
+    Ok(MatchingState {
+        database,
+        clips: m.clips,
+        interval: m.interval,
+        margin: m.margin,
+        force_search: m
+            .force_search
+            .map(|nodes| condition(&nodes, parameters))
+            .transpose()?,
+        halflives: m.halflives,
+        max_speed: m.max_speed,
+        blend,
+        steering: MatchSteering {
+            position_halflife,
+            speed_ratio,
+            facing_halflife,
+            turn_rate,
+            radius,
+        },
+    })
 }
 
 fn transition(

@@ -2,9 +2,9 @@
 
 use super::format::{
     Baked, BindingsRecord, BlendRecord, BlendSpaceRecord, ButtonRecord, ClipRecord,
-    FootLockingRecord, FootRecord, MarkerRecord, MatrixRecord, MemberRecord, Node, OverlayRecord,
-    OverlayTransitionRecord, Packed, ParameterRecord, SkeletonData, SourceRecord, StateRecord,
-    StickRecord, TransitionRecord,
+    FootLockingRecord, FootRecord, MarkerRecord, MatchingRecord, MatrixRecord, MemberRecord, Node,
+    OverlayRecord, OverlayTransitionRecord, Packed, ParameterRecord, SkeletonData, SourceRecord,
+    StateRecord, StickRecord, TransitionRecord,
 };
 use crate::machine::bindings::{Bindings, ButtonInput, StickSource};
 use crate::machine::blend_space::BlendSpace;
@@ -12,6 +12,7 @@ use crate::machine::condition::{Compare, Condition};
 use crate::machine::definition::{
     BlendSpec, ClipData, Definition, FootLocking, ParameterSource, Transition,
 };
+use crate::machine::motion_matching::MatchingState;
 use crate::machine::overlay::{Overlay, OverlayMode, OverlayWeight};
 use crate::similarity::SimilarityMatrix;
 use crate::skeleton::{Channel, Skeleton};
@@ -49,6 +50,7 @@ pub(super) fn baked(def: &Definition) -> Baked {
                 root_motion: s.root_motion,
                 steer: s.steer,
                 blend: s.blend.as_ref().map(blend_space),
+                matching: s.matching.as_deref().map(matching),
             })
             .collect(),
         transitions: def.transitions.iter().map(transition).collect(),
@@ -173,6 +175,58 @@ fn clip(c: &ClipData) -> ClipRecord {
     }
 }
 
+fn blend_record(b: BlendSpec) -> BlendRecord {
+    match b {
+        BlendSpec::Cut => BlendRecord::Cut,
+        BlendSpec::Crossfade { duration } => BlendRecord::Crossfade(duration),
+        BlendSpec::Inertialize(config) => BlendRecord::Inertialize(config),
+        BlendSpec::Dead { duration, halflife } => BlendRecord::Dead(duration, halflife),
+    }
+}
+
+/// A matching state: its clips, each clip's unsearchable runs of frames
+/// (end margins and exclusions together) and its settings.
+fn matching(m: &MatchingState) -> MatchingRecord {
+    let db = &m.database;
+    let unsearchable = (0..db.clip_count())
+        .map(|k| {
+            let range = db.clip_range(k);
+            let mut runs: Vec<(usize, usize)> = Vec::new();
+            for f in range.clone().filter(|&f| !db.is_searchable(f)) {
+                let at = f - range.start;
+                match runs.last_mut() {
+                    Some(run) if run.1 == at => run.1 = at + 1,
+                    _ => runs.push((at, at + 1)),
+                }
+            }
+            runs
+        })
+        .collect();
+    let s = &m.steering;
+    MatchingRecord {
+        clips: m.clips.clone(),
+        unsearchable,
+        config: db.config().clone(),
+        interval: m.interval,
+        margin: m.margin,
+        force_search: m.force_search.as_ref().map(|c| {
+            let mut nodes = Vec::new();
+            postfix(c, &mut nodes);
+            nodes
+        }),
+        halflives: m.halflives,
+        max_speed: m.max_speed,
+        blend: blend_record(m.blend),
+        steering: [
+            s.position_halflife,
+            s.speed_ratio,
+            s.facing_halflife,
+            s.turn_rate,
+            s.radius,
+        ],
+    }
+}
+
 fn transition(t: &Transition) -> TransitionRecord {
     let mut condition = Vec::new();
     postfix(&t.condition, &mut condition);
@@ -182,12 +236,7 @@ fn transition(t: &Transition) -> TransitionRecord {
         to: t.to,
         condition,
         priority: t.priority,
-        blend: match t.blend {
-            BlendSpec::Cut => BlendRecord::Cut,
-            BlendSpec::Crossfade { duration } => BlendRecord::Crossfade(duration),
-            BlendSpec::Inertialize(config) => BlendRecord::Inertialize(config),
-            BlendSpec::Dead { duration, halflife } => BlendRecord::Dead(duration, halflife),
-        },
+        blend: blend_record(t.blend),
         max_wait_frames: t.max_wait_frames,
         entry: t.entry,
         wait_penalty: t.wait_penalty,

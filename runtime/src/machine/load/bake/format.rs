@@ -10,6 +10,7 @@
 use crate::blend::InertializeConfig;
 use crate::machine::bindings::{GamepadAxis, GamepadButton};
 use crate::matching::MatchConfig;
+use crate::motion_db::{DatabaseConfig, Halflives};
 use crate::root_frame::RootFrame;
 use glam::{DVec3, Quat, Vec3};
 use serde::de::Visitor;
@@ -106,6 +107,27 @@ pub(super) struct StateRecord {
     pub root_motion: bool,
     pub steer: bool,
     pub blend: Option<BlendSpaceRecord>,
+    /// A motion-matching state's database clips and settings (format
+    /// version 3); the database itself is built again from the clips.
+    pub matching: Option<MatchingRecord>,
+}
+
+/// A motion-matching state: the database's clips (definition clip
+/// indices), each one's frames never searched (`start..end`), the
+/// database's settings, and the state's.
+#[derive(Debug, Serialize, Deserialize)]
+pub(super) struct MatchingRecord {
+    pub clips: Vec<usize>,
+    pub unsearchable: Vec<Vec<(usize, usize)>>,
+    pub config: DatabaseConfig,
+    pub interval: u32,
+    pub margin: f32,
+    pub force_search: Option<Vec<Node>>,
+    pub halflives: Halflives,
+    pub max_speed: f32,
+    pub blend: BlendRecord,
+    /// Position halflife, speed ratio, facing halflife, turn rate, radius.
+    pub steering: [f32; 5],
 }
 
 /// A blend space: its parameter, smoothing and clips with their markers.

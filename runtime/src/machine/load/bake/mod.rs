@@ -32,8 +32,10 @@ pub const MAGIC: [u8; 8] = [0x89, b'C', b'G', b'B', b'\r', b'\n', 0x1a, b'\n'];
 /// The payload layout this build writes and reads: 2 since states may play
 /// blend spaces, clips carry markers and may mirror another, foot locking
 /// records its knee rate, and the game's parameters (floats, bools,
-/// triggers), the `Triggered` condition and parameter key bindings are kept.
-pub const FORMAT_VERSION: u32 = 2;
+/// triggers), the `Triggered` condition and parameter key bindings are kept;
+/// 3 since states may be motion-matching states (their clips and settings:
+/// the database is built again from the baked clips at load).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The file extension of baked definitions.
 pub const EXTENSION: &str = "cgb";
