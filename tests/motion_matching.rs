@@ -342,6 +342,29 @@ fn entering_searches_the_database_from_the_pose_on_screen() {
     assert_eq!(c.state_name(), "idle");
 }
 
+#[test]
+fn the_readme_example_loads() {
+    // The README's complete matching state, in place of the shipped one.
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let section = &readme[readme.find("### Motion-matching states").unwrap()..];
+    let start = section.find("```ron\n").unwrap() + 7;
+    let example = &section[start..start + section[start..].find("```").unwrap()];
+    let text = std::fs::read_to_string(states_path()).unwrap();
+    let from = text.find("        \"move\": (").unwrap();
+    let to = text.find("    },\n    transitions").unwrap();
+    let text = format!("{}{example}{}", &text[..from], &text[to..]);
+    let def = load_source(&states_path(), &text).unwrap();
+    let m = def.states()[def.state_index("move").unwrap()]
+        .matching
+        .as_ref()
+        .unwrap();
+    assert_eq!(m.clips.len(), 3);
+    // The run's first 0.2 s (frames 0..=12) are never searched.
+    let run = m.database.clip_range(1);
+    assert!((run.start..run.start + 13).all(|f| !m.database.is_searchable(f)));
+    assert!(m.database.is_searchable(run.start + 13));
+}
+
 fn games105() -> Controller {
     assert!(
         std::path::Path::new(&clipgraph::testdata::mocap_dir())

@@ -18,6 +18,10 @@
 //!                          (the state's `blend`), as a transition does
 //! ```
 //!
+//! A clip that does not loop is left before it stops: within `interval`
+//! frames of its last frame the state searches at once and jumps to the
+//! best frame whatever the margin.
+//!
 //! Entering the state from another one searches the database with the
 //! pose on screen (forward kinematics of the output and the tick before it,
 //! [`crate::motion_db::PoseFeatures::from_model_poses`]) and the predicted

@@ -388,7 +388,7 @@ pub struct HalflivesDef {
     /// How fast the simulated velocity follows the stick (default 0.2).
     #[serde(default = "default_velocity_halflife")]
     pub velocity: Spanned<f32>,
-    /// How fast the simulated facing follows the stick (default 0.1).
+    /// How fast the simulated facing follows the stick (default 0.06).
     #[serde(default = "default_facing_halflife")]
     pub facing: Spanned<f32>,
 }
@@ -407,7 +407,7 @@ fn default_velocity_halflife() -> Spanned<f32> {
 }
 
 fn default_facing_halflife() -> Spanned<f32> {
-    Spanned::bare(0.1)
+    Spanned::bare(0.06)
 }
 
 /// How a matching state's root is pulled toward the simulated trajectory
@@ -424,11 +424,11 @@ pub struct MatchSteeringDef {
     #[serde(default = "default_speed_ratio")]
     pub speed_ratio: Spanned<f32>,
     /// Halflife, seconds, of the pull toward the simulated facing (default
-    /// 0.05).
+    /// 0.03).
     #[serde(default = "default_turn_halflife")]
     pub facing_halflife: Spanned<f32>,
     /// The fastest the facing pull may turn the root beyond the
-    /// animation's own turn, degrees per second (default 360).
+    /// animation's own turn, degrees per second (default 720).
     #[serde(default = "default_turn_rate_matched")]
     pub turn_rate: Spanned<f32>,
     /// The most metres the simulated root may lie from the character's
@@ -458,11 +458,11 @@ fn default_speed_ratio() -> Spanned<f32> {
 }
 
 fn default_turn_halflife() -> Spanned<f32> {
-    Spanned::bare(0.05)
+    Spanned::bare(0.03)
 }
 
 fn default_turn_rate_matched() -> Spanned<f32> {
-    Spanned::bare(360.0)
+    Spanned::bare(720.0)
 }
 
 fn default_radius() -> Spanned<f32> {
