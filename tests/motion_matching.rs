@@ -235,6 +235,13 @@ fn the_character_follows_the_stick_on_the_synthetic_database() {
             g.distance_median
         );
         assert!(f.jumps > 10, "{trace}: {} jumps", f.jumps);
+        // The steering's pull is what the feet skate by on these clips
+        // (none turns in place): measured 2.3 to 3.0 cm/s with the locks.
+        assert!(
+            f.figures.skating < 4.0,
+            "{trace}: skating {}",
+            f.figures.skating
+        );
     }
 }
 
@@ -405,6 +412,12 @@ fn games105_follows_the_stick_and_replays_deterministically() {
             g.distance_median < 0.3,
             "{trace}: {} m off",
             g.distance_median
+        );
+        // No more than the captured clips' own skating, with some room.
+        let (skating, own) = (f.figures.skating, f.figures.skating_clips);
+        assert!(
+            skating <= 1.5 * own,
+            "{trace}: skating {skating}, clips' {own}"
         );
     }
     const GOLDEN: &str = "845ec3c34980504b";
