@@ -616,7 +616,7 @@ impl Controller {
         &self.events
     }
 
-    /// How many events (transition, foot and notify) since the last clear
+    /// How many events (transition, foot, notify and match) since the last clear
     /// were not stored because their log already held [`EVENT_CAPACITY`] (a
     /// caller that never clears it).
     #[must_use]
