@@ -303,6 +303,7 @@ impl Controller {
             &mut self.layers[..self.layer_count],
             self.stick,
             &mut self.turning,
+            self.foot_locker.pivot(),
         );
         self.write_output(&def);
         self.fire_notifies(&def, &played_from);
@@ -767,7 +768,7 @@ impl Controller {
             settings,
             &def.skeleton,
             animated,
-            |k| settings.contact(top.clip, top.time, k),
+            |k| settings.contact_within(&def.clips[top.clip], top.clip, top.time, k),
             def.dt() as f32,
             &mut self.output,
         );
@@ -988,7 +989,13 @@ impl Controller {
         let mut layers = self.layers;
         let count = self.layer_count;
         let mut turning = self.turning;
-        advance_layers(def, &mut layers[..count], self.stick, &mut turning);
+        advance_layers(
+            def,
+            &mut layers[..count],
+            self.stick,
+            &mut turning,
+            self.foot_locker.pivot(),
+        );
         let [stack, a, b] = &mut self.scratch;
         evaluate_stack(def, &mut layers[..count], (stack, a, b), &mut self.members);
         if !self.settle.is_active() {

@@ -196,6 +196,20 @@ impl FootLocker {
         matches!(self.feet[k].phase, Phase::Locked { .. })
     }
 
+    /// The point a turn pivots on: the locked toes' world point (their
+    /// midpoint when both are locked), or `None` with no foot locked.
+    #[must_use]
+    pub fn pivot(&self) -> Option<DVec3> {
+        let (mut sum, mut n) = (DVec3::ZERO, 0.0);
+        for foot in &self.feet {
+            if let Phase::Locked { point, .. } = foot.phase {
+                sum += point;
+                n += 1.0;
+            }
+        }
+        (n > 0.0).then(|| sum / n)
+    }
+
     /// Moves every lock rigidly over the floor by `by`, with the character
     /// the game moved: a planted foot stays planted where it now stands.
     pub fn move_rigidly(&mut self, by: &RootFrame) {
@@ -267,9 +281,9 @@ const STEP_RISE: f32 = 0.4;
 const MAX_STEP_HEIGHT: f32 = 0.06;
 
 /// Metres a swinging toe is kept above its floor (Winter's minimum toe
-/// clearance is 1.3 ± 0.5 cm; this keeps it clear of the skating measure's
-/// 2.5 cm band).
-const SWING_CLEARANCE: f32 = 0.025;
+/// clearance is 1.3 ± 0.5 cm, games105's walks clear 4–5 cm; 3 cm keeps a
+/// partly lifted toe clear of the skating measure's 2.5 cm band too).
+const SWING_CLEARANCE: f32 = 0.03;
 
 /// The toe speed, metres per second, from which a swinging foot is kept
 /// fully clear of the floor.

@@ -5,18 +5,24 @@ use super::layer::Layer;
 use super::steering::steer;
 use crate::machine::definition::Definition;
 use crate::pose::Pose;
-use crate::root_frame::wrap_angle;
+use crate::root_frame::{RootFrame, wrap_angle};
+use glam::DVec3;
 use glam::Vec2;
 
 /// Plays every layer one tick. The top layer's heading error sets the
 /// turning rate ([`steer`]); every layer whose state steers turns by it, so
 /// that layers still fading out of a crossfade turn with the character
-/// instead of walking on straight.
+/// instead of walking on straight. The turn pivots on `pivot` (the locked
+/// feet's point) when a
+/// foot is planted, so that the body swings round the planted foot as a
+/// walker's does, instead of dragging it sideways for the lock to take up;
+/// otherwise on the top layer's root.
 pub(crate) fn advance_layers(
     def: &Definition,
     layers: &mut [Layer],
     stick: Vec2,
     turning: &mut f32,
+    pivot: Option<DVec3>,
 ) {
     let top = layers.len() - 1;
     let dt = def.dt() as f32;
@@ -41,9 +47,21 @@ pub(crate) fn advance_layers(
         dt,
     );
     let turn = wrap_angle(layers[top].placement.yaw - before);
+    // The turn pivots on the planted foot, if one is: the body swings
+    // round it instead of dragging it along the floor.
+    let pivot = pivot.map_or(layers[top].placement.origin, |p| DVec3::new(p.x, 0.0, p.z));
+    let spin = RootFrame {
+        origin: DVec3::ZERO,
+        yaw: turn,
+    };
+    let about = RootFrame {
+        origin: pivot - spin.move_point(pivot),
+        yaw: turn,
+    };
+    layers[top].placement.origin = about.move_point(layers[top].placement.origin);
     for layer in layers[..top].iter_mut() {
         if def.states[layer.state].steer {
-            layer.placement.yaw = wrap_angle(layer.placement.yaw + turn);
+            layer.placement = about.compose(&layer.placement);
         }
     }
 }
