@@ -239,7 +239,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "b739b7c4634a2c73");
+        assert_eq!(out.hash.hex(), "1979de44cb8a691a");
     }
 
     #[test]
@@ -248,7 +248,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "e85a9fa45645d4ea");
+        assert_eq!(out.hash.hex(), "f0c29f3924b1de52");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -274,7 +274,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "c22bc6f7937d7eeb");
+        assert_eq!(out.hash.hex(), "8d22e1d8a87c7a99");
         // Left a quarter turn, right two: the character ends a quarter
         // turn to the right of where it set off, and kept up with the stick.
         let (turned, error) = steering(STATES, "sharp_turns.ron", &out.hash);
@@ -287,7 +287,7 @@ mod locomotion {
     fn rapid_toggling_interrupts_blends() {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
-        assert_eq!(out.hash.hex(), "66080809c9e967bf");
+        assert_eq!(out.hash.hex(), "4b81aa29188ab923");
     }
 
     #[test]
@@ -300,7 +300,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "96b579bfbc8f9b93";
+    const HOUR_LOCOMOTION: &str = "b5a32d5f1f5d469c";
 }
 
 mod games105 {
@@ -328,7 +328,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "ed6aadc7f762ba48");
+        assert_eq!(out.hash.hex(), "d7e142b1eb39d6b1");
     }
 
     #[test]
@@ -339,7 +339,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) > 0);
-        assert_eq!(out.hash.hex(), "9c7e1792ee2e1b5a");
+        assert_eq!(out.hash.hex(), "0d9ddcde17894696");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -351,7 +351,7 @@ mod games105 {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "141458acbfcf2791");
+        assert_eq!(out.hash.hex(), "067eef56ebc9f4e8");
     }
 
     #[test]
@@ -366,7 +366,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "29502a700bce1fd5");
+        assert_eq!(out.hash.hex(), "18e9242e5f9f330f");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }

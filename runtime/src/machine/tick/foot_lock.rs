@@ -286,8 +286,11 @@ const MAX_STEP_HEIGHT: f32 = 0.06;
 const SWING_CLEARANCE: f32 = 0.03;
 
 /// The toe speed, metres per second, from which a swinging foot is kept
-/// fully clear of the floor.
-const SWING_SPEED: f32 = 1.5;
+/// fully clear of the floor. Half a metre a second is a foot being carried,
+/// not set down (a landing foot of the clips moves under a tenth of that),
+/// and blends carry feet at that pace: at 1.5 m/s the locomotion
+/// controller's blends slid its feet three times as much.
+const SWING_SPEED: f32 = 0.5;
 
 /// How fast the swing clearance lift may change, metres per second.
 const LIFT_RATE: f32 = 0.3;
