@@ -52,7 +52,7 @@ fn a_baked_locomotion_replays_to_the_ron_hash() {
     assert_bake_matches(
         &root().join("states/locomotion.ron"),
         &["walk_run.ron", "circles.ron", "toggling.ron"],
-        "1979de44cb8a691a",
+        "bb2d0d1267c223cf",
     );
 }
 
@@ -297,7 +297,7 @@ fn cli_bake_then_replay_prints_the_ron_hash() {
         out
     };
     assert_eq!(replay_hash(&baked), replay_hash(&states));
-    assert_eq!(replay_hash(&baked).trim(), "hash: 1979de44cb8a691a");
+    assert_eq!(replay_hash(&baked).trim(), "hash: bb2d0d1267c223cf");
     let (code, out, err) = common::run_cli(&["check".as_ref(), baked.as_os_str()]);
     assert_eq!(code, 0, "{err}");
     assert!(

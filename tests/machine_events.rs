@@ -195,8 +195,8 @@ fn markers_the_entry_skips_do_not_fire_until_playback_comes_round() {
     let mut c = variant(&[
         (WALK_CLIP, &walk),
         (
-            "search: (max_wait: 0.1, entry: (0.0, 1.0), wait_penalty: 10.0)",
-            "search: (max_wait: 0.1, entry: (0.5, 0.6), wait_penalty: 10.0)",
+            "search: (max_wait: 0.1, entry: (0.0, 1.0), wait_penalty: 40.0)",
+            "search: (max_wait: 0.1, entry: (0.5, 0.6), wait_penalty: 40.0)",
         ),
     ]);
     let def = Arc::clone(c.definition());

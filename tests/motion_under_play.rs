@@ -35,13 +35,17 @@ fn inputs(def: &Definition, trace: &str) -> Vec<InputFrame> {
         .collect()
 }
 
-/// The figures of every trace, pooled, for a definition.
-fn figures(def: &Arc<Definition>) -> ReplayFigures {
-    let all: Vec<ReplayFigures> = TRACES
+/// The figures of each trace, in [`TRACES`] order, for a definition.
+fn per_trace(def: &Arc<Definition>) -> Vec<ReplayFigures> {
+    TRACES
         .iter()
         .map(|trace| measure_replay(&mut Controller::new(Arc::clone(def)), inputs(def, trace)))
-        .collect();
-    ReplayFigures::pooled(&all).unwrap()
+        .collect()
+}
+
+/// The figures of every trace, pooled, for a definition.
+fn figures(def: &Arc<Definition>) -> ReplayFigures {
+    ReplayFigures::pooled(&per_trace(def)).unwrap()
 }
 
 /// The pooled figures with foot locking as shipped and switched off.
@@ -56,18 +60,28 @@ fn with_and_without_locks(states: &str) -> (ReplayFigures, ReplayFigures) {
     (figures(&Arc::new(locked)), figures(&Arc::new(free)))
 }
 
-/// Input reaches the pose within 100 ms: median at most 3 ticks and 95th
-/// percentile at most 6, from the tick a transition's condition holds (and
-/// its search finds a pair) to the tick the pose leaves the old state.
-fn assert_responsive(f: &ReplayFigures) {
-    assert!(f.delay.count >= 50, "{:?}", f.delay);
-    assert!(f.delay.median <= 3.0 && f.delay.p95 <= 6.0, "{:?}", f.delay);
+/// Input reaches the pose within 100 ms on every trace: median at most 3
+/// ticks and 95th percentile at most 6, from the tick a transition's
+/// condition holds (and its search finds a pair) to the tick the pose
+/// leaves the old state.
+fn assert_responsive(states: &str) {
+    let all = per_trace(&Arc::new(definition(states)));
+    let pooled = ReplayFigures::pooled(&all).unwrap();
+    assert!(pooled.delay.count >= 50, "{:?}", pooled.delay);
+    for (trace, f) in TRACES.iter().zip(&all) {
+        assert!(f.delay.count > 0, "{states} {trace}: no transitions");
+        assert!(
+            f.delay.median <= 3.0 && f.delay.p95 <= 6.0,
+            "{states} {trace}: {:?}",
+            f.delay
+        );
+    }
 }
 
 #[test]
 fn locomotion_responds_within_100_ms_and_locks_cut_the_sliding() {
+    assert_responsive("locomotion.ron");
     let (locked, free) = with_and_without_locks("locomotion.ron");
-    assert_responsive(&locked);
     // Without locks, blends slide the feet at many times the clips' own
     // skating; the locks cut that at least fourfold inside blends and
     // leave the rest no worse.
@@ -84,6 +98,17 @@ fn locomotion_responds_within_100_ms_and_locks_cut_the_sliding() {
         free.skating
     );
     assert!(locked.skating_outside <= free.skating_outside * 1.05);
+    // Against the clips' own skating (0.3 cm/s: clips made with planted
+    // feet): turns pivot on the planted foot and carried feet are lifted, so
+    // the whole replays stay within a quarter of it and blends within 2.5 ×
+    // (measured 1.11 × and 2.2 ×). The aim is 1 × and 1.5 ×.
+    let own = locked.skating_clips;
+    assert!(
+        locked.skating <= 1.25 * own && locked.skating_in_blends <= 2.5 * own,
+        "whole {:.3}, in blends {:.3}, clips' own {own:.3} cm/s",
+        locked.skating,
+        locked.skating_in_blends
+    );
 }
 
 #[test]
@@ -131,8 +156,8 @@ fn games105_responds_within_100_ms_and_skates_no_more_than_its_clips() {
             .join("games105")
             .is_dir()
     );
+    assert_responsive("games105.ron");
     let (locked, free) = with_and_without_locks("games105.ron");
-    assert_responsive(&locked);
     assert!(
         locked.skating_in_blends <= 1.5 * locked.skating_clips,
         "in blends {:.2}, clips' own {:.2}",
