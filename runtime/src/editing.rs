@@ -155,6 +155,68 @@ pub fn trim(clip: &Clip, range: std::ops::Range<usize>) -> Result<Clip, EditErro
     builder.finish(clip, clip.frame_time())
 }
 
+/// A looping clip whose last frame meets its first: the difference between
+/// the two is spread over the clip, a growing fraction `f / (n − 1)` of it
+/// added to frame `f`, so that frame 0 is unchanged and the last frame is
+/// the first pose again (a loop plays frames `0..n − 1` and wraps; see
+/// [`crate::sampling::Wrap`]).
+///
+/// Every joint's local rotation is turned by that fraction of the rotation
+/// from its last value to its first (the short way round), and local
+/// translations, where the clip has them, move by that fraction of their
+/// difference. The root joint keeps the turn the cycle makes about +Y (its
+/// facing at the end less its facing at the start), so that a curving loop
+/// still curves. The root's height closes like a translation; its travel
+/// over the floor is left alone: that is the loop's root motion.
+///
+/// The correction is spread evenly, so a clip whose ends are `d` apart
+/// changes by `d / (n − 1)` per frame more than before: a small gap closes
+/// invisibly, a large one makes the loop drift.
+#[must_use]
+pub fn close_loop(clip: &Clip) -> Clip {
+    let mut out = clip.clone();
+    let last = clip.frame_count() - 1;
+    if last == 0 {
+        return out;
+    }
+    let (first_rot, last_rot) = (clip.rotations(0).to_vec(), clip.rotations(last).to_vec());
+    let turn = Quat::from_rotation_y(facing(last_rot[0]) - facing(first_rot[0]));
+    let gaps: Vec<Quat> = first_rot
+        .iter()
+        .zip(&last_rot)
+        .enumerate()
+        .map(|(j, (a, b))| {
+            let target = if j == 0 { turn * *a } else { *a };
+            let gap = (target * b.inverse()).normalize();
+            if gap.w < 0.0 { -gap } else { gap }
+        })
+        .collect();
+    let height = clip.root_position(0).y - clip.root_position(last).y;
+    let moves: Option<Vec<Vec3>> = clip
+        .translations(0)
+        .zip(clip.translations(last))
+        .map(|(a, b)| a.iter().zip(b).map(|(a, b)| *a - *b).collect());
+    for f in 1..=last {
+        let t = f as f32 / last as f32;
+        for (q, gap) in out.rotations_mut(f).iter_mut().zip(&gaps) {
+            *q = (Quat::IDENTITY.slerp(*gap, t) * *q).normalize();
+        }
+        out.root_positions_mut()[f].y += f64::from(t) * height;
+        if let (Some(moves), Some(ts)) = (&moves, out.translations_mut(f)) {
+            for (p, m) in ts.iter_mut().zip(moves) {
+                *p += *m * t;
+            }
+        }
+    }
+    out
+}
+
+/// The heading of a rotation about +Y: where it turns +Z, on the floor.
+fn facing(rotation: Quat) -> f32 {
+    let forward = rotation * Vec3::Z;
+    forward.x.atan2(forward.z)
+}
+
 /// How far apart, in source frames, the frames of a resampled clip are, and
 /// the new frame time.
 ///
@@ -432,6 +494,85 @@ mod tests {
             }
         }
         worst
+    }
+
+    /// The angle of the rotation between two rotations, precise near 0.
+    fn angle(a: Quat, b: Quat) -> f32 {
+        let d = a.inverse() * b;
+        2.0 * d.xyz().length().atan2(d.w.abs())
+    }
+
+    /// The largest rotation angle between two clips' joints at a frame (the
+    /// root's relative to its facing), and the distance between their
+    /// roots, in radians and metres.
+    fn frame_gap(a: &Clip, fa: usize, b: &Clip, fb: usize) -> (f32, f64) {
+        let unturned = |q: Quat| Quat::from_rotation_y(-facing(q)) * q;
+        let (ra, rb) = (a.rotations(fa), b.rotations(fb));
+        let joints = ra[1..].iter().zip(&rb[1..]).map(|(x, y)| angle(*x, *y));
+        let root = angle(unturned(ra[0]), unturned(rb[0]));
+        let worst = joints.fold(root, f32::max);
+        (worst, (a.root_position(fa) - b.root_position(fb)).length())
+    }
+
+    #[test]
+    fn closing_a_loop_makes_its_last_frame_its_first() {
+        // Five frames short of a whole cycle: the ends are far apart.
+        let clip = wavy_clip(4, 41, 60.0, 45.0, 1.0);
+        let (open, _) = frame_gap(&clip, 0, &clip, 40);
+        assert!(open > 0.1, "the test clip is open by {open} rad only");
+        let closed = close_loop(&clip);
+        let (angle, _) = frame_gap(&closed, 0, &closed, 40);
+        assert!(angle < 1e-5, "the ends still differ by {angle} rad");
+        let height = closed.root_position(40).y - closed.root_position(0).y;
+        assert!(height.abs() < 1e-9, "heights differ by {height} m");
+        // Frame 0 is untouched, and the travel over the floor too.
+        assert_eq!(frame_gap(&clip, 0, &closed, 0), (0.0, 0.0));
+        for f in 0..41 {
+            let (a, b) = (clip.root_position(f), closed.root_position(f));
+            assert_eq!((a.x, a.z), (b.x, b.z), "frame {f}");
+        }
+        // The gap is spread evenly: no frame moves by more than its share
+        // beyond what the clip itself moves from frame to frame.
+        for f in 1..41 {
+            let (before, _) = frame_gap(&clip, f - 1, &clip, f);
+            let (after, _) = frame_gap(&closed, f - 1, &closed, f);
+            assert!(
+                after <= before + 1.01 * open / 40.0,
+                "frame {f}: {before} → {after}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_closed_loop_stays_as_it_is_and_a_turning_loop_keeps_its_turn() {
+        let whole = wavy_clip(3, 46, 60.0, 45.0, 1.0);
+        let closed = close_loop(&whole);
+        for f in 0..46 {
+            let (angle, distance) = frame_gap(&whole, f, &closed, f);
+            assert!(
+                angle < 1e-5 && distance < 1e-9,
+                "frame {f}: {angle}, {distance}"
+            );
+        }
+        // A cycle that turns a quarter about +Y as it goes keeps the turn.
+        let mut turning = wavy_clip(3, 41, 60.0, 45.0, 1.0);
+        for f in 0..41 {
+            let yaw = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2 * f as f32 / 40.0);
+            let q = &mut turning.rotations_mut(f)[0];
+            *q = yaw * *q;
+        }
+        let closed = close_loop(&turning);
+        let end = closed.rotations(40)[0];
+        let want = Quat::from_rotation_y(
+            facing(turning.rotations(40)[0]) - facing(turning.rotations(0)[0]),
+        ) * closed.rotations(0)[0];
+        assert!(end.angle_between(want) < 1e-5, "{end} against {want}");
+        let (rest, _) = frame_gap(&closed, 0, &closed, 40);
+        assert!(rest < 1e-5, "the ends differ by {rest} rad beside the turn");
+        assert!(
+            angle(closed.rotations(0)[0], end) > 1.5,
+            "the root's quarter turn was closed away"
+        );
     }
 
     #[test]

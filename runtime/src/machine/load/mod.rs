@@ -598,7 +598,7 @@ fn load_clips(
 /// Makes every `mirror_of` clip from its source, once the sources are
 /// loaded. A mirror of a mirror is refused (it would be the clip itself),
 /// as are fields that belong to the source (`file`, `scale`, `trim`,
-/// `joint_map`), unknown joints in `mirror_pairs`, and pairs whose bones
+/// `joint_map`, `close_loop`), unknown joints in `mirror_pairs`, and pairs whose bones
 /// are not mirror images.
 fn mirrors(
     r: &mut Reporter<'_>,
@@ -628,6 +628,15 @@ fn mirrors(
                     ),
                 );
             }
+        }
+        if def.close_loop {
+            r.error(
+                of.offset,
+                format!(
+                    "clip {} is a mirror: its close_loop is its source's ({}); write it there",
+                    name.value, of.value
+                ),
+            );
         }
         let Some(s) = find(r, "clip", of, (&file.clips, &index)) else {
             continue;
@@ -763,7 +772,18 @@ fn prepare_clip(
     let clip = trim(&clip, def)?;
     check_clip_size(&clip, tick_rate, budget, def)?;
     let clip = at_tick_rate(clip, tick_rate, def)?;
-    Ok(clip_data(name, &file, clip, def.looping.unwrap_or(false)))
+    let looping = def.looping.unwrap_or(false);
+    let clip = match (def.close_loop, looping) {
+        (false, _) => clip,
+        (true, true) => crate::editing::close_loop(&clip),
+        (true, false) => {
+            return Err(ClipProblem {
+                offset: def.at(),
+                message: "close_loop needs a looping clip: say `looping: true`".into(),
+            });
+        }
+    };
+    Ok(clip_data(name, &file, clip, looping))
 }
 
 /// Checks, before resampling, that a clip at the tick rate has at most

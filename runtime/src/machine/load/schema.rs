@@ -116,6 +116,13 @@ pub struct ClipDef {
     /// Keep only this time range of the file, in seconds: `(start, end)`.
     #[serde(default)]
     pub trim: Option<(Spanned<f64>, Spanned<f64>)>,
+    /// Closes a looping clip's cycle at load (after `trim` and resampling):
+    /// the difference between its last frame and its first is spread over
+    /// the cycle so that the two meet, the root's travel and turn excepted
+    /// (see [`crate::editing::close_loop`]). For a capture that almost
+    /// repeats; default false.
+    #[serde(default)]
+    pub close_loop: bool,
     /// Renames joints of the file (`"file name": "controller name"`) before
     /// matching them by name to the controller's skeleton.
     #[serde(default)]

@@ -943,7 +943,10 @@ impl Controller {
             },
             seconds_per_frame: def.dt() / f64::from(speed),
             wait_penalty: t.wait_penalty * def.matrix_spreads[matrix],
-            min_jump: if target_clip == top.clip {
+            // A state's loop through itself must really jump; another state
+            // that plays the same clip (a run in and out of a blend space)
+            // may go on from where the source is.
+            min_jump: if target_clip == top.clip && t.to == self.state {
                 min_self_jump(def.tick_rate, source.frames())
             } else {
                 0

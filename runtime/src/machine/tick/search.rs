@@ -38,9 +38,10 @@ pub struct SearchWindow {
     pub seconds_per_frame: f64,
     /// Cost per second waited.
     pub wait_penalty: f32,
-    /// For a transition from a clip to itself: pairs closer than this many
-    /// frames (around the loop, for a looping clip) are left out, so that
-    /// the jump really goes somewhere. 0 for other transitions.
+    /// For a state's transition to itself on one clip: pairs closer than
+    /// this many frames (around the loop, for a looping clip) are left out,
+    /// so that the jump really goes somewhere. 0 for other transitions, also
+    /// between two states that play the same clip.
     pub min_jump: usize,
 }
 
