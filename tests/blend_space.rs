@@ -69,11 +69,17 @@ fn clips_speed_step(def: &Definition) -> f64 {
 
 #[test]
 fn speed_follows_the_stick_monotonically_and_without_steps() {
-    let def = definition();
+    assert_speed_follows_the_stick(&definition(), 3.0);
+}
+
+/// Held magnitudes give mean speeds that rise with the stick up to more
+/// than `full` m/s, and a sweep from 0.3 to 1.0 steps no more than the
+/// clips themselves do.
+fn assert_speed_follows_the_stick(def: &Arc<Definition>, full: f64) {
     // Held magnitudes: the mean speed over two seconds rises with the stick.
     let mut last = 0.0;
     for m in [0.3, 0.45, 0.6, 0.7, 0.8, 0.9, 1.0] {
-        let mut c = Controller::new(Arc::clone(&def));
+        let mut c = Controller::new(Arc::clone(def));
         for _ in 0..120 {
             c.tick(&forward(m));
         }
@@ -89,10 +95,10 @@ fn speed_follows_the_stick_monotonically_and_without_steps() {
         );
         last = mean;
     }
-    assert!(last > 3.0, "a full stick runs: {last:.3} m/s");
+    assert!(last > full, "a full stick runs: {last:.3} m/s");
     // A sweep from 0.3 to 1.0 over seven seconds: no step in speed larger
     // than the clips' own from one frame to the next.
-    let mut c = Controller::new(Arc::clone(&def));
+    let mut c = Controller::new(Arc::clone(def));
     for _ in 0..120 {
         c.tick(&forward(0.3));
     }
@@ -112,8 +118,8 @@ fn speed_follows_the_stick_monotonically_and_without_steps() {
     // clips' mean speeds) times how fast the sweep moves the position (the
     // dead zone of 0.15 rescales the stick by 1 / 0.85). The bound is 10%
     // above the two together.
-    let own = clips_speed_step(&def);
-    let ramp = steepest_axis(&def) * (0.7 / 419.0) / 0.85;
+    let own = clips_speed_step(def);
+    let ramp = steepest_axis(def) * (0.7 / 419.0) / 0.85;
     let bound = 1.1 * (own + ramp);
     assert!(
         worst <= bound,
@@ -140,20 +146,36 @@ fn touch_downs(
 
 #[test]
 fn blended_clips_keep_their_feet_in_step() {
-    let def = definition();
-    let locking = def.foot_locking().expect("the test controller locks feet");
-    let mut c = Controller::new(Arc::clone(&def));
-    let (mut low, mut high) = (Vec::new(), Vec::new());
     // Held between the walk and the jog (0.55 to 0.74 on the axis, once the
-    // dead zone is taken off), after settling.
+    // dead zone is taken off).
+    assert_feet_in_step(&definition(), 0.7, 0.08);
+}
+
+/// With the stick held about `center` (± `swing`), between two clips, after
+/// settling: both clips' sync phases agree within a frame, and each foot
+/// lands within a tick in both.
+fn assert_feet_in_step(def: &Arc<Definition>, center: f32, swing: f32) {
+    let locking = def.foot_locking().expect("the test controller locks feet");
+    let space = def.states().iter().find_map(|s| s.blend.as_ref()).unwrap();
+    let sync = |clip: usize| &space.members.iter().find(|m| m.clip == clip).unwrap().sync;
+    let mut c = Controller::new(Arc::clone(def));
+    let (mut low, mut high) = (Vec::new(), Vec::new());
     for t in 0..900 {
-        c.tick(&forward(0.7 + 0.08 * ((t as f32) / 120.0).sin()));
+        c.tick(&forward(center + swing * ((t as f32) / 120.0).sin()));
         if t < 120 {
             continue;
         }
-        let b = c.blend_playback().expect("the walk state is a blend space");
+        let b = c.blend_playback().expect("the state is a blend space");
         let [(lc, lf, _), (hc, hf, hw), _] = b.clips;
         assert!(hw > 0.0 && lc != hc, "tick {t}: {b:?}");
+        // The high clip's frame at the low clip's phase, round its loop.
+        let period = (def.clips()[hc].frames() - 1) as f64;
+        let at = sync(hc).frame(sync(lc).phase(lf));
+        let apart = (hf - at).rem_euclid(period);
+        assert!(
+            apart.min(period - apart) <= 1.0,
+            "tick {t}: frame {hf:.2} of one clip, {at:.2} at the other's phase"
+        );
         low.push((lc, lf));
         high.push((hc, hf));
     }
@@ -243,18 +265,42 @@ fn broken_blend_spaces_are_reported_with_positions() {
 }
 
 #[test]
+fn close_loop_is_refused_where_it_cannot_apply() {
+    let open = errors_with(
+        "\"run\": (file: \"../assets/run.bvh\", looping: true,",
+        "\"run\": (file: \"../assets/run.bvh\", close_loop: true,",
+    );
+    assert!(open.contains("close_loop needs a looping clip"), "{open}");
+    assert!(open.contains("broken.ron:"), "{open}");
+    let locomotion = Path::new(env!("CARGO_MANIFEST_DIR")).join("states/locomotion.ron");
+    let mirror = errors_in(
+        &locomotion,
+        "(mirror_of: \"walk_turn_left\")",
+        "(mirror_of: \"walk_turn_left\", close_loop: true)",
+    );
+    assert!(
+        mirror.contains("its close_loop is its source's"),
+        "{mirror}"
+    );
+}
+
+#[test]
 fn footsteps_alternate_through_a_blend_space_sweep() {
-    // The lead clip fires its footfalls as the shared phase passes them,
-    // whichever clip leads: the steps alternate and come once per stride.
-    let def = definition();
-    let mut c = Controller::new(Arc::clone(&def));
+    assert_footsteps_alternate(&definition());
+}
+
+/// The lead clip fires its footfalls as the shared phase passes them,
+/// whichever clip leads: through a sweep of the stick the steps alternate
+/// and come once per stride.
+fn assert_footsteps_alternate(def: &Arc<Definition>) {
+    let mut c = Controller::new(Arc::clone(def));
     let mut steps = Vec::new();
     for t in 0..1200 {
         let m = 0.4 + 0.6 * ((t as f32) / 200.0).sin().abs();
         c.tick(&forward(m));
         for n in c.notifies() {
             if c.state_name() == "move" {
-                steps.push((n.tick, n.name(&def).to_string()));
+                steps.push((n.tick, n.name(def).to_string()));
             }
         }
         c.clear_events();
@@ -340,4 +386,63 @@ fn broken_2d_blend_spaces_are_reported_with_positions() {
         "(clip: \"run\", at: 0.0)",
     );
     assert!(missing.contains("needs a `y`"), "{missing}");
+}
+
+/// The same on the games105 capture (`states/games105_blend.ron`): a walk
+/// and a run on stick magnitude, the run's loop closed at load.
+mod games105 {
+    use super::*;
+
+    fn definition() -> Arc<Definition> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("states/games105_blend.ron");
+        Arc::new(Definition::load(path).expect("the games105 blend controller loads"))
+    }
+
+    #[test]
+    #[ignore = "needs ../shared/mocap"]
+    fn speed_follows_the_stick_from_walk_to_run() {
+        assert_speed_follows_the_stick(&definition(), 2.5);
+    }
+
+    #[test]
+    #[ignore = "needs ../shared/mocap"]
+    fn walk_and_run_keep_their_feet_in_step() {
+        // Between the walk (0.4 on the axis) and the run (1.0): stick 0.75
+        // ± 0.1 is 0.59 to 0.82 once the dead zone is taken off.
+        assert_feet_in_step(&definition(), 0.75, 0.1);
+    }
+
+    #[test]
+    #[ignore = "needs ../shared/mocap"]
+    fn footsteps_alternate_from_walk_to_run() {
+        assert_footsteps_alternate(&definition());
+    }
+
+    #[test]
+    #[ignore = "needs ../shared/mocap"]
+    fn the_closed_run_loop_meets_itself() {
+        // The capture's first and last frames differ; closed at load, the
+        // last frame is the first pose again (but for the travel).
+        let def = definition();
+        let run = def.clips().iter().find(|c| c.name == "run").unwrap();
+        let (first, last) = (run.clip.rotations(0), run.clip.rotations(run.frames() - 1));
+        let worst = first[1..]
+            .iter()
+            .zip(&last[1..])
+            .map(|(a, b)| a.angle_between(*b))
+            .fold(0.0f32, f32::max);
+        assert!(worst < 2e-3, "joints differ by {worst} rad across the loop");
+        let open = clipgraph::bvh::read_file(clipgraph::testdata::mocap_file(
+            "games105/motion_running.bvh",
+        ))
+        .unwrap();
+        let (a, b) = (open.rotations(0), open.rotations(open.frame_count() - 1));
+        let gap = a
+            .iter()
+            .zip(b)
+            .skip(1)
+            .map(|(x, y)| x.angle_between(*y))
+            .fold(0.0f32, f32::max);
+        assert!(gap > 0.05, "the capture itself is open by {gap} rad only");
+    }
 }
