@@ -121,6 +121,7 @@ fn assert_speed_follows_the_stick(def: &Arc<Definition>, full: f64) {
     let own = clips_speed_step(def);
     let ramp = steepest_axis(def) * (0.7 / 419.0) / 0.85;
     let bound = 1.1 * (own + ramp);
+    println!("largest step {worst:.4} m/s; the clips' own {own:.4}, the ramp {ramp:.4}");
     assert!(
         worst <= bound,
         "speed stepped {worst:.4} m/s in a tick; the clips' own steps reach {own:.4}, the ramp {ramp:.4}"
