@@ -76,6 +76,9 @@ fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
         stick_widget(ui, info.input.stick);
     });
     parameters(ui, status);
+    blend_space(ui, status);
+    layers(ui, status);
+    notifies(ui, status);
     ui.label(format!(
         "frame {:.1} ms   simulation {:.3} ms/tick   tick #{}",
         info.frame_ms, info.tick_ms, info.tick
@@ -124,6 +127,57 @@ fn parameters(ui: &mut egui::Ui, status: &Status<'_>) {
             p.name,
             p.source.kind()
         ));
+    }
+}
+
+/// In a blend-space state, where the blend is and how much each clip weighs.
+fn blend_space(ui: &mut egui::Ui, status: &Status<'_>) {
+    let Some(b) = &status.blend else { return };
+    let def = status.definition;
+    let clips = def.clips();
+    let two_d = def
+        .state_index(status.state)
+        .and_then(|i| def.states()[i].blend.as_ref())
+        .is_some_and(|s| s.parameter_y.is_some());
+    let at = if two_d {
+        format!("({:.2}, {:.2})", b.position.x, b.position.y)
+    } else {
+        format!("{:.2}", b.position.x)
+    };
+    ui.label(format!("blend space at {at}, phase {:.2}", b.phase));
+    for (clip, frame, weight) in b.clips.iter().filter(|c| c.2 > 0.0) {
+        ui.monospace(format!(
+            "  {:<14} {weight:>4.2}  frame {frame:>6.1}",
+            clips[*clip].name
+        ));
+    }
+}
+
+/// The animation layers, bottom first, with their state and the weight shown.
+fn layers(ui: &mut egui::Ui, status: &Status<'_>) {
+    let defs = status.definition.overlays();
+    if defs.is_empty() {
+        return;
+    }
+    ui.label("layers (bottom first):");
+    for (def, player) in defs.iter().zip(status.layers) {
+        ui.monospace(format!(
+            "  {:<10} {:>4.2}  {}",
+            def.name,
+            player.weight,
+            def.states[player.state()].name
+        ));
+    }
+}
+
+/// The last few notifies: footsteps and the clips' own markers.
+fn notifies(ui: &mut egui::Ui, status: &Status<'_>) {
+    if status.notifies.is_empty() {
+        return;
+    }
+    ui.label("notifies (tick, name, clip frame):");
+    for n in status.notifies {
+        ui.monospace(format!("  {n}"));
     }
 }
 

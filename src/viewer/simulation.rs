@@ -13,7 +13,8 @@
 use super::scene::{CharacterPose, Scene};
 use crate::fk::{ModelPose, local_to_model};
 use crate::machine::{
-    Bindings, Controller, Definition, InputFrame, LoadErrors, TransitionInFlight,
+    Bindings, BlendPlayback, Controller, Definition, InputFrame, LoadErrors, OverlayPlayer,
+    TransitionInFlight,
 };
 use glam::{DVec3, Vec3};
 use std::collections::VecDeque;
@@ -30,6 +31,8 @@ const SPACING: f64 = 1.5;
 const BONE_RADIUS: f32 = 0.026;
 /// Linear RGB of the bones.
 const BONE_COLOR: [f32; 3] = [0.86, 0.55, 0.30];
+/// Notifies the overlay keeps, newest last.
+pub const RECENT_NOTIFIES: usize = 6;
 
 /// One simulated character.
 #[derive(Debug)]
@@ -54,6 +57,12 @@ pub struct Status<'a> {
     pub definition: &'a Definition,
     /// Every parameter's value, by index into the definition's.
     pub parameters: &'a [f32],
+    /// In a blend-space state: its position and the clips' weights.
+    pub blend: Option<BlendPlayback>,
+    /// The animation layers, bottom first, with the weights shown.
+    pub layers: &'a [OverlayPlayer],
+    /// The last few notifies, oldest first: `tick name (clip frame)`.
+    pub notifies: &'a VecDeque<String>,
 }
 
 /// N controllers stepped together at the definition's tick rate.
@@ -62,6 +71,9 @@ pub struct Simulation {
     characters: Vec<Character>,
     bone_radius: f32,
     tick: u64,
+    /// The first character's last notifies, kept across the ticks that
+    /// clear its event log.
+    recent: VecDeque<String>,
 }
 
 impl Simulation {
@@ -98,6 +110,7 @@ impl Simulation {
             bone_radius: BONE_RADIUS * standing_height(&definition),
             characters,
             tick: 0,
+            recent: VecDeque::with_capacity(RECENT_NOTIFIES),
         }
     }
 
@@ -155,8 +168,11 @@ impl Simulation {
                 other.controller.copy_game_parameters(&lead.controller);
             }
         }
-        for c in &mut self.characters {
+        for (k, c) in self.characters.iter_mut().enumerate() {
             c.controller.tick(input);
+            if k == 0 {
+                remember_notifies(&c.controller, &mut self.recent);
+            }
             c.controller.clear_events();
             std::mem::swap(&mut c.previous, &mut c.current);
             pose_of(&c.controller, c.offset, &mut c.current);
@@ -191,6 +207,9 @@ impl Simulation {
             transition: c.controller.transition_in_flight(),
             definition: c.controller.definition(),
             parameters: c.controller.parameters(),
+            blend: c.controller.blend_playback(),
+            layers: c.controller.overlays(),
+            notifies: &self.recent,
         }
     }
 
@@ -223,6 +242,24 @@ impl Simulation {
     #[must_use]
     pub fn model_buffer(&self) -> ModelPose {
         ModelPose::new(self.definition().skeleton().len())
+    }
+}
+
+/// Adds a controller's notifies of this tick to `recent`, dropping the
+/// oldest beyond [`RECENT_NOTIFIES`].
+fn remember_notifies(controller: &Controller, recent: &mut VecDeque<String>) {
+    let def = controller.definition();
+    for n in controller.notifies() {
+        if recent.len() == RECENT_NOTIFIES {
+            recent.pop_front();
+        }
+        let clip = &def.clips()[n.clip].name;
+        recent.push_back(format!(
+            "{:>6} {} ({clip} {})",
+            n.tick,
+            n.name(def),
+            n.frame
+        ));
     }
 }
 
@@ -302,6 +339,26 @@ mod tests {
             "all alike: {moved:?}"
         );
         assert!(scene.characters[0].trail.len() > 10);
+    }
+
+    #[test]
+    fn the_overlay_keeps_the_last_notifies_across_ticks() {
+        // Each step clears the controllers' event logs; the status still
+        // shows the last few footsteps, newest last, and no more.
+        let (_dir, mut sim) = demo(2);
+        for _ in 0..600 {
+            sim.step(&forward());
+        }
+        let recent = sim.status().notifies;
+        assert_eq!(recent.len(), RECENT_NOTIFIES, "{recent:?}");
+        assert!(recent.iter().all(|n| n.contains("footstep_")), "{recent:?}");
+        let ticks: Vec<u64> = recent
+            .iter()
+            .map(|n| n.split_whitespace().next().unwrap().parse().unwrap())
+            .collect();
+        assert!(ticks.windows(2).all(|w| w[0] < w[1]), "{recent:?}");
+        assert!(*ticks.last().unwrap() > 500, "{recent:?}");
+        assert!(sim.status().blend.is_none() && sim.status().layers.is_empty());
     }
 
     #[test]
