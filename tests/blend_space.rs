@@ -226,6 +226,15 @@ fn errors_with(from: &str, to: &str) -> String {
 
 /// Loads a states file with `from` replaced by `to`, expecting errors.
 fn errors_in(states: &Path, from: &str, to: &str) -> String {
+    let (_dir, path) = changed(states, from, to);
+    Definition::load(&path)
+        .expect_err("the changed file is refused")
+        .to_string()
+}
+
+/// A states file with `from` replaced by `to`, written as `broken.ron` in a
+/// temporary folder (its clip paths made absolute).
+fn changed(states: &Path, from: &str, to: &str) -> (tempfile::TempDir, PathBuf) {
     let text = std::fs::read_to_string(states).unwrap();
     assert!(text.contains(from), "{from}");
     let changed = text.replace(from, to);
@@ -238,9 +247,7 @@ fn errors_in(states: &Path, from: &str, to: &str) -> String {
         .replace("../../assets", &assets.display().to_string())
         .replace("../assets", &assets.display().to_string());
     std::fs::write(&path, changed).unwrap();
-    Definition::load(&path)
-        .expect_err("the changed file is refused")
-        .to_string()
+    (dir, path)
 }
 
 #[test]
@@ -262,6 +269,56 @@ fn broken_blend_spaces_are_reported_with_positions() {
     assert!(
         neither.contains("either a `clip` or a `blend`"),
         "{neither}"
+    );
+}
+
+/// Loads the test controller with `from` replaced by `to`.
+fn loaded_with(from: &str, to: &str) -> Definition {
+    let (_dir, path) = changed(&states(), from, to);
+    Definition::load(&path).expect("the changed file loads")
+}
+
+#[test]
+fn close_loop_leaves_an_exact_cycle_as_it_is_and_closes_an_open_one() {
+    // The jog is trimmed at its exact repeat: closing changes nothing.
+    let jog = "\"jog\": (file: \"../assets/jog.bvh\", looping: true,";
+    let closed = loaded_with(
+        jog,
+        &jog.replace("looping: true,", "looping: true, close_loop: true,"),
+    );
+    let def = definition();
+    let find = |d: &Definition, name: &str| d.clips().iter().position(|c| c.name == name).unwrap();
+    let (a, b) = (
+        &def.clips()[find(&def, "jog")].clip,
+        &closed.clips()[find(&closed, "jog")].clip,
+    );
+    for f in 0..a.frame_count() {
+        for (x, y) in a.rotations(f).iter().zip(b.rotations(f)) {
+            assert!(x.dot(*y).abs() > 1.0 - 1e-6, "frame {f}: {x} against {y}");
+        }
+    }
+    // The idle cut short, its ends differ; closed, they meet.
+    let idle = "\"idle\": (file: \"../assets/idle.bvh\", looping: true";
+    let open = loaded_with(idle, &format!("{idle}, trim: (0.0, 3.0)"));
+    let shut = loaded_with(idle, &format!("{idle}, trim: (0.0, 3.0), close_loop: true"));
+    let gap = |d: &Definition| {
+        let c = &d.clips()[find(d, "idle")].clip;
+        let last = c.frame_count() - 1;
+        c.rotations(0)[1..]
+            .iter()
+            .zip(&c.rotations(last)[1..])
+            .map(|(x, y)| 1.0 - x.dot(*y).abs())
+            .fold(0.0f32, f32::max)
+    };
+    assert!(
+        gap(&open) > 1e-5,
+        "the cut idle is open by {} only",
+        gap(&open)
+    );
+    assert!(
+        gap(&shut) < 1e-7,
+        "the closed idle is open by {}",
+        gap(&shut)
     );
 }
 
