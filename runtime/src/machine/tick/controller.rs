@@ -311,6 +311,7 @@ impl Controller {
             &mut self.layers[..self.layer_count],
             self.stick,
             &mut self.turning,
+            self.foot_locker.pivot(),
         );
         self.steer_matched(&def, &played_from[self.layer_count - 1]);
         self.write_output(&def);
@@ -781,7 +782,7 @@ impl Controller {
             settings,
             &def.skeleton,
             animated,
-            |k| settings.contact(top.clip, top.time, k),
+            |k| settings.contact_within(&def.clips[top.clip], top.clip, top.time, k),
             def.dt() as f32,
             &mut self.output,
         );
@@ -960,7 +961,10 @@ impl Controller {
             },
             seconds_per_frame: def.dt() / f64::from(speed),
             wait_penalty: t.wait_penalty * def.matrix_spreads[matrix],
-            min_jump: if target_clip == top.clip {
+            // A state's loop through itself must really jump; another state
+            // that plays the same clip (a run in and out of a blend space)
+            // may go on from where the source is.
+            min_jump: if target_clip == top.clip && t.to == self.state {
                 min_self_jump(def.tick_rate, source.frames())
             } else {
                 0
@@ -1005,7 +1009,13 @@ impl Controller {
         let mut layers = self.layers;
         let count = self.layer_count;
         let mut turning = self.turning;
-        advance_layers(def, &mut layers[..count], self.stick, &mut turning);
+        advance_layers(
+            def,
+            &mut layers[..count],
+            self.stick,
+            &mut turning,
+            self.foot_locker.pivot(),
+        );
         let [stack, a, b] = &mut self.scratch;
         evaluate_stack(def, &mut layers[..count], (stack, a, b), &mut self.members);
         if !self.settle.is_active() {
