@@ -248,7 +248,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "c88c052b50256bd7");
+        assert_eq!(out.hash.hex(), "fc5626872f46dfb5");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -300,7 +300,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "b5a32d5f1f5d469c";
+    const HOUR_LOCOMOTION: &str = "bb2d204f30b0e83e";
 }
 
 mod games105 {
@@ -339,7 +339,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) > 0);
-        assert_eq!(out.hash.hex(), "0d9ddcde17894696");
+        assert_eq!(out.hash.hex(), "e7124e60eacdd317");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");

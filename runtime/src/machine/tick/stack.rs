@@ -47,22 +47,29 @@ pub(crate) fn advance_layers(
         dt,
     );
     let turn = wrap_angle(layers[top].placement.yaw - before);
-    // The turn pivots on the planted foot, if one is: the body swings
-    // round it instead of dragging it along the floor.
-    let pivot = pivot.map_or(layers[top].placement.origin, |p| DVec3::new(p.x, 0.0, p.z));
+    layers[top].placement.yaw = before;
+    let about = turn_about(&layers[top].placement, turn, pivot);
+    for layer in layers.iter_mut() {
+        if def.states[layer.state].steer {
+            layer.placement = about.compose(&layer.placement);
+        }
+    }
+}
+
+/// The floor motion that turns by `turn` radians about `pivot` (the locked
+/// feet's point) when a foot is planted, so that the body swings round the
+/// planted foot as a walker's does instead of dragging it sideways for the
+/// lock to take up; otherwise about `placement`'s own origin. Applied on
+/// the left: `about.compose(&placement)`.
+pub(crate) fn turn_about(placement: &RootFrame, turn: f32, pivot: Option<DVec3>) -> RootFrame {
+    let pivot = pivot.map_or(placement.origin, |p| DVec3::new(p.x, 0.0, p.z));
     let spin = RootFrame {
         origin: DVec3::ZERO,
         yaw: turn,
     };
-    let about = RootFrame {
+    RootFrame {
         origin: pivot - spin.move_point(pivot),
         yaw: turn,
-    };
-    layers[top].placement.origin = about.move_point(layers[top].placement.origin);
-    for layer in layers[..top].iter_mut() {
-        if def.states[layer.state].steer {
-            layer.placement = about.compose(&layer.placement);
-        }
     }
 }
 

@@ -25,6 +25,7 @@ use crate::machine::events::{Event, EventKind};
 use crate::machine::layer::Layer;
 use crate::machine::motion_matching::{MatchSteering, MatchingState};
 use crate::machine::search::SearchWindow;
+use crate::machine::stack::turn_about;
 use crate::machine::steering::stick_yaw;
 use crate::motion_db::{
     Decision, PoseFeatures, TRAJECTORY_SAMPLES, TrajectoryFeatures, TrajectoryGoal,
@@ -167,14 +168,15 @@ fn pull(h: f32, dt: f32) -> f32 {
 }
 
 /// Pulls `placement` (moved this tick from `before` by the animation)
-/// toward the simulated root within [`MatchSteering`]'s bounds, then
+/// toward the simulated root within [`MatchSteering`]'s bounds (turning it
+/// about `pivot`, the planted foot, as the stick's steering does), then
 /// clamps the simulation to within its radius of the result.
 fn follow(
     s: &MatchSteering,
     sim: &mut TrajectoryState,
     before: &RootFrame,
     placement: &mut RootFrame,
-    dt: f32,
+    (pivot, dt): (Option<DVec3>, f32),
 ) {
     let step = placement.origin - before.origin;
     let own_step = DVec3::new(step.x, 0.0, step.z).length() as f32;
@@ -184,7 +186,7 @@ fn follow(
     placement.origin += moved.as_dvec3();
     let turn = wrap_angle(sim.yaw - placement.yaw) * pull(s.facing_halflife, dt);
     let bound = s.turn_rate * dt;
-    placement.yaw = wrap_angle(placement.yaw + turn.clamp(-bound, bound));
+    *placement = turn_about(placement, turn.clamp(-bound, bound), pivot).compose(placement);
     let away = sim.position - placement.origin;
     let away = DVec3::new(away.x, 0.0, away.z);
     let radius = f64::from(s.radius);
@@ -226,7 +228,14 @@ impl Controller {
         } else {
             *placement
         };
-        follow(&m.steering, &mut self.matcher.sim, &before, placement, dt);
+        let pivot = self.foot_locker.pivot();
+        follow(
+            &m.steering,
+            &mut self.matcher.sim,
+            &before,
+            placement,
+            (pivot, dt),
+        );
     }
 
     /// In a matching state, once the tick's output is written: searches
