@@ -62,7 +62,7 @@ fn a_baked_matched_controller_rebuilds_its_database_and_replays_to_the_ron_hash(
     assert_bake_matches(
         &states,
         &["reversals.ron", "square.ron", "figure_eight.ron"],
-        "b731ef29ae4d8f10",
+        "fd46b376217a2f9b",
     );
     // The database is built again from the baked clips, to the same rows,
     // searchable frames and search structures.

@@ -94,7 +94,7 @@ fn the_matched_controller_loads_its_database() {
 #[test]
 fn a_matched_replay_is_deterministic_and_pinned() {
     // The same in debug and release (`.ci/run` runs the tests in both).
-    const GOLDEN: &str = "b731ef29ae4d8f10";
+    const GOLDEN: &str = "fd46b376217a2f9b";
     let run = |trace: &str| {
         let mut c = matched();
         let frames = inputs(&c, trace);
@@ -236,7 +236,7 @@ fn the_character_follows_the_stick_on_the_synthetic_database() {
         );
         assert!(f.jumps > 10, "{trace}: {} jumps", f.jumps);
         // The steering's pull is what the feet skate by on these clips
-        // (none turns in place): measured 2.3 to 3.0 cm/s with the locks.
+        // (none turns in place): measured 1.5 to 2.6 cm/s with the locks.
         assert!(
             f.figures.skating < 4.0,
             "{trace}: skating {}",
@@ -420,7 +420,7 @@ fn games105_follows_the_stick_and_replays_deterministically() {
             "{trace}: skating {skating}, clips' {own}"
         );
     }
-    const GOLDEN: &str = "845ec3c34980504b";
+    const GOLDEN: &str = "76af54c55889a76d";
     let run = || {
         let mut c = games105();
         let frames = inputs(&c, "figure_eight.ron");

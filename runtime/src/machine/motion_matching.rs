@@ -69,7 +69,8 @@ pub struct MatchingState {
 ///   adjustment by velocity);
 /// * the facing turns at most `turn_rate` radians per second on top of the
 ///   animation's own turn (the synthetic and captured clips turn slowly, so
-///   the bound is absolute, like a clip state's stick steering).
+///   the bound is absolute, like a clip state's stick steering); like
+///   stick steering, the turn pivots on a planted foot when one is locked.
 ///
 /// The simulated root is then clamped to within `radius` of the played
 /// root, so the two never drift apart (a standing character's simulation

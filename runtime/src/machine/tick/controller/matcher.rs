@@ -167,12 +167,13 @@ fn pull(h: f32, dt: f32) -> f32 {
 }
 
 /// Pulls `placement` (moved this tick from `before` by the animation)
-/// toward the simulated root within [`MatchSteering`]'s bounds, then
-/// clamps the simulation to within its radius of the result.
+/// toward the simulated root within [`MatchSteering`]'s bounds, turning
+/// about `pivot` (the planted foot) when there is one, then clamps the
+/// simulation to within its radius of the result.
 fn follow(
     s: &MatchSteering,
     sim: &mut TrajectoryState,
-    before: &RootFrame,
+    (before, pivot): (&RootFrame, Option<DVec3>),
     placement: &mut RootFrame,
     dt: f32,
 ) {
@@ -184,7 +185,19 @@ fn follow(
     placement.origin += moved.as_dvec3();
     let turn = wrap_angle(sim.yaw - placement.yaw) * pull(s.facing_halflife, dt);
     let bound = s.turn_rate * dt;
-    placement.yaw = wrap_angle(placement.yaw + turn.clamp(-bound, bound));
+    let turn = turn.clamp(-bound, bound);
+    // The turn pivots on the planted foot, if one is, as stick steering
+    // does: the body swings round it instead of dragging it.
+    let pivot = pivot.map_or(placement.origin, |p| DVec3::new(p.x, 0.0, p.z));
+    let spin = RootFrame {
+        origin: DVec3::ZERO,
+        yaw: turn,
+    };
+    let about = RootFrame {
+        origin: pivot - spin.move_point(pivot),
+        yaw: turn,
+    };
+    *placement = about.compose(placement);
     let away = sim.position - placement.origin;
     let away = DVec3::new(away.x, 0.0, away.z);
     let radius = f64::from(s.radius);
@@ -226,7 +239,14 @@ impl Controller {
         } else {
             *placement
         };
-        follow(&m.steering, &mut self.matcher.sim, &before, placement, dt);
+        let pivot = self.foot_locker.pivot();
+        follow(
+            &m.steering,
+            &mut self.matcher.sim,
+            (&before, pivot),
+            placement,
+            dt,
+        );
     }
 
     /// In a matching state, once the tick's output is written: searches
