@@ -236,7 +236,7 @@ fn the_character_follows_the_stick_on_the_synthetic_database() {
         );
         assert!(f.jumps > 10, "{trace}: {} jumps", f.jumps);
         // The steering's pull is what the feet skate by on these clips
-        // (none turns in place): measured 2.3 to 3.0 cm/s with the locks.
+        // (none turns in place): measured 1.5 to 2.6 cm/s with the locks.
         assert!(
             f.figures.skating < 4.0,
             "{trace}: skating {}",

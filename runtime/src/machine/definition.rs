@@ -348,7 +348,7 @@ impl FootLocking {
     }
 
     /// Whether `foot` is in contact at frame position `time` of `clip` or
-    /// comes into contact within [`CONTACT_LEAD`] frames after it (across
+    /// comes into contact within `CONTACT_LEAD` (3) frames after it (across
     /// the seam of a loop): a landing foot is locked as it comes down, not
     /// after it has slid its last millimetres with the turning body.
     #[must_use]
