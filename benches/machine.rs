@@ -91,8 +91,9 @@ const EDINBURGH_2D: &str = r#"Controller(
 )
 "#;
 
-/// Two animation layers for [`EDINBURGH_BLEND`], in place of its empty
-/// transitions: a masked override (22 joints) and an additive layer (26).
+/// Two animation layers for [`EDINBURGH_BLEND`] and [`EDINBURGH_2D`], in
+/// place of their empty transitions: a masked override (22 joints) and an
+/// additive layer (26).
 const EDINBURGH_LAYERS: &str = r#"    transitions: [],
     layers: [
         (name: "upper", clip: "run", weight: Constant(0.7),
@@ -201,6 +202,20 @@ fn bench_tick(c: &mut Criterion) {
     assert_eq!(edinburgh_layers.definition().overlays().len(), 2);
     group.bench_function("31_joints_edinburgh_blend_space_2_clips_2_layers", |b| {
         b.iter_custom(|iters| tick_sweeping(&mut edinburgh_layers, iters));
+    });
+    // The 2D space of five clips under the same two layers: the aim of
+    // issue 13 (1.5 µs at 31 joints).
+    let plane_layered = dir.path().join("edinburgh_2d_layers.ron");
+    std::fs::write(
+        &plane_layered,
+        EDINBURGH_2D.replace("    transitions: [],", EDINBURGH_LAYERS),
+    )
+    .unwrap();
+    let mut edinburgh_2d_layers = Controller::load(&plane_layered).unwrap();
+    assert_eq!(edinburgh_2d_layers.definition().overlays().len(), 2);
+    assert!(edinburgh_2d_layers.blend_playback().is_some());
+    group.bench_function("31_joints_edinburgh_2d_blend_space_5_clips_2_layers", |b| {
+        b.iter_custom(|iters| tick_circling(&mut edinburgh_2d_layers, iters));
     });
     let mut games105 = Controller::load(root().join("states/games105.ron")).unwrap();
     group.bench_function("20_joints_games105_walk_run", |b| {

@@ -52,7 +52,7 @@ fn a_baked_locomotion_replays_to_the_ron_hash() {
     assert_bake_matches(
         &root().join("states/locomotion.ron"),
         &["walk_run.ron", "circles.ron", "toggling.ron"],
-        "166b23bcced41537",
+        "be5be5a21fb5a9c4",
     );
 }
 
@@ -64,7 +64,7 @@ fn a_baked_games105_replays_to_the_ron_hash() {
     assert_bake_matches(
         &root().join("states/games105.ron"),
         &["walk_run.ron", "circles.ron", "toggling.ron"],
-        "2a615b95b819a1c5",
+        "47bcf71e3b827827",
     );
 }
 
@@ -297,7 +297,7 @@ fn cli_bake_then_replay_prints_the_ron_hash() {
         out
     };
     assert_eq!(replay_hash(&baked), replay_hash(&states));
-    assert_eq!(replay_hash(&baked).trim(), "hash: 166b23bcced41537");
+    assert_eq!(replay_hash(&baked).trim(), "hash: be5be5a21fb5a9c4");
     let (code, out, err) = common::run_cli(&["check".as_ref(), baked.as_os_str()]);
     assert_eq!(code, 0, "{err}");
     assert!(

@@ -24,7 +24,7 @@ fn states() -> PathBuf {
 }
 
 /// The golden hash of `tests/traces/params.ron` on the test controller.
-const PARAMS_HASH: &str = "24c0a994aab625c8";
+const PARAMS_HASH: &str = "7b28dfbb4067a9db";
 
 /// Replays a trace under `tests/traces/` with its parameters.
 fn replay_file(def: &Arc<Definition>, trace: &str) -> ReplayOutput {

@@ -11,7 +11,7 @@ use glam::Vec2;
 /// The pose-stream hash of the toggle trace on the test controller. The
 /// same constant is checked by `cargo test` and `cargo test --release`, so a
 /// difference between build profiles fails one of them.
-const GOLDEN: &str = "032e911ce989d491";
+const GOLDEN: &str = "2ef6e27625929c4c";
 
 fn inputs(c: &Controller, text: &str) -> Vec<InputFrame> {
     let def = c.definition();

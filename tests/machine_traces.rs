@@ -239,7 +239,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "166b23bcced41537");
+        assert_eq!(out.hash.hex(), "be5be5a21fb5a9c4");
     }
 
     #[test]
@@ -248,7 +248,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "a7cb8456741acc44");
+        assert_eq!(out.hash.hex(), "2be1116274bbdb92");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -274,7 +274,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "62ba25171fc8d751");
+        assert_eq!(out.hash.hex(), "0927ff79b3be308e");
         // Left a quarter turn, right two: the character ends a quarter
         // turn to the right of where it set off, and kept up with the stick.
         let (turned, error) = steering(STATES, "sharp_turns.ron", &out.hash);
@@ -287,7 +287,7 @@ mod locomotion {
     fn rapid_toggling_interrupts_blends() {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
-        assert_eq!(out.hash.hex(), "2b76366541416143");
+        assert_eq!(out.hash.hex(), "24c9a0b6b0aeb361");
     }
 
     #[test]
@@ -300,7 +300,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "0e0df71d54f3cd6a";
+    const HOUR_LOCOMOTION: &str = "81d4eb076f266378";
 }
 
 mod games105 {
@@ -328,7 +328,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "2a615b95b819a1c5");
+        assert_eq!(out.hash.hex(), "47bcf71e3b827827");
     }
 
     #[test]
@@ -339,7 +339,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) > 0);
-        assert_eq!(out.hash.hex(), "8790c498a8ffe2a3");
+        assert_eq!(out.hash.hex(), "8648e6ace96a1e91");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -351,7 +351,7 @@ mod games105 {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "f0377fd31788ff3b");
+        assert_eq!(out.hash.hex(), "cd9cacbb5e9913be");
     }
 
     #[test]
@@ -366,7 +366,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "3abb75cd95699b56");
+        assert_eq!(out.hash.hex(), "1a7465940f9994ae");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }

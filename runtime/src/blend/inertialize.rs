@@ -40,7 +40,7 @@
 
 use super::decay::{Decay, SPRING_SPAN};
 use super::motion_root::{RootMotion, place_root, world_transform};
-use super::rotation_math::rotation_vector_rate;
+use super::rotation_math::{offset_rotations, rotation_vector_rate};
 use super::{BlendError, MotionState};
 use crate::interp::{
     from_scaled_angle_axis as from_rotation_vector, scaled_angle_axis as rotation_vector,
@@ -336,10 +336,15 @@ impl Inertializer {
             dst.len() == n && out.len() == n,
             "inertializer and poses differ in joints"
         );
-        out.copy_from(dst);
         if !self.is_active() {
+            out.copy_from(dst);
             return false;
         }
+        // Every rotation but the root's and the hips' is written below.
+        out.root = dst.root;
+        out.translations.copy_from_slice(&dst.translations);
+        out.rotations[0] = dst.rotations[0];
+        out.rotations[self.hips] = dst.rotations[self.hips];
         let t = self.elapsed;
         let (position, rotation) = world_transform(dst, self.hips);
         let yaw = yaw_rotation(rotation);
@@ -351,18 +356,59 @@ impl Inertializer {
             position + (yaw * self.root_position.at(t)).as_dvec3(),
             from_rotation_vector(yaw * self.root_rotation.at(t)) * rotation,
         );
-        // The joints share one damping: one `exp` for all of them.
+        // The joints share one damping: one `exp` for all of them. Their
+        // offsets are turned into rotations four at a time.
         let mut cache = (f32::NAN, 0.0);
+        let mut batch = OffsetBatch::default();
         for j in (1..n).filter(|&j| j != self.hips) {
-            let offset = self.rotations[j].at_cached(t, &mut cache);
-            out.rotations[j] = from_rotation_vector(offset) * dst.rotations[j];
+            batch.push(j, self.rotations[j].at_cached(t, &mut cache), dst, out);
             if !matches!(self.translations[j], Decay::None) {
                 out.translations[j] =
                     dst.translations[j] + self.translations[j].at_cached(t, &mut cache);
             }
         }
+        batch.apply(dst, out);
         out.translations[0] = dst.translations[0];
         true
+    }
+}
+
+/// Joints' rotation offsets gathered four at a time, so that they are
+/// applied together ([`offset_rotations`]): `out = exp(offset) · dst`.
+#[derive(Default)]
+struct OffsetBatch {
+    joints: [usize; 4],
+    offsets: [Vec3; 4],
+    len: usize,
+}
+
+impl OffsetBatch {
+    /// Adds joint `j`'s offset; a full batch is applied at once.
+    #[inline]
+    fn push(&mut self, j: usize, offset: Vec3, dst: &Pose, out: &mut Pose) {
+        self.joints[self.len] = j;
+        self.offsets[self.len] = offset;
+        self.len += 1;
+        if self.len == 4 {
+            self.apply(dst, out);
+        }
+    }
+
+    /// Applies the joints gathered and empties the batch. A batch that is
+    /// not full is padded with its last joint under no offset, whose
+    /// result is not kept, so that every joint takes the same arithmetic.
+    fn apply(&mut self, dst: &Pose, out: &mut Pose) {
+        let Some(&last) = self.joints[..self.len].last() else {
+            return;
+        };
+        self.joints[self.len..].fill(last);
+        self.offsets[self.len..].fill(Vec3::ZERO);
+        let targets = self.joints.map(|j| dst.rotations[j]);
+        let rotations = offset_rotations(&self.offsets, &targets);
+        for (&j, r) in self.joints.iter().zip(rotations).take(self.len) {
+            out.rotations[j] = r;
+        }
+        self.len = 0;
     }
 }
 

@@ -133,8 +133,12 @@ pub(crate) fn crossings(markers: &[Marker], span: Span, mut each: impl FnMut(usi
         } else {
             markers.partition_point(|m| (m.frame as f64) <= lo)
         };
-        let end = markers.partition_point(|m| (m.frame as f64) <= hi);
-        (start..end.max(start)).for_each(&mut each);
+        // A tick passes few markers: walk on from the first.
+        let passed = markers[start..]
+            .iter()
+            .take_while(|m| (m.frame as f64) <= hi)
+            .count();
+        (start..start + passed).for_each(&mut each);
     }
 }
 
