@@ -132,12 +132,10 @@ const SLERP_SERIES_MIN_COS: f32 = 0.7;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlerpWeights {
     t: f32,
-    /// Series coefficients of `q0`'s weight, `sin((1−t)θ)/sin θ`, each
-    /// splatted over four lanes so that the weight comes out ready to scale
-    /// a quaternion.
-    c0: [Vec4; SLERP_DEGREE + 1],
-    /// The same for `q1`'s weight, `sin(tθ)/sin θ`.
-    c1: [Vec4; SLERP_DEGREE + 1],
+    /// Series coefficients of both weights side by side: lane 0 holds
+    /// `q0`'s, `sin((1−t)θ)/sin θ`, lane 1 `q1`'s, `sin(tθ)/sin θ` (lanes 2
+    /// and 3 repeat them), so that one sum gives both.
+    c: [Vec4; SLERP_DEGREE + 1],
 }
 
 impl SlerpWeights {
@@ -151,12 +149,12 @@ impl SlerpWeights {
                 let n = i as f32;
                 c[i] = c[i - 1] * (t * t - n * n) * SERIES_DIVISORS[i - 1];
             }
-            c.map(Vec4::splat)
+            c
         };
+        let (c0, c1) = (coefficients(1.0 - t), coefficients(t));
         SlerpWeights {
             t,
-            c0: coefficients(1.0 - t),
-            c1: coefficients(t),
+            c: std::array::from_fn(|i| Vec4::new(c0[i], c1[i], c0[i], c1[i])),
         }
     }
 
@@ -173,15 +171,9 @@ impl SlerpWeights {
         let cos_theta = dot.abs();
         let d = cos_theta - 1.0;
         let (w0, w1) = if d >= SLERP_SHORT_MIN_D {
-            (
-                horner::<SLERP_SHORT_DEGREE>(&self.c0, d),
-                horner::<SLERP_SHORT_DEGREE>(&self.c1, d),
-            )
+            splat_pair(horner::<SLERP_SHORT_DEGREE>(&self.c, d))
         } else if cos_theta >= SLERP_SERIES_MIN_COS {
-            (
-                horner::<SLERP_DEGREE>(&self.c0, d),
-                horner::<SLERP_DEGREE>(&self.c1, d),
-            )
+            splat_pair(horner::<SLERP_DEGREE>(&self.c, d))
         } else {
             let (w0, w1) = trig_weights(cos_theta, self.t);
             (Vec4::splat(w0), Vec4::splat(w1))
@@ -189,6 +181,12 @@ impl SlerpWeights {
         let w1 = if dot < 0.0 { -w1 } else { w1 };
         Quat::from_vec4(Vec4::from(q0) * w0 + Vec4::from(q1) * w1)
     }
+}
+
+/// Lanes 0 and 1 of `w`, each splatted over four lanes.
+#[inline]
+fn splat_pair(w: Vec4) -> (Vec4, Vec4) {
+    (Vec4::splat(w.x), Vec4::splat(w.y))
 }
 
 /// `Σᵢ₌₀..=DEGREE cᵢ·dⁱ` by Horner's rule, in every lane.

@@ -19,7 +19,7 @@
 use super::BlendError;
 use super::motion_root::{place_root, world_transform};
 use super::rotation_math::smootherstep;
-use crate::interp::{nlerp, slerp};
+use crate::interp::{SlerpWeights, nlerp};
 use crate::pose::Pose;
 use crate::skeleton::Skeleton;
 use glam::Quat;
@@ -98,7 +98,9 @@ impl Crossfade {
 /// # Panics
 /// If the joint counts differ.
 pub fn blend_poses(a: &Pose, b: &Pose, w: f32, hips: usize, out: &mut Pose) {
-    blend_poses_by(a, b, w, hips, slerp, out);
+    // The slerp weights depend on `w` alone: built once for every joint.
+    let weights = SlerpWeights::new(w);
+    blend_poses_by(a, b, w, hips, |p, q, _| weights.apply(p, q), out);
 }
 
 /// [`blend_poses`] with rotations nlerped (lerped, then normalised): about
@@ -111,12 +113,13 @@ pub fn blend_poses_nlerp(a: &Pose, b: &Pose, w: f32, hips: usize, out: &mut Pose
     blend_poses_by(a, b, w, hips, nlerp, out);
 }
 
+/// The blend with `rotate` for the rotations, inlined into the loop.
 fn blend_poses_by(
     a: &Pose,
     b: &Pose,
     w: f32,
     hips: usize,
-    rotate: fn(Quat, Quat, f32) -> Quat,
+    rotate: impl Fn(Quat, Quat, f32) -> Quat,
     out: &mut Pose,
 ) {
     assert!(
