@@ -29,7 +29,10 @@
 //! Rotation offsets are `o = q_src q_dst⁻¹`, decayed as rotation vectors
 //! (log map, hemisphere fixed). Their rate is the exact one,
 //! `ẋ = J⁻¹(x) (ω_src − R(o) ω_dst)`, so angular velocity stays continuous
-//! for large offsets too. The root's position and orientation offsets live in
+//! for large offsets too. Each tick the joints' offsets are turned back into
+//! rotations four joints at a time, by series with no trigonometric call
+//! ([`super::rotation_math::offset_rotations`]). The root's position and
+//! orientation offsets live in
 //! the destination character's own frame (its yaw), so they turn with it.
 //!
 //! The root channel is the motion root's world transform
