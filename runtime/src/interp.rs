@@ -143,19 +143,14 @@ impl SlerpWeights {
     /// (at `t`).
     #[must_use]
     pub fn new(t: f32) -> SlerpWeights {
-        let coefficients = |t: f32| {
-            let mut c = [t; SLERP_DEGREE + 1];
-            for i in 1..=SLERP_DEGREE {
-                let n = i as f32;
-                c[i] = c[i - 1] * (t * t - n * n) * SERIES_DIVISORS[i - 1];
-            }
-            c
-        };
-        let (c0, c1) = (coefficients(1.0 - t), coefficients(t));
-        SlerpWeights {
-            t,
-            c: std::array::from_fn(|i| Vec4::new(c0[i], c1[i], c0[i], c1[i])),
+        // Both weights' coefficients at once, each in its lanes.
+        let at = Vec4::new(1.0 - t, t, 1.0 - t, t);
+        let mut c = [at; SLERP_DEGREE + 1];
+        for i in 1..=SLERP_DEGREE {
+            let n = i as f32;
+            c[i] = c[i - 1] * (at * at - Vec4::splat(n * n)) * SERIES_DIVISORS[i - 1];
         }
+        SlerpWeights { t, c }
     }
 
     /// `slerp(q0, q1, t)` for this `t`.
