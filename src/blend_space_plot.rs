@@ -12,7 +12,7 @@
 //! [`crate::heatmap`].
 
 use crate::heatmap::{FONT, register_font, render_png};
-use crate::tradeoff_plot::PlotError;
+use crate::tradeoff_plot::{PlotError, draw_error};
 use plotters::prelude::*;
 
 /// One stick magnitude's figures.
@@ -30,10 +30,6 @@ pub struct BlendSample {
 const SIZE: (u32, u32) = (1400, 560);
 
 const COLOURS: [RGBColor; 6] = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-
-fn draw_error(e: impl std::fmt::Display) -> PlotError {
-    PlotError::Draw(e.to_string())
-}
 
 /// Draws speed against stick (left) and the clips' weights against stick
 /// (right) as a PNG; `clips` names the weights' clips.

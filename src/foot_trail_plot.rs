@@ -11,7 +11,7 @@
 //! ```
 
 use crate::heatmap::{FONT, register_font, render_png};
-use crate::tradeoff_plot::PlotError;
+use crate::tradeoff_plot::{PlotError, draw_error, draw_legend};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -58,10 +58,6 @@ pub fn foot_trail_png(panels: &[TrailPanel], title: &str) -> Result<Vec<u8>, Plo
         }
         root.present().map_err(draw_error)
     })
-}
-
-fn draw_error(e: impl std::fmt::Display) -> PlotError {
-    PlotError::Draw(e.to_string())
 }
 
 /// One scale for every panel: the points' extent with a margin, square.
@@ -122,14 +118,7 @@ where
             .draw_series(planted.map(|&(x, z, _)| Circle::new((x, z), 3, colour.filled())))
             .map_err(draw_error)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(draw_error)
+    draw_legend(&mut chart)
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@
 //! ```
 
 use crate::heatmap::{FONT, register_font, render_png};
-use crate::tradeoff_plot::PlotError;
+use crate::tradeoff_plot::{PlotError, draw_error, draw_legend};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -51,10 +51,6 @@ pub fn path_png(panels: &[PathPanel], title: &str) -> Result<Vec<u8>, PlotError>
         }
         root.present().map_err(draw_error)
     })
-}
-
-fn draw_error(e: impl std::fmt::Display) -> PlotError {
-    PlotError::Draw(e.to_string())
 }
 
 /// A square extent around every point, with a margin.
@@ -121,14 +117,7 @@ where
             .label(label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(draw_error)
+    draw_legend(&mut chart)
 }
 
 #[cfg(test)]

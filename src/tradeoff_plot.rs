@@ -39,15 +39,32 @@ pub struct TradeoffPoint {
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
     /// Plotters failed to draw.
-    #[error("drawing the trade-off plot failed: {0}")]
+    #[error("drawing the plot failed: {0}")]
     Draw(String),
     /// The PNG could not be encoded.
-    #[error("encoding the trade-off plot failed: {0}")]
+    #[error("encoding the plot failed: {0}")]
     Encode(#[from] png::EncodingError),
 }
 
-fn draw_error(e: impl std::fmt::Display) -> PlotError {
+/// A plotters failure as a [`PlotError`] (every plot of the crate's own
+/// uses it).
+pub(crate) fn draw_error(e: impl std::fmt::Display) -> PlotError {
     PlotError::Draw(e.to_string())
+}
+
+/// Draws a chart's series labels in the upper left, boxed on white, as
+/// every plot of the crate does.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), PlotError> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font((FONT, 14))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(draw_error)
 }
 
 /// The picture's size in pixels.

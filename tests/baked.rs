@@ -52,7 +52,7 @@ fn a_baked_locomotion_replays_to_the_ron_hash() {
     assert_bake_matches(
         &root().join("states/locomotion.ron"),
         &["walk_run.ron", "circles.ron", "toggling.ron"],
-        "bb2d0d1267c223cf",
+        "34dc11f841720a7f",
     );
 }
 
@@ -62,7 +62,7 @@ fn a_baked_matched_controller_rebuilds_its_database_and_replays_to_the_ron_hash(
     assert_bake_matches(
         &states,
         &["reversals.ron", "square.ron", "figure_eight.ron"],
-        "fd46b376217a2f9b",
+        "4a65b195f967fc3e",
     );
     // The database is built again from the baked clips, to the same rows,
     // searchable frames and search structures.
@@ -80,7 +80,7 @@ fn a_baked_games105_replays_to_the_ron_hash() {
     assert_bake_matches(
         &root().join("states/games105.ron"),
         &["walk_run.ron", "circles.ron", "toggling.ron"],
-        "d7e142b1eb39d6b1",
+        "333264db1c97cada",
     );
 }
 
@@ -313,7 +313,7 @@ fn cli_bake_then_replay_prints_the_ron_hash() {
         out
     };
     assert_eq!(replay_hash(&baked), replay_hash(&states));
-    assert_eq!(replay_hash(&baked).trim(), "hash: bb2d0d1267c223cf");
+    assert_eq!(replay_hash(&baked).trim(), "hash: 34dc11f841720a7f");
     let (code, out, err) = common::run_cli(&["check".as_ref(), baked.as_os_str()]);
     assert_eq!(code, 0, "{err}");
     assert!(

@@ -5,11 +5,13 @@
 //! `cargo test --release --test bandai -- --ignored --nocapture` to see the
 //! figures.
 
+mod common;
+
 use clipgraph::Clip;
 use clipgraph::blend::BlendKind;
 use clipgraph::blend::motion_root::world_transform;
 use clipgraph::fk::clip_world_positions as world_positions;
-use clipgraph::machine::{Controller, InputFrame, Trace};
+use clipgraph::machine::{Controller, InputFrame};
 use clipgraph::matching::MatchConfig;
 use clipgraph::quality::percentile;
 use clipgraph::root_frame::wrap_angle;
@@ -104,12 +106,7 @@ fn root() -> PathBuf {
 }
 
 fn inputs(c: &Controller, trace: &str) -> Vec<InputFrame> {
-    let def = c.definition();
-    Trace::load(&root().join("tests/traces").join(trace))
-        .unwrap()
-        .player(&def.button_names(), def.tick_rate())
-        .unwrap()
-        .collect()
+    common::trace_inputs(c, trace)
 }
 
 #[test]

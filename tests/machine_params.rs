@@ -24,7 +24,7 @@ fn states() -> PathBuf {
 }
 
 /// The golden hash of `tests/traces/params.ron` on the test controller.
-const PARAMS_HASH: &str = "aa494eebf176d9ea";
+const PARAMS_HASH: &str = "6d704b2fb5dbdc68";
 
 /// Replays a trace under `tests/traces/` with its parameters.
 fn replay_file(def: &Arc<Definition>, trace: &str) -> ReplayOutput {

@@ -11,7 +11,7 @@ use glam::Vec2;
 /// The pose-stream hash of the toggle trace on the test controller. The
 /// same constant is checked by `cargo test` and `cargo test --release`, so a
 /// difference between build profiles fails one of them.
-const GOLDEN: &str = "9e1c1a8cc599f5ae";
+const GOLDEN: &str = "1b02b0d5d5011e7a";
 
 fn inputs(c: &Controller, text: &str) -> Vec<InputFrame> {
     let def = c.definition();

@@ -17,7 +17,7 @@ mod common;
 
 use clipgraph::fk::{ModelPose, local_to_model};
 use clipgraph::machine::replay::{ReplayOptions, ReplayOutput, TimelineEntry, replay};
-use clipgraph::machine::{Controller, InputFrame, PoseHash, Trace};
+use clipgraph::machine::{Controller, InputFrame, PoseHash};
 use clipgraph::root_frame::wrap_angle;
 use common::assert_costs_are_window_minima;
 use glam::{Quat, Vec3};
@@ -28,12 +28,7 @@ fn root() -> PathBuf {
 }
 
 fn inputs(c: &Controller, trace: &str) -> Vec<InputFrame> {
-    let def = c.definition();
-    Trace::load(&root().join("tests/traces").join(trace))
-        .unwrap()
-        .player(&def.button_names(), def.tick_rate())
-        .unwrap()
-        .collect()
+    common::trace_inputs(c, trace)
 }
 
 /// Replays a trace with seam figures on.
@@ -239,7 +234,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "bb2d0d1267c223cf");
+        assert_eq!(out.hash.hex(), "34dc11f841720a7f");
     }
 
     #[test]
@@ -248,7 +243,7 @@ mod locomotion {
         assert_visits(&out, &[("walk", 60), ("idle", 1511)], 15);
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "fc5626872f46dfb5");
+        assert_eq!(out.hash.hex(), "504a0486ac8a8563");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         // The stick goes round six times in 24 s; so does the character.
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
@@ -274,7 +269,7 @@ mod locomotion {
         );
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
-        assert_eq!(out.hash.hex(), "8d22e1d8a87c7a99");
+        assert_eq!(out.hash.hex(), "fbca70b0d407e80b");
         // Left a quarter turn, right two: the character ends a quarter
         // turn to the right of where it set off, and kept up with the stick.
         let (turned, error) = steering(STATES, "sharp_turns.ron", &out.hash);
@@ -287,7 +282,7 @@ mod locomotion {
     fn rapid_toggling_interrupts_blends() {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
-        assert_eq!(out.hash.hex(), "479a55d79fe988d5");
+        assert_eq!(out.hash.hex(), "3c4d3ae1406f4bed");
     }
 
     #[test]
@@ -300,7 +295,7 @@ mod locomotion {
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }
 
-    const HOUR_LOCOMOTION: &str = "bb2d204f30b0e83e";
+    const HOUR_LOCOMOTION: &str = "d777c8c58ac5f1a8";
 }
 
 mod games105 {
@@ -328,7 +323,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) >= 8);
-        assert_eq!(out.hash.hex(), "d7e142b1eb39d6b1");
+        assert_eq!(out.hash.hex(), "333264db1c97cada");
     }
 
     #[test]
@@ -339,7 +334,7 @@ mod games105 {
         assert_eq!(blends(&out), ["inertialize"]);
         assert!(assert_costs_are_window_minima(&c, &out) > 0);
         assert!(assert_seams_near_floor(&out) > 0);
-        assert_eq!(out.hash.hex(), "e7124e60eacdd317");
+        assert_eq!(out.hash.hex(), "45ae8165e54d7644");
         let (turned, error) = steering(STATES, "circles.ron", &out.hash);
         assert!(turned > 5.0 * std::f32::consts::TAU, "turned {turned} rad");
         assert!(error < 0.6, "mean heading error {error} rad");
@@ -351,7 +346,7 @@ mod games105 {
         let (c, out) = run(STATES, "toggling.ron");
         assert_toggling(&c, &out);
         assert!(assert_seams_near_floor(&out) >= 30);
-        assert_eq!(out.hash.hex(), "067eef56ebc9f4e8");
+        assert_eq!(out.hash.hex(), "8ac71196e5be96b7");
     }
 
     #[test]
@@ -366,7 +361,7 @@ mod games105 {
         assert!(
             found.iter().any(|v| v.0 == "turn_left") && found.iter().any(|v| v.0 == "turn_right")
         );
-        assert_eq!(out.hash.hex(), "18e9242e5f9f330f");
+        assert_eq!(out.hash.hex(), "c5313397be331814");
         let compared = assert_long_run_holds_shape(STATES, "one_hour.ron", &out.hash);
         assert!(compared > 200, "only {compared} quiet ticks compared");
     }

@@ -11,7 +11,7 @@ use clipgraph::machine::following::{FollowingFigures, FollowingRecorder};
 use clipgraph::machine::load::load_source;
 use clipgraph::machine::replay::{ReplayOptions, replay};
 use clipgraph::machine::replay_figures::{FigureRecorder, ReplayFigures};
-use clipgraph::machine::{Controller, EventKind, InputFrame, Trace};
+use clipgraph::machine::{Controller, EventKind, InputFrame};
 use common::{assert_reported, position};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -29,12 +29,7 @@ fn matched() -> Controller {
 }
 
 fn inputs(c: &Controller, trace: &str) -> Vec<InputFrame> {
-    let def = c.definition();
-    Trace::load(&root().join("tests/traces").join(trace))
-        .unwrap()
-        .player(&def.button_names(), def.tick_rate())
-        .unwrap()
-        .collect()
+    common::trace_inputs(c, trace)
 }
 
 /// What one replay of a trace measured.
@@ -94,7 +89,7 @@ fn the_matched_controller_loads_its_database() {
 #[test]
 fn a_matched_replay_is_deterministic_and_pinned() {
     // The same in debug and release (`.ci/run` runs the tests in both).
-    const GOLDEN: &str = "fd46b376217a2f9b";
+    const GOLDEN: &str = "4a65b195f967fc3e";
     let run = |trace: &str| {
         let mut c = matched();
         let frames = inputs(&c, trace);
@@ -203,37 +198,44 @@ fn jumps_are_inertialized_without_a_seam() {
     );
 }
 
+/// Prints a replay's trajectory figures and asserts the bars: the
+/// facing within 15° of a new stick direction in 0.3 s (median), the root
+/// within 0.3 m of where the simulation put it 0.5 s before (median).
+fn assert_follows(label: &str, trace: &str, f: &Followed) {
+    let g = &f.following;
+    println!(
+        "{label}{trace}: turn median {:.3} s over {} turns ({} unreached), distance median {:.3} m (p90 {:.3}) over {} ticks, {} searches, {} jumps, skating {:.2} cm/s (clips {:.2}), sliding {:.2} (clips {:.2})",
+        g.turn_median,
+        g.turns,
+        g.turns_unreached,
+        g.distance_median,
+        g.distance_p90,
+        g.distance_ticks,
+        f.searches,
+        f.jumps,
+        f.figures.skating,
+        f.figures.skating_clips,
+        f.figures.sliding,
+        f.figures.sliding_clips
+    );
+    assert!(g.turns >= 7 && g.distance_ticks > 600, "{trace}: {g:?}");
+    assert!(
+        g.turn_median <= 0.3,
+        "{trace}: facing took {} s",
+        g.turn_median
+    );
+    assert!(
+        g.distance_median < 0.3,
+        "{trace}: {} m off",
+        g.distance_median
+    );
+}
+
 #[test]
 fn the_character_follows_the_stick_on_the_synthetic_database() {
     for trace in FOLLOWING {
         let f = follow(matched(), trace);
-        let g = &f.following;
-        println!(
-            "{trace}: turn median {:.3} s over {} turns ({} unreached), distance median {:.3} m (p90 {:.3}) over {} ticks, {} searches, {} jumps, skating {:.2} cm/s (clips {:.2}), sliding {:.2} (clips {:.2})",
-            g.turn_median,
-            g.turns,
-            g.turns_unreached,
-            g.distance_median,
-            g.distance_p90,
-            g.distance_ticks,
-            f.searches,
-            f.jumps,
-            f.figures.skating,
-            f.figures.skating_clips,
-            f.figures.sliding,
-            f.figures.sliding_clips
-        );
-        assert!(g.turns >= 7 && g.distance_ticks > 600, "{trace}: {g:?}");
-        assert!(
-            g.turn_median <= 0.3,
-            "{trace}: facing took {} s",
-            g.turn_median
-        );
-        assert!(
-            g.distance_median < 0.3,
-            "{trace}: {} m off",
-            g.distance_median
-        );
+        assert_follows("", trace, &f);
         assert!(f.jumps > 10, "{trace}: {} jumps", f.jumps);
         // The steering's pull is what the feet skate by on these clips
         // (none turns in place): measured 1.5 to 2.6 cm/s with the locks.
@@ -386,33 +388,7 @@ fn games105() -> Controller {
 fn games105_follows_the_stick_and_replays_deterministically() {
     for trace in FOLLOWING {
         let f = follow(games105(), trace);
-        let g = &f.following;
-        println!(
-            "games105 {trace}: turn median {:.3} s over {} turns ({} unreached), distance median {:.3} m (p90 {:.3}) over {} ticks, {} searches, {} jumps, skating {:.2} cm/s (clips {:.2}), sliding {:.2} (clips {:.2})",
-            g.turn_median,
-            g.turns,
-            g.turns_unreached,
-            g.distance_median,
-            g.distance_p90,
-            g.distance_ticks,
-            f.searches,
-            f.jumps,
-            f.figures.skating,
-            f.figures.skating_clips,
-            f.figures.sliding,
-            f.figures.sliding_clips
-        );
-        assert!(g.turns >= 7 && g.distance_ticks > 600, "{trace}: {g:?}");
-        assert!(
-            g.turn_median <= 0.3,
-            "{trace}: facing took {} s",
-            g.turn_median
-        );
-        assert!(
-            g.distance_median < 0.3,
-            "{trace}: {} m off",
-            g.distance_median
-        );
+        assert_follows("games105 ", trace, &f);
         // No more than the captured clips' own skating, with some room.
         let (skating, own) = (f.figures.skating, f.figures.skating_clips);
         assert!(
@@ -420,7 +396,7 @@ fn games105_follows_the_stick_and_replays_deterministically() {
             "{trace}: skating {skating}, clips' {own}"
         );
     }
-    const GOLDEN: &str = "76af54c55889a76d";
+    const GOLDEN: &str = "62e8e3d03558f46e";
     let run = || {
         let mut c = games105();
         let frames = inputs(&c, "figure_eight.ron");

@@ -242,3 +242,17 @@ pub fn assert_reported(found: &[(usize, usize, String)], at: (usize, usize), mes
         "expected {at:?} {message:?} among {found:#?}"
     );
 }
+
+/// The inputs of `tests/traces/TRACE` for a controller: its buttons bound by
+/// name, one frame per tick at its rate.
+pub fn trace_inputs(c: &Controller, trace: &str) -> Vec<clipgraph::machine::InputFrame> {
+    let def = c.definition();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/traces")
+        .join(trace);
+    clipgraph::machine::Trace::load(&path)
+        .unwrap()
+        .player(&def.button_names(), def.tick_rate())
+        .unwrap()
+        .collect()
+}
