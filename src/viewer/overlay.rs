@@ -1,7 +1,7 @@
 //! The egui overlay: what the state machine is doing and how fast, and a
 //! heatmap of the similarity matrix behind the transition in flight.
 
-use super::simulation::Status;
+use super::simulation::{Status, Trajectories};
 use crate::machine::bindings::ButtonInput;
 use crate::machine::{Definition, InputFrame, ParameterKind, TransitionInFlight};
 use crate::similarity::SimilarityMatrix;
@@ -79,6 +79,9 @@ fn status_panel(ui: &mut egui::Ui, info: &OverlayInfo<'_>) {
     blend_space(ui, status);
     layers(ui, status);
     notifies(ui, status);
+    if let Some(t) = &status.trajectories {
+        trajectories(ui, status.definition, t);
+    }
     ui.label(format!(
         "frame {:.1} ms   simulation {:.3} ms/tick   tick #{}",
         info.frame_ms, info.tick_ms, info.tick
@@ -178,6 +181,54 @@ fn notifies(ui: &mut egui::Ui, status: &Status<'_>) {
     ui.label("notifies (tick, name, clip frame):");
     for n in status.notifies {
         ui.monospace(format!("  {n}"));
+    }
+}
+
+/// A matching state's trajectories from above, the character at the
+/// centre facing up: the stick's simulated path (orange) and the playing
+/// clip's own (blue) a second ahead, with the last search.
+fn trajectories(ui: &mut egui::Ui, def: &Definition, t: &Trajectories) {
+    if let Some(s) = t.last_search {
+        ui.label(format!(
+            "match: tick {} {} frame {} cost {:.3}{}",
+            s.tick,
+            def.clips()[s.clip].name,
+            s.frame,
+            s.cost,
+            if s.jumped { " (jumped)" } else { "" }
+        ));
+    }
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(120.0, 120.0), egui::Sense::hover());
+    let painter = ui.painter();
+    let centre = rect.center();
+    // Two metres ahead fills the radius; the character's left is screen left.
+    let scale = 25.0;
+    let to_screen = |p: glam::Vec2| centre + egui::vec2(-p.x, -p.y) * scale;
+    painter.rect_stroke(
+        rect,
+        2.0,
+        egui::Stroke::new(1.0, egui::Color32::GRAY),
+        egui::StrokeKind::Inside,
+    );
+    painter.arrow(
+        centre,
+        egui::vec2(0.0, -10.0),
+        egui::Stroke::new(2.0, egui::Color32::WHITE),
+    );
+    for (path, colour) in [
+        (&t.desired, egui::Color32::from_rgb(240, 150, 60)),
+        (&t.matched, egui::Color32::from_rgb(90, 170, 240)),
+    ] {
+        let points: Vec<egui::Pos2> = std::iter::once(centre)
+            .chain(path.iter().map(|&p| to_screen(p)))
+            .collect();
+        painter.add(egui::Shape::line(
+            points.clone(),
+            egui::Stroke::new(1.5, colour),
+        ));
+        for p in &points[1..] {
+            painter.circle_filled(*p, 2.5, colour);
+        }
     }
 }
 

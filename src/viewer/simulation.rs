@@ -13,10 +13,11 @@
 use super::scene::{CharacterPose, Scene};
 use crate::fk::{ModelPose, local_to_model};
 use crate::machine::{
-    Bindings, BlendPlayback, Controller, Definition, InputFrame, LoadErrors, OverlayPlayer,
-    TransitionInFlight,
+    Bindings, BlendPlayback, Controller, Definition, InputFrame, LoadErrors, MatchSearch,
+    OverlayPlayer, TransitionInFlight,
 };
-use glam::{DVec3, Vec3};
+use crate::root_frame::RootFrame;
+use glam::{DVec3, Vec2, Vec3};
 use std::collections::VecDeque;
 use std::path::Path;
 use std::sync::Arc;
@@ -63,6 +64,70 @@ pub struct Status<'a> {
     pub layers: &'a [OverlayPlayer],
     /// The last few notifies, oldest first: `tick name (clip frame)`.
     pub notifies: &'a VecDeque<String>,
+    /// In a matching state: the trajectories it steers by.
+    pub trajectories: Option<Trajectories>,
+}
+
+/// Ticks ahead at which the overlay draws a matching state's trajectories.
+pub const TRAJECTORY_TICKS: [u32; 6] = [10, 20, 30, 40, 50, 60];
+
+/// A matching state's two trajectories, [`TRAJECTORY_TICKS`] ahead, on the
+/// floor in the character's frame (metres; `x` to its left, `y` ahead):
+/// where the stick's simulation goes (the desired path the search asks
+/// for) and where the clip playing would take the root (the matched path),
+/// with the last search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trajectories {
+    /// The simulated root's future positions.
+    pub desired: [Vec2; 6],
+    /// The playing clip's own future root positions.
+    pub matched: [Vec2; 6],
+    /// The last search of the matching state, if it has run one.
+    pub last_search: Option<MatchSearch>,
+}
+
+impl Trajectories {
+    /// The trajectories of a controller in a matching state, or `None`.
+    #[must_use]
+    pub fn of(controller: &Controller, last_search: Option<MatchSearch>) -> Option<Trajectories> {
+        let (sim, goal, halflives) = controller.matched_trajectory()?;
+        let frame = controller.root_frame();
+        let dt = controller.definition().dt() as f32;
+        let points = sim.predict(&goal, &halflives, &TRAJECTORY_TICKS, dt);
+        let on_floor = |p: DVec3| {
+            let local = frame.inverse().move_point(p);
+            Vec2::new(local.x as f32, local.z as f32)
+        };
+        Some(Trajectories {
+            desired: points.map(|p| on_floor(p.position)),
+            matched: clip_path(controller),
+            last_search,
+        })
+    }
+}
+
+/// Where the clip playing takes the root, [`TRAJECTORY_TICKS`] on from its
+/// frame, by its own root motion (across its loop), in its root frame.
+fn clip_path(controller: &Controller) -> [Vec2; 6] {
+    let data = &controller.definition().clips()[controller.playing_clip()];
+    let steps = data.deltas.len();
+    let mut at = RootFrame::IDENTITY;
+    let mut frame = controller.clip_time().floor() as usize;
+    let mut ticks = 0;
+    TRAJECTORY_TICKS.map(|until| {
+        while ticks < until && steps > 0 {
+            if frame >= steps {
+                if !data.looping {
+                    break;
+                }
+                frame = 0;
+            }
+            at = at.compose(&data.deltas[frame]);
+            frame += 1;
+            ticks += 1;
+        }
+        Vec2::new(at.origin.x as f32, at.origin.z as f32)
+    })
 }
 
 /// N controllers stepped together at the definition's tick rate.
@@ -74,6 +139,8 @@ pub struct Simulation {
     /// The first character's last notifies, kept across the ticks that
     /// clear its event log.
     recent: VecDeque<String>,
+    /// The first character's last motion-matching search.
+    last_search: Option<MatchSearch>,
 }
 
 impl Simulation {
@@ -111,6 +178,7 @@ impl Simulation {
             characters,
             tick: 0,
             recent: VecDeque::with_capacity(RECENT_NOTIFIES),
+            last_search: None,
         }
     }
 
@@ -172,6 +240,9 @@ impl Simulation {
             c.controller.tick(input);
             if k == 0 {
                 remember_notifies(&c.controller, &mut self.recent);
+                if let Some(&search) = c.controller.match_searches().last() {
+                    self.last_search = Some(search);
+                }
             }
             c.controller.clear_events();
             std::mem::swap(&mut c.previous, &mut c.current);
@@ -210,6 +281,7 @@ impl Simulation {
             blend: c.controller.blend_playback(),
             layers: c.controller.overlays(),
             notifies: &self.recent,
+            trajectories: Trajectories::of(&c.controller, self.last_search),
         }
     }
 
@@ -307,6 +379,29 @@ mod tests {
 
     fn forward() -> InputFrame {
         InputFrame::new(Vec2::Y, crate::machine::Buttons::NONE)
+    }
+
+    #[test]
+    fn a_matching_state_shows_its_desired_and_matched_paths_ahead() {
+        let states = concat!(env!("CARGO_MANIFEST_DIR"), "/states/locomotion_matched.ron");
+        let mut sim = Simulation::load(Path::new(states), 1).unwrap();
+        for _ in 0..120 {
+            sim.step(&forward());
+        }
+        let t = sim.status().trajectories.expect("walking in the matching state");
+        // Walking straight on: both paths lead ahead, further at each tick.
+        for path in [t.desired, t.matched] {
+            assert!(path.windows(2).all(|p| p[1].y > p[0].y), "{path:?}");
+            assert!(path[5].y > 0.5 && path[5].x.abs() < 0.3 * path[5].y, "{path:?}");
+        }
+        assert!(t.last_search.is_some());
+    }
+
+    #[test]
+    fn a_clip_state_shows_no_trajectories() {
+        let (_dir, mut sim) = demo(1);
+        sim.step(&forward());
+        assert!(sim.status().trajectories.is_none());
     }
 
     #[test]
