@@ -311,6 +311,34 @@ fn matching_problems_are_reported_at_once_with_positions() {
 }
 
 #[test]
+fn a_jump_ends_the_entry_transition_it_takes_over_from() {
+    // The entering transition's inertialization is restarted by the first
+    // jump, so that transition ends there (interrupted) instead of staying
+    // in flight for as long as the state keeps jumping.
+    let mut c = matched();
+    let forward = InputFrame {
+        stick: glam::Vec2::Y,
+        ..InputFrame::default()
+    };
+    let (mut entered, mut ended) = (false, false);
+    for _ in 0..240 {
+        c.tick(&forward);
+        entered |= c.events().iter().any(|e| e.kind == EventKind::Started);
+        let jumped = c.match_searches().iter().any(|s| s.jumped);
+        if entered && jumped && c.events().iter().any(|e| e.kind == EventKind::Interrupted) {
+            ended = true;
+            assert!(c.transition_in_flight().is_none());
+        }
+        c.clear_events();
+    }
+    assert!(
+        entered && ended,
+        "entered {entered}, ended by a jump {ended}"
+    );
+    assert!(c.transition_in_flight().is_none());
+}
+
+#[test]
 fn entering_searches_the_database_from_the_pose_on_screen() {
     // Standing, then the stick pushed ahead: the idle clip state hands over
     // to the matching state, which enters where the search says (logged as

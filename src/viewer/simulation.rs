@@ -388,11 +388,17 @@ mod tests {
         for _ in 0..120 {
             sim.step(&forward());
         }
-        let t = sim.status().trajectories.expect("walking in the matching state");
+        let t = sim
+            .status()
+            .trajectories
+            .expect("walking in the matching state");
         // Walking straight on: both paths lead ahead, further at each tick.
         for path in [t.desired, t.matched] {
             assert!(path.windows(2).all(|p| p[1].y > p[0].y), "{path:?}");
-            assert!(path[5].y > 0.5 && path[5].x.abs() < 0.3 * path[5].y, "{path:?}");
+            assert!(
+                path[5].y > 0.5 && path[5].x.abs() < 0.3 * path[5].y,
+                "{path:?}"
+            );
         }
         assert!(t.last_search.is_some());
     }

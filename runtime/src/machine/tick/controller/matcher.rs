@@ -272,6 +272,15 @@ impl Controller {
         if jumped {
             let target = Layer::new(self.state, clip, at as f64, top.placement);
             self.switch_layer(def, target, m.blend);
+            // The jump's blend takes over from the transition that entered
+            // the state, if it still blends: that one ends here.
+            if let Some(entry) = self.in_flight.take() {
+                self.push_event(Event {
+                    tick: self.tick,
+                    kind: EventKind::Interrupted,
+                    ..entry
+                });
+            }
         }
         let at = if jumped {
             at
