@@ -11,7 +11,7 @@
 //! ```
 
 use crate::heatmap::{FONT, register_font, render_png};
-use crate::tradeoff_plot::{PlotError, draw_error, draw_legend};
+use crate::tradeoff_plot::{PlotError, draw_error, draw_legend, floor_chart};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -91,21 +91,7 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, (FONT, 18))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(bounds.x.0..bounds.x.1, bounds.z.0..bounds.z.1)
-        .map_err(draw_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("world x (m)")
-        .y_desc("world z (m)")
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 15))
-        .draw()
-        .map_err(draw_error)?;
+    let mut chart = floor_chart(area, &panel.title, bounds.x, bounds.z)?;
     for (toe, colour) in panel.toes.iter().zip(COLOURS.iter().cycle()) {
         let path: Vec<(f64, f64)> = toe.points.iter().map(|&(x, z, _)| (x, z)).collect();
         chart

@@ -11,7 +11,7 @@
 //! ```
 
 use crate::heatmap::{FONT, register_font, render_png};
-use crate::tradeoff_plot::{PlotError, draw_error, draw_legend};
+use crate::tradeoff_plot::{PlotError, draw_error, draw_legend, floor_chart};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -81,21 +81,7 @@ where
     DB::ErrorType: 'static,
 {
     let (x, z) = bounds(panel);
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, (FONT, 18))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x.0..x.1, z.0..z.1)
-        .map_err(draw_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("world x (m)")
-        .y_desc("world z (m)")
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 15))
-        .draw()
-        .map_err(draw_error)?;
+    let mut chart = floor_chart(area, &panel.title, x, z)?;
     let grey = RGBColor(120, 120, 120);
     let lines = [
         (

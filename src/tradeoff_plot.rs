@@ -52,6 +52,42 @@ pub(crate) fn draw_error(e: impl std::fmt::Display) -> PlotError {
     PlotError::Draw(e.to_string())
 }
 
+/// A chart over the floor in metres.
+pub(crate) type FloorChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A panel of the floor seen from above, world x across and z up, with its
+/// title and labelled mesh: what the foot-trail and path plots draw on.
+pub(crate) fn floor_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    x: (f64, f64),
+    z: (f64, f64),
+) -> Result<FloorChart<'a, DB>, PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 18))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x.0..x.1, z.0..z.1)
+        .map_err(draw_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("world x (m)")
+        .y_desc("world z (m)")
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 15))
+        .draw()
+        .map_err(draw_error)?;
+    Ok(chart)
+}
+
 /// Draws a chart's series labels in the upper left, boxed on white, as
 /// every plot of the crate does.
 pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
