@@ -204,13 +204,7 @@ fn jumps_are_inertialized_without_a_seam() {
 fn assert_follows(label: &str, trace: &str, f: &Followed) {
     let g = &f.following;
     println!(
-        "{label}{trace}: turn median {:.3} s over {} turns ({} unreached), distance median {:.3} m (p90 {:.3}) over {} ticks, {} searches, {} jumps, skating {:.2} cm/s (clips {:.2}), sliding {:.2} (clips {:.2})",
-        g.turn_median,
-        g.turns,
-        g.turns_unreached,
-        g.distance_median,
-        g.distance_p90,
-        g.distance_ticks,
+        "{label}{trace}: {g}; {} searches, {} jumps, skating {:.2} cm/s (clips {:.2}), sliding {:.2} (clips {:.2})",
         f.searches,
         f.jumps,
         f.figures.skating,

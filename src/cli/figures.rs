@@ -82,13 +82,5 @@ fn following(f: &ReplayFigures) -> String {
     let Some(g) = &f.following else {
         return String::new();
     };
-    format!(
-        "  trajectory      facing within 15° of a new stick direction: median {:.3} s over {} changes ({} never); root from the trajectory predicted 0.5 s before: median {:.3} m, p90 {:.3} m over {} ticks\n",
-        g.turn_median,
-        g.turns,
-        g.turns_unreached,
-        g.distance_median,
-        g.distance_p90,
-        g.distance_ticks,
-    )
+    format!("  trajectory      {g}\n")
 }

@@ -50,6 +50,22 @@ pub struct FollowingFigures {
     pub distance_p90: f64,
 }
 
+impl std::fmt::Display for FollowingFigures {
+    /// One line, as `clipgraph replay --figures` prints it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "facing within 15° of a new stick direction: median {:.3} s over {} changes ({} never); root from the trajectory predicted 0.5 s before: median {:.3} m, p90 {:.3} m over {} ticks",
+            self.turn_median,
+            self.turns,
+            self.turns_unreached,
+            self.distance_median,
+            self.distance_p90,
+            self.distance_ticks,
+        )
+    }
+}
+
 /// One tick's simulation, kept to predict from later.
 type Prediction = (TrajectoryState, TrajectoryGoal, Halflives);
 
